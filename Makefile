@@ -1,0 +1,43 @@
+# Set-up and everyday commands. `make demo` and `make test` each install everything they need.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+OUT ?= out
+
+.PHONY: install system-deps demo test lint unit bench clean
+
+# Debian packages: real furniture models and check_urdf. Best effort: skipped without root/apt;
+# the project falls back to primitive furniture and skips the check_urdf test.
+system-deps:
+	@if [ "$$(id -u)" = "0" ] && command -v apt-get >/dev/null; then \
+	  if ! dpkg -s sweethome3d-furniture liburdfdom-tools >/dev/null 2>&1; then \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq sweethome3d-furniture liburdfdom-tools >/dev/null; \
+	  fi; \
+	else echo "system-deps: not root or no apt-get; skipping Debian packages (see README)"; fi
+
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q torch==2.13.0
+	$(PY) -m pip install -q -e '.[dev]'
+	touch $@
+
+install: system-deps $(STAMP)
+
+demo: install
+	$(VENV)/bin/finder demo --out $(OUT)/demo
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/mypy
+
+unit: $(STAMP)
+	$(PY) -m pytest -q
+
+test: install lint unit
+
+bench: install
+	for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf $(VENV) $(OUT) build *.egg-info .mypy_cache .ruff_cache .pytest_cache

@@ -1,0 +1,1 @@
+"""Finder: VLM-based multi-object search (the method). Never imports the simulator."""

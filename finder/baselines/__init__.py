@@ -1,0 +1,1 @@
+"""Comparison policies and ablations on the same interfaces as Finder."""

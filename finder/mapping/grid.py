@@ -1,0 +1,110 @@
+"""The one place that converts world x/y (metres) <-> grid row/col.
+
+Row 0 is the cell at the grid's origin (minimum x/y corner); rows grow with +y and columns
+with +x, as in ``nav_msgs/OccupancyGrid`` (row-major, origin = the pose of cell (0, 0)'s
+corner). Cell (r, c) covers x in [origin_x + c*res, origin_x + (c+1)*res), same for y.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+IntArray = NDArray[np.int64]
+FloatArray = NDArray[np.float64]
+
+# OccupancyGrid cell values.
+UNKNOWN = -1
+FREE = 0
+OCCUPIED = 100
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """Geometry of a 2D grid: origin corner in metres, cell size, and shape."""
+
+    origin_x_m: float
+    origin_y_m: float
+    resolution_m: float
+    height_cells: int  # rows, along +y
+    width_cells: int  # columns, along +x
+
+    def __post_init__(self) -> None:
+        if not self.resolution_m > 0.0:
+            raise ValueError(f"resolution_m must be positive, got {self.resolution_m}")
+        if self.height_cells <= 0 or self.width_cells <= 0:
+            raise ValueError(f"grid shape must be positive, got {self.shape}")
+
+    @classmethod
+    def from_bounds(
+        cls, min_x_m: float, min_y_m: float, max_x_m: float, max_y_m: float, resolution_m: float = 0.05
+    ) -> GridSpec:
+        """Smallest grid at ``resolution_m`` covering the rectangle."""
+        width = max(1, math.ceil((max_x_m - min_x_m) / resolution_m - 1e-9))
+        height = max(1, math.ceil((max_y_m - min_y_m) / resolution_m - 1e-9))
+        return cls(min_x_m, min_y_m, resolution_m, height, width)
+
+    @classmethod
+    def centered(cls, size_x_m: float, size_y_m: float, resolution_m: float = 0.05) -> GridSpec:
+        return cls.from_bounds(-size_x_m / 2.0, -size_y_m / 2.0, size_x_m / 2.0, size_y_m / 2.0, resolution_m)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.height_cells, self.width_cells)
+
+    @property
+    def max_x_m(self) -> float:
+        return self.origin_x_m + self.width_cells * self.resolution_m
+
+    @property
+    def max_y_m(self) -> float:
+        return self.origin_y_m + self.height_cells * self.resolution_m
+
+    def world_to_cell(self, x_m: FloatArray | float, y_m: FloatArray | float) -> tuple[IntArray, IntArray]:
+        """World coordinates -> (row, col) of the containing cell (may lie outside the grid)."""
+        col = np.floor((np.asarray(x_m, dtype=np.float64) - self.origin_x_m) / self.resolution_m)
+        row = np.floor((np.asarray(y_m, dtype=np.float64) - self.origin_y_m) / self.resolution_m)
+        return row.astype(np.int64), col.astype(np.int64)
+
+    def cell_to_world(self, row: IntArray | int, col: IntArray | int) -> tuple[FloatArray, FloatArray]:
+        """(row, col) -> world coordinates of the cell centre."""
+        x = self.origin_x_m + (np.asarray(col, dtype=np.float64) + 0.5) * self.resolution_m
+        y = self.origin_y_m + (np.asarray(row, dtype=np.float64) + 0.5) * self.resolution_m
+        return x, y
+
+    def contains_cell(self, row: IntArray | int, col: IntArray | int) -> NDArray[np.bool_]:
+        r = np.asarray(row)
+        c = np.asarray(col)
+        return (r >= 0) & (r < self.height_cells) & (c >= 0) & (c < self.width_cells)
+
+    def contains_world(self, x_m: FloatArray | float, y_m: FloatArray | float) -> NDArray[np.bool_]:
+        return self.contains_cell(*self.world_to_cell(x_m, y_m))
+
+    def meters_to_cells(self, distance_m: float) -> float:
+        return distance_m / self.resolution_m
+
+
+@dataclass(frozen=True)
+class OccupancyGrid:
+    """An int8 grid with ``nav_msgs/OccupancyGrid`` semantics: -1 unknown, 0..100 occupied probability."""
+
+    spec: GridSpec
+    data: NDArray[np.int8]
+
+    def __post_init__(self) -> None:
+        if self.data.shape != self.spec.shape:
+            raise ValueError(f"grid data shape {self.data.shape} != spec shape {self.spec.shape}")
+        if self.data.dtype != np.int8:
+            raise ValueError(f"grid data must be int8, got {self.data.dtype}")
+
+    def occupied(self, threshold: int = 50) -> NDArray[np.bool_]:
+        return self.data >= threshold
+
+    def free(self, threshold: int = 50) -> NDArray[np.bool_]:
+        return (self.data >= 0) & (self.data < threshold)
+
+    def unknown(self) -> NDArray[np.bool_]:
+        return self.data < 0

@@ -1,0 +1,1 @@
+"""Finder perception: detectors, masks, target waypoints, text embeddings, scene scorers."""

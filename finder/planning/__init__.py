@@ -1,0 +1,1 @@
+"""Finder navigation: global planners, local velocity controller, recoveries."""

@@ -1,0 +1,1 @@
+"""Subcommands of the ``finder`` command line; each module has ``register(subparsers)``."""

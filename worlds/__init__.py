@@ -1,0 +1,1 @@
+"""Worlds as data: floor plans, furnishing rules, asset library, presets. No pybullet."""
