@@ -1,0 +1,125 @@
+"""Costmap inflation, supercover segment checks, shortcutting, endpoint resolution."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from finder.errors import ConfigError
+from finder.mapping.grid import OCCUPIED, UNKNOWN, GridSpec, OccupancyGrid
+from finder.planning.costmap import CostmapConfig, build_costmap
+from finder.planning.endpoints import EndpointFailure, resolve_endpoints
+from finder.planning.lines import densify, segment_is_free, shortcut_path, supercover_cells
+from finder.planning.result import PlanFailureReason
+
+SPEC = GridSpec(0.0, 0.0, 1.0, 5, 5)  # 1 m cells: cell (r, c) spans x in [c, c+1), y in [r, r+1)
+
+
+def _grid(spec: GridSpec, occupied: list[tuple[int, int]], value: int = OCCUPIED) -> OccupancyGrid:
+    data = np.zeros(spec.shape, dtype=np.int8)
+    for r, c in occupied:
+        data[r, c] = value
+    return OccupancyGrid(spec, data)
+
+
+def _cells(rows: np.ndarray, cols: np.ndarray) -> set[tuple[int, int]]:
+    return {(int(r), int(c)) for r, c in zip(rows, cols, strict=True)}
+
+
+def test_inflation_blocks_cells_within_radius_of_an_obstacle_centre() -> None:
+    spec = GridSpec(0.0, 0.0, 0.05, 11, 11)
+    cm = build_costmap(_grid(spec, [(5, 5)]), CostmapConfig(inflation_radius_m=0.1))
+    # Offsets with dr^2 + dc^2 <= 4 cells^2: 1 + 4 + 4 + 4 = 13 cells.
+    assert int(cm.blocked.sum()) == 13
+    assert cm.blocked[5, 7] and not cm.blocked[6, 7]
+    # Clearance: 1 cell centre-to-centre minus half a cell to the obstacle's boundary.
+    assert cm.clearance_m[5, 6] == pytest.approx(0.025)
+    assert cm.clearance_m[5, 5] == 0.0
+
+
+def test_unknown_cells_are_free_only_when_configured() -> None:
+    grid = _grid(SPEC, [(2, 2)], value=UNKNOWN)
+    assert not build_costmap(grid, CostmapConfig(inflation_radius_m=0.0)).blocked.any()
+    strict = build_costmap(grid, CostmapConfig(inflation_radius_m=0.0, unknown_is_free=False))
+    assert _cells(*np.nonzero(strict.blocked)) == {(2, 2)}
+
+
+def test_costmap_config_rejects_negative_inflation() -> None:
+    with pytest.raises(ConfigError, match="inflation_radius_m"):
+        CostmapConfig(inflation_radius_m=-0.1)
+
+
+def test_supercover_of_a_row_segment_stays_in_the_row() -> None:
+    cells = _cells(*supercover_cells(SPEC, np.array([0.5, 2.5]), np.array([3.5, 2.5])))
+    assert cells == {(2, 0), (2, 1), (2, 2), (2, 3)}
+
+
+def test_supercover_of_a_diagonal_includes_corner_touching_cells() -> None:
+    cells = _cells(*supercover_cells(SPEC, np.array([0.5, 0.5]), np.array([2.5, 2.5])))
+    assert cells == {(0, 0), (1, 1), (2, 2), (0, 1), (1, 0), (1, 2), (2, 1)}
+
+
+def test_supercover_of_a_shallow_segment() -> None:
+    # y rises 1 m over 3 m of x from (0.5, 0.2): crosses y = 1 at x = 2.9 (in column 2).
+    cells = _cells(*supercover_cells(SPEC, np.array([0.5, 0.2]), np.array([3.5, 1.2])))
+    assert cells == {(0, 0), (0, 1), (0, 2), (1, 2), (1, 3)}
+
+
+def test_segment_grazing_a_blocked_corner_is_rejected() -> None:
+    cm = build_costmap(_grid(SPEC, [(1, 0)]), CostmapConfig(inflation_radius_m=0.0))
+    # Passes exactly through the corner (1, 1) shared with the blocked cell (1, 0).
+    assert not segment_is_free(cm, np.array([0.5, 0.5]), np.array([1.5, 1.5]))
+    assert segment_is_free(cm, np.array([0.5, 0.5]), np.array([4.5, 0.5]))
+    # Leaving the grid counts as blocked.
+    assert not segment_is_free(cm, np.array([4.5, 4.5]), np.array([5.5, 4.5]))
+
+
+def test_shortcut_of_an_l_shaped_corridor_keeps_the_corner() -> None:
+    blocked = [(r, c) for r in range(1, 5) for c in range(1, 5)]  # free: row 0 and column 0
+    cm = build_costmap(_grid(SPEC, blocked), CostmapConfig(inflation_radius_m=0.0))
+    path = densify(np.array([[4.5, 0.5], [0.5, 0.5], [0.5, 4.5]]), 1.0)
+    assert len(path) == 9
+    short = shortcut_path(cm, path)
+    np.testing.assert_allclose(short, [[4.5, 0.5], [0.5, 0.5], [0.5, 4.5]])
+
+
+def test_shortcut_in_open_space_is_a_straight_line() -> None:
+    cm = build_costmap(_grid(SPEC, []), CostmapConfig(inflation_radius_m=0.0))
+    path = np.array([[0.5, 0.5], [1.5, 1.5], [2.5, 1.5], [3.5, 2.5], [4.5, 4.5]])
+    np.testing.assert_allclose(shortcut_path(cm, path), [[0.5, 0.5], [4.5, 4.5]])
+
+
+def _walled_room() -> OccupancyGrid:
+    """10 x 10 cells of 1 m; a closed box of walls around cells 6..8 x 6..8."""
+    spec = GridSpec(0.0, 0.0, 1.0, 10, 10)
+    walls = [(r, c) for r in range(5, 10) for c in range(5, 10) if r in (5, 9) or c in (5, 9)]
+    return _grid(spec, walls)
+
+
+def test_goal_inside_a_wall_projects_to_the_nearest_reachable_cell() -> None:
+    cm = build_costmap(_walled_room(), CostmapConfig(inflation_radius_m=0.0))
+    # (7.5, 5.5) is in the box's bottom wall: (4, 7) outside and (6, 7) inside are both 1 m away.
+    ends = resolve_endpoints(cm, (0.5, 0.5), (7.5, 5.5), start_escape_m=0.5, goal_projection_m=1.5)
+    assert not isinstance(ends, EndpointFailure)
+    assert ends.goal_projected and ends.goal_rc == (4, 7)
+
+
+def test_goal_in_a_closed_room_is_unreachable_even_if_free() -> None:
+    cm = build_costmap(_walled_room(), CostmapConfig(inflation_radius_m=0.0))
+    ends = resolve_endpoints(cm, (0.5, 0.5), (7.5, 7.5), start_escape_m=0.5, goal_projection_m=3.0)
+    assert isinstance(ends, EndpointFailure) and ends.reason is PlanFailureReason.GOAL_UNREACHABLE
+    # A goal in the box wall projects to the outside (reachable) side only.
+    ends = resolve_endpoints(cm, (0.5, 0.5), (5.5, 7.5), start_escape_m=0.5, goal_projection_m=1.5)
+    assert not isinstance(ends, EndpointFailure) and ends.goal_rc == (7, 4)
+
+
+def test_start_escapes_a_thin_inflation_but_not_a_deep_obstacle() -> None:
+    cm = build_costmap(_walled_room(), CostmapConfig(inflation_radius_m=0.0))
+    # In the bottom wall, 0.7 m from the centre of free cell (4, 7).
+    ends = resolve_endpoints(cm, (7.5, 5.2), (0.5, 0.5), start_escape_m=1.1, goal_projection_m=1.0)
+    assert not isinstance(ends, EndpointFailure) and ends.start_projected
+    assert ends.start_rc == (4, 7)
+    fail = resolve_endpoints(cm, (7.5, 5.5), (0.5, 0.5), start_escape_m=0.5, goal_projection_m=1.0)
+    assert isinstance(fail, EndpointFailure) and fail.reason is PlanFailureReason.START_BLOCKED
+    out = resolve_endpoints(cm, (-1.0, 0.5), (0.5, 0.5), start_escape_m=0.5, goal_projection_m=1.0)
+    assert isinstance(out, EndpointFailure) and out.reason is PlanFailureReason.START_OUTSIDE_MAP
