@@ -1,0 +1,76 @@
+"""Object-to-Object (OtO) score map, paper Eq. 5.
+
+W (L x K) holds the cosine similarities between scene-object and target embeddings; it is
+recomputed only when the vocabulary or the target list changes, and each text is embedded once
+per episode. ``V_OtO[j] = sum_i M_s[i] * W[i, j]`` is one tensordot over the label axis.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from finder.errors import FinderError
+from finder.perception.embedding import TextEmbedder
+
+FloatArray32 = NDArray[np.float32]
+
+
+class EmbeddingError(FinderError, ValueError):
+    """A text embedder returned the wrong shape, non-finite values or a zero vector."""
+
+
+class CooccurrenceMatrix:
+    """Caches text embeddings and the L x K cosine matrix for the current (labels, targets)."""
+
+    def __init__(self, embedder: TextEmbedder) -> None:
+        self._embedder = embedder
+        self._vectors: dict[str, FloatArray32] = {}
+        self._key: tuple[tuple[str, ...], tuple[str, ...]] | None = None
+        self._matrix: FloatArray32 = np.zeros((0, 0), dtype=np.float32)
+        self.recomputations = 0  # how often W was rebuilt (for tests and diagnostics)
+
+    def matrix(self, labels: Sequence[str], targets: Sequence[str]) -> FloatArray32:
+        key = (tuple(labels), tuple(targets))
+        if key != self._key:
+            self._embed_missing([*key[0], *key[1]])
+            lab = self._stack(key[0])
+            tgt = self._stack(key[1])
+            self._matrix = (lab @ tgt.T).astype(np.float32)
+            self._key = key
+            self.recomputations += 1
+        return self._matrix
+
+    def _stack(self, texts: tuple[str, ...]) -> FloatArray32:
+        if not texts:
+            dim = next(iter(self._vectors.values())).size if self._vectors else 1
+            return np.zeros((0, dim), dtype=np.float32)
+        return np.stack([self._vectors[t] for t in texts])
+
+    def _embed_missing(self, texts: list[str]) -> None:
+        todo = list(dict.fromkeys(t for t in texts if t not in self._vectors))
+        if not todo:
+            return
+        emb = np.asarray(self._embedder.embed(todo), dtype=np.float32)
+        if emb.ndim != 2 or emb.shape[0] != len(todo):
+            raise EmbeddingError(f"embedder returned shape {emb.shape} for {len(todo)} texts")
+        known_dims = {v.size for v in self._vectors.values()}
+        if known_dims and known_dims != {emb.shape[1]}:
+            raise EmbeddingError(f"embedder changed dimension from {known_dims} to {emb.shape[1]}")
+        norms = np.linalg.norm(emb, axis=1)
+        if not np.all(np.isfinite(emb)) or np.any(norms < 1e-8):
+            bad = [t for t, n in zip(todo, norms, strict=True) if not n >= 1e-8]
+            raise EmbeddingError(f"embedder returned a zero or non-finite vector for {bad or todo}")
+        for text, vec, n in zip(todo, emb, norms, strict=True):
+            self._vectors[text] = vec / n  # re-normalise defensively: W must be cosines
+
+
+def oto_scores(semantic: FloatArray32, W: FloatArray32) -> FloatArray32:
+    """Eq. 5: (L x ...) semantic evidence and (L x K) W -> (K x ...) scores."""
+    if semantic.shape[0] != W.shape[0]:
+        raise EmbeddingError(f"semantic map has {semantic.shape[0]} labels but W has {W.shape[0]} rows")
+    if W.shape[0] == 0:
+        return np.zeros((W.shape[1], *semantic.shape[1:]), dtype=np.float32)
+    return np.tensordot(W.T, semantic, axes=(1, 0)).astype(np.float32, copy=False)

@@ -1,0 +1,125 @@
+"""Frontiers (paper Sec. IV-D): boundaries between explored free space and unknown space.
+
+A frontier cell is a known-free cell with an unknown 4-neighbour. Unknown pockets smaller than
+``min_unknown_pocket_cells`` that do not touch the map border are treated as explored first, so
+specks the ray-cast missed make no frontiers. Frontier cells are grouped 8-connected; groups
+below ``min_frontier_cells`` are dropped. Each frontier is represented by its midpoint (the
+member cell nearest the group's centroid, so it lies on the boundary even when it bends) and
+valued by the best unified score of the explored cells within ``value_radius_m`` of it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from finder.errors import ConfigError
+from finder.mapping.grid import GridSpec, IntArray
+from finder.types import Pose2D
+
+BoolArray = NDArray[np.bool_]
+_FOUR = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=bool)
+_EIGHT = np.ones((3, 3), dtype=bool)
+
+
+@dataclass(frozen=True)
+class FrontierConfig:
+    min_frontier_cells: int = 6  # 0.3 m at 5 cm
+    min_unknown_pocket_cells: int = 12
+    value_radius_m: float = 0.25
+
+    def __post_init__(self) -> None:
+        if self.min_frontier_cells < 1:
+            raise ConfigError("FrontierConfig.min_frontier_cells must be >= 1")
+        if self.min_unknown_pocket_cells < 0:
+            raise ConfigError("FrontierConfig.min_unknown_pocket_cells must be >= 0")
+        if self.value_radius_m < 0.0:
+            raise ConfigError("FrontierConfig.value_radius_m must be >= 0")
+
+
+@dataclass(frozen=True)
+class Frontier:
+    """One connected frontier, represented by its midpoint (world metres)."""
+
+    x_m: float
+    y_m: float
+    cells_rc: IntArray  # (N, 2) member cells as (row, col)
+    value: float
+    distance_m: float  # Euclidean, from the robot
+
+    @property
+    def size_cells(self) -> int:
+        return int(self.cells_rc.shape[0])
+
+
+def absorb_small_pockets(unknown: BoolArray, max_cells: int) -> BoolArray:
+    """``unknown`` without its interior 4-connected components of fewer than ``max_cells`` cells."""
+    if max_cells <= 0:
+        return unknown
+    labels, n = ndimage.label(unknown, structure=_FOUR)
+    if n == 0:
+        return unknown
+    sizes = np.bincount(labels.ravel(), minlength=n + 1)
+    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    small = sizes < max_cells
+    small[border] = False
+    small[0] = False
+    return unknown & ~small[labels]
+
+
+def frontier_cells(free: BoolArray, unknown: BoolArray) -> BoolArray:
+    """Free cells with at least one unknown 4-neighbour (cells beyond the border do not count)."""
+    near = np.zeros_like(unknown)
+    near[1:, :] |= unknown[:-1, :]
+    near[:-1, :] |= unknown[1:, :]
+    near[:, 1:] |= unknown[:, :-1]
+    near[:, :-1] |= unknown[:, 1:]
+    return free & near
+
+
+def find_frontiers(
+    spec: GridSpec,
+    free: BoolArray,
+    unknown: BoolArray,
+    unified: NDArray[np.float32],
+    robot: Pose2D,
+    config: FrontierConfig | None = None,
+) -> list[Frontier]:
+    """Frontiers sorted by value (highest first), ties broken by distance (nearest first)."""
+    cfg = config or FrontierConfig()
+    unknown = absorb_small_pockets(unknown, cfg.min_unknown_pocket_cells)
+    cells = frontier_cells(free, unknown)
+    labels, n = ndimage.label(cells, structure=_EIGHT)
+    if n == 0:
+        return []
+    explored = ~unknown
+    found: list[Frontier] = []
+    for index, slc in enumerate(ndimage.find_objects(labels), start=1):
+        if slc is None:
+            continue
+        rr, cc = np.nonzero(labels[slc] == index)
+        if rr.size < cfg.min_frontier_cells:
+            continue
+        rr, cc = rr + slc[0].start, cc + slc[1].start
+        k = int(np.argmin((rr - rr.mean()) ** 2 + (cc - cc.mean()) ** 2))
+        x, y = spec.cell_to_world(rr[k], cc[k])
+        value = _value_near(spec, unified, explored, int(rr[k]), int(cc[k]), cfg.value_radius_m)
+        dist = math.hypot(float(x) - robot.x_m, float(y) - robot.y_m)
+        found.append(Frontier(float(x), float(y), np.stack([rr, cc], axis=1), value, dist))
+    found.sort(key=lambda f: (-f.value, f.distance_m))
+    return found
+
+
+def _value_near(
+    spec: GridSpec, unified: NDArray[np.float32], explored: BoolArray, row: int, col: int, radius_m: float
+) -> float:
+    r = math.floor(spec.meters_to_cells(radius_m))
+    r0, r1 = max(0, row - r), min(spec.height_cells, row + r + 1)
+    c0, c1 = max(0, col - r), min(spec.width_cells, col + r + 1)
+    yy, xx = np.mgrid[r0:r1, c0:c1]
+    near = ((yy - row) ** 2 + (xx - col) ** 2 <= r * r) & explored[r0:r1, c0:c1]
+    return float(unified[r0:r1, c0:c1][near].max()) if near.any() else float(unified[row, col])

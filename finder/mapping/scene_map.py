@@ -1,0 +1,103 @@
+"""Scene-to-Object (StO) score map, paper Eq. 2-4, for K targets at once (K x H x W).
+
+With the cone C^t of this frame and the stored confidence C^{t-1}:
+  V~_j  = C^t * S_j                                             (Eq. 2)
+  V_j^t = (C^t * V~_j + C^{t-1} * V_j^{t-1}) / (C^t + C^{t-1})  (Eq. 3)
+  C^t   = ((C^t)^2 + (C^{t-1})^2) / (C^t + C^{t-1})             (Eq. 4)
+Cells where C^t + C^{t-1} = 0 keep their values. One confidence map is shared by all targets
+(Eq. 4 does not depend on the target). ``weight_observation_by_cone=False`` gives the variant of
+VLFM's code, whose numerator uses S_j instead of V~_j.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from finder.errors import FinderError
+from finder.mapping.grid import GridSpec, IntArray
+
+FloatArray32 = NDArray[np.float32]
+
+
+class ScoreError(FinderError, ValueError):
+    """Scene scores that do not match the target list (missing, extra, or not finite)."""
+
+
+@dataclass(frozen=True)
+class SceneToObjectConfig:
+    weight_observation_by_cone: bool = True  # Eq. 3 as written in the paper
+
+
+class SceneToObjectMap:
+    """Value channels V (K x H x W) and the shared confidence C (H x W)."""
+
+    def __init__(
+        self, spec: GridSpec, targets: Sequence[str] = (), config: SceneToObjectConfig | None = None
+    ) -> None:
+        self.spec = spec
+        self.config = config or SceneToObjectConfig()
+        self._targets: tuple[str, ...] = ()
+        self.values = np.zeros((0, *spec.shape), dtype=np.float32)
+        self.confidence = np.zeros(spec.shape, dtype=np.float32)
+        self.set_targets(targets)
+
+    @property
+    def targets(self) -> tuple[str, ...]:
+        return self._targets
+
+    def set_targets(self, targets: Sequence[str]) -> None:
+        """Keep the channels of retained targets, add zero channels for new ones, drop the rest."""
+        targets = tuple(targets)
+        if len(set(targets)) != len(targets):
+            raise ScoreError(f"duplicate target names in {targets}")
+        if targets == self._targets:
+            return
+        new = np.zeros((len(targets), *self.spec.shape), dtype=np.float32)
+        for j, name in enumerate(targets):
+            if name in self._targets:
+                new[j] = self.values[self._targets.index(name)]
+        self.values = new
+        self._targets = targets
+
+    def drop_target(self, name: str) -> None:
+        if name not in self._targets:
+            raise ScoreError(f"{name!r} is not a current target {self._targets}")
+        self.set_targets([t for t in self._targets if t != name])
+
+    def score_vector(
+        self, scores: Mapping[str, float] | Sequence[float] | NDArray[np.floating]
+    ) -> FloatArray32:
+        """Scene scores as a float32 vector in target order; a dict must name every target."""
+        if isinstance(scores, Mapping):
+            missing = [t for t in self._targets if t not in scores]
+            if missing:
+                raise ScoreError(f"scene scores are missing targets {missing}")
+            vec = np.array([scores[t] for t in self._targets], dtype=np.float32)
+        else:
+            vec = np.asarray(scores, dtype=np.float32).reshape(-1)
+            if vec.size != len(self._targets):
+                raise ScoreError(f"got {vec.size} scene scores for {len(self._targets)} targets")
+        if not np.all(np.isfinite(vec)):
+            raise ScoreError(f"scene scores must be finite, got {vec.tolist()}")
+        return vec
+
+    def update(self, flat_index: IntArray, cone: FloatArray32, scores: FloatArray32) -> None:
+        """Eq. 2-4 on the cells ``flat_index`` with this frame's cone values ``cone``."""
+        lit = cone > 0.0
+        idx, c = flat_index[lit], cone[lit]
+        if idx.size == 0:
+            return
+        conf = self.confidence.reshape(-1)
+        c_prev = conf[idx]
+        denom = c + c_prev
+        if self._targets:
+            vals = self.values.reshape(len(self._targets), -1)
+            observed = c * scores[:, None]  # V~ (Eq. 2); also VLFM's numerator term
+            if self.config.weight_observation_by_cone:
+                observed = c * observed  # C^t (.) V~ (Eq. 3 as written)
+            vals[:, idx] = (observed + c_prev * vals[:, idx]) / denom  # Eq. 3
+        conf[idx] = (c * c + c_prev * c_prev) / denom  # Eq. 4

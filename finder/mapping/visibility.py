@@ -1,0 +1,124 @@
+"""What the camera saw this frame: a polar ray-cast of the FOV over a local grid window.
+
+Every depth point falls in one of ``n_bearing_bins`` horizontal bearing bins across the FOV.
+A bin's visible range is the distance to its nearest obstacle point, else to its farthest
+observed point (optionally the max range if it holds invalid "no return" pixels). A grid cell
+is seen when its centre's bearing lies inside the FOV and its distance is below its bin's
+visible range: everything behind the first obstacle stays unseen (occlusion by depth).
+
+The cone confidence of a seen cell is cos^2(theta / (FOV/2) * pi/2), theta its bearing from the
+optical axis (paper Sec. IV-C, after VLFM): 1 on the axis, 0 at the FOV edge.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from finder.errors import ConfigError
+from finder.geometry import FloatArray
+from finder.mapping.grid import GridSpec, IntArray
+from finder.mapping.projection import ProjectedDepth
+
+
+@dataclass(frozen=True)
+class VisibilityConfig:
+    n_bearing_bins: int = 120  # ~0.48 deg bins over a 57 deg FOV: < 5 cm arc at 5 m
+    clear_invalid_to_max_range: bool = False  # Kinect "no return" pixels: far free space or not
+    range_margin_m: float = 0.03  # a cell is seen only if its centre is this much before the hit
+
+    def __post_init__(self) -> None:
+        if self.n_bearing_bins < 1:
+            raise ConfigError(f"VisibilityConfig.n_bearing_bins must be >= 1, got {self.n_bearing_bins}")
+        if self.range_margin_m < 0.0:
+            raise ConfigError(f"VisibilityConfig.range_margin_m must be >= 0, got {self.range_margin_m}")
+
+
+@dataclass(frozen=True)
+class Window:
+    """A rectangle of grid cells: rows [row0, row0 + rows), cols [col0, col0 + cols)."""
+
+    row0: int
+    col0: int
+    rows: int
+    cols: int
+
+    @classmethod
+    def around(cls, spec: GridSpec, x_m: float, y_m: float, radius_m: float) -> Window:
+        """The window of cells within ``radius_m`` (a square) of a point, clipped to the grid."""
+        r, c = spec.world_to_cell(x_m, y_m)
+        half = math.ceil(radius_m / spec.resolution_m) + 1
+        r0, c0 = max(0, int(r) - half), max(0, int(c) - half)
+        r1, c1 = min(spec.height_cells, int(r) + half + 1), min(spec.width_cells, int(c) + half + 1)
+        return cls(r0, c0, max(0, r1 - r0), max(0, c1 - c0))
+
+    def cell_centres(self, spec: GridSpec) -> tuple[FloatArray, FloatArray]:
+        """(x of each column, y of each row) of the window's cell centres."""
+        x, _ = spec.cell_to_world(0, np.arange(self.col0, self.col0 + self.cols))
+        _, y = spec.cell_to_world(np.arange(self.row0, self.row0 + self.rows), 0)
+        return x, y
+
+
+@dataclass(frozen=True)
+class Visibility:
+    """Cells seen this frame, as flat indices into the full grid, with their cone confidence."""
+
+    window: Window
+    flat_index: IntArray  # (n,) row * width + col
+    cone: NDArray[np.float32]  # (n,) in [0, 1]
+    hit_flat_index: IntArray  # cells holding enough obstacle points this frame (seen, cone 0)
+
+
+def cone_weight(bearing_rad: FloatArray, hfov_rad: float) -> FloatArray:
+    """cos^2(theta / (FOV/2) * pi/2) inside the FOV, 0 outside."""
+    ratio = np.abs(bearing_rad) / (hfov_rad / 2.0)
+    return np.where(ratio <= 1.0, np.cos(np.minimum(ratio, 1.0) * (np.pi / 2.0)) ** 2, 0.0)
+
+
+def bin_ranges(
+    proj: ProjectedDepth, obstacle: NDArray[np.bool_], config: VisibilityConfig
+) -> tuple[FloatArray, float]:
+    """Visible horizontal range of each bearing bin, and the bin width in radians."""
+    n = config.n_bearing_bins
+    width = proj.hfov_rad / n
+    bins = _bin_of(proj.bearing_rad, proj.hfov_rad, n)
+    seen = np.zeros(n)
+    np.maximum.at(seen, bins, proj.range_xy_m)
+    if config.clear_invalid_to_max_range and proj.invalid_bearings_rad.size:
+        seen[_bin_of(proj.invalid_bearings_rad, proj.hfov_rad, n)] = proj.max_range_m
+    blocked = np.full(n, np.inf)
+    np.minimum.at(blocked, bins[obstacle], proj.range_xy_m[obstacle])
+    return np.minimum(np.minimum(seen, blocked), proj.max_range_m), width
+
+
+def _bin_of(bearing_rad: FloatArray, hfov_rad: float, n: int) -> IntArray:
+    b = np.floor((bearing_rad + hfov_rad / 2.0) / (hfov_rad / n)).astype(np.int64)
+    return np.clip(b, 0, n - 1)
+
+
+def compute_visibility(
+    spec: GridSpec,
+    proj: ProjectedDepth,
+    obstacle: NDArray[np.bool_],
+    hit_flat_index: IntArray,
+    config: VisibilityConfig,
+) -> Visibility:
+    """Ray-cast the FOV over the window around the camera (see the module docstring)."""
+    window = Window.around(spec, proj.camera_x_m, proj.camera_y_m, proj.max_range_m)
+    ranges, _ = bin_ranges(proj, obstacle, config)
+    xs, ys = window.cell_centres(spec)
+    dx = xs[None, :] - proj.camera_x_m
+    dy = ys[:, None] - proj.camera_y_m
+    r = np.hypot(dx, dy)
+    bearing = (np.arctan2(dy, dx) - proj.camera_yaw_rad + np.pi) % (2.0 * np.pi) - np.pi
+    in_fov = np.abs(bearing) <= proj.hfov_rad / 2.0
+    bins = _bin_of(bearing, proj.hfov_rad, config.n_bearing_bins)
+    seen = in_fov & (r < ranges[bins] - config.range_margin_m)
+    rr, cc = np.nonzero(seen)
+    flat = (rr + window.row0) * spec.width_cells + (cc + window.col0)
+    cone = cone_weight(bearing[rr, cc], proj.hfov_rad).astype(np.float32)
+    cone[np.isin(flat, hit_flat_index)] = 0.0
+    return Visibility(window, flat.astype(np.int64), cone, hit_flat_index)
