@@ -34,9 +34,7 @@ def rpy_to_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> FloatArr
     return rot_z(yaw_rad) @ rot_y(pitch_rad) @ rot_x(roll_rad)
 
 
-def make_transform(
-    rotation: FloatArray, translation_m: FloatArray | tuple[float, float, float]
-) -> FloatArray:
+def make_transform(rotation: FloatArray, translation_m: FloatArray | tuple[float, float, float]) -> FloatArray:
     T = np.eye(4)
     T[:3, :3] = rotation
     T[:3, 3] = np.asarray(translation_m, dtype=np.float64)

@@ -1,0 +1,79 @@
+"""Velocity-level differential drive: distances, turns, limits and the rate check."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from finder.errors import ConfigError
+from finder.robot import DriveLimits
+from finder.types import Pose2D, VelocityCommand
+from twin.odometry import WheelGeometry
+from twin.robot import TurtleBot2, clip_command, ramp_toward, wheel_speeds_radps
+from twin.sim import SimConfig, Simulation
+
+from .helpers import make_robot
+
+
+def run(robot: TurtleBot2, command: VelocityCommand, duration_s: float) -> None:
+    robot.command_velocity(command)
+    for _ in range(round(duration_s / robot.control_period_s)):
+        robot.tick()
+
+
+def test_wheel_speeds_follow_the_kinematics() -> None:
+    left, right = wheel_speeds_radps(VelocityCommand(0.35, 1.0), WheelGeometry())
+    assert left == pytest.approx((0.35 - 0.115) / 0.035)
+    assert right == pytest.approx((0.35 + 0.115) / 0.035)
+
+
+def test_clip_and_ramp_hand_computed() -> None:
+    limits = DriveLimits()
+    assert clip_command(VelocityCommand(2.0, -10.0), limits) == VelocityCommand(0.7, -math.pi)
+    step = ramp_toward(VelocityCommand(0.0, 0.0), VelocityCommand(0.3, 1.0), limits, 0.1)
+    assert step.linear_mps == pytest.approx(0.05) and step.angular_radps == pytest.approx(0.2)
+    assert ramp_toward(VelocityCommand(0.29, 0.0), VelocityCommand(0.3, 0.0), limits, 0.1).linear_mps == 0.3
+
+
+def test_straight_line_distance(sim: Simulation) -> None:
+    robot = make_robot(sim)
+    run(robot, VelocityCommand(0.3, 0.0), 2.0)
+    run(robot, VelocityCommand(0.0, 0.0), 1.5)  # ramp down: the symmetric ramps keep the integral at 0.6 m
+    pose = robot.ground_truth_pose()
+    assert pose.x_m == pytest.approx(0.60, abs=0.03)
+    assert abs(pose.y_m) < 0.01 and abs(pose.yaw_rad) < math.radians(1.0)
+
+
+def test_quarter_turn_in_place(sim: Simulation) -> None:
+    robot = make_robot(sim)
+    run(robot, VelocityCommand(0.0, math.pi / 2 / 1.6), 1.6)
+    run(robot, VelocityCommand(0.0, 0.0), 1.0)
+    pose = robot.ground_truth_pose()
+    assert abs(math.degrees(pose.yaw_rad) - 90.0) < 3.0
+    assert math.hypot(pose.x_m, pose.y_m) < 0.01
+
+
+def test_limits_and_acceleration_hold_in_the_twin(sim: Simulation) -> None:
+    robot = make_robot(sim)
+    robot.command_velocity(VelocityCommand(5.0, 0.0))
+    robot.tick()
+    assert robot.applied_command.linear_mps == pytest.approx(0.05)  # 0.5 m/s^2 over 0.1 s
+    for _ in range(30):
+        robot.tick()
+    assert robot.applied_command.linear_mps == pytest.approx(0.7)
+    assert robot.odometry().linear_mps == pytest.approx(0.7, abs=0.02)
+
+
+def test_control_period_must_be_whole_physics_steps() -> None:
+    with pytest.raises(ConfigError, match="whole number"):
+        SimConfig(physics_hz=240.0, control_hz=7.0)
+    assert SimConfig(physics_hz=240.0, control_hz=3.0).substeps_per_control == 80
+
+
+def test_bumper_reports_wall_contact(sim: Simulation) -> None:
+    robot = make_robot(sim, start=Pose2D(0.0, 0.0, 0.0), room_m=2.0)  # wall 1 m ahead
+    run(robot, VelocityCommand(0.3, 0.0), 5.0)
+    assert robot.odometry().bumper_pressed
+    assert robot.contact_ticks > 0
+    assert robot.ground_truth_pose().x_m < 1.0 - 0.17

@@ -1,0 +1,184 @@
+"""A simulated Kinect v1: registered RGB-D with the sensor's range, noise and quantisation.
+
+Depth comes from the GL depth buffer, converted to z-depth in metres along the optical axis.
+Pixels outside the valid range (0.8-4.0 m, near mode 0.4-3.0 m) or without a return are set
+to 0.0 (``RgbdFrame`` convention). Noise, each switchable and seeded:
+- axial: Gaussian with sigma_z = 0.0012 + 0.0019 (z - 0.4)^2 m (Nguyen, Izadi, Lovell 2012;
+  the incidence-angle term is not modelled);
+- lateral: each pixel reads the depth of a neighbour displaced by N(0, 0.8 px) in u and v;
+- 11-bit disparity quantisation with the widely used Kinect v1 raw-disparity calibration
+  z = 1 / (3.3309495161 - 0.0030711016 * raw), which gives ~3 mm steps at 1 m and ~5 cm at 4 m.
+Depth is rendered in the RGB optical frame (the driver's "depth_registered" stream).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pybullet as pb
+from numpy.typing import NDArray
+
+from finder.errors import ConfigError
+from finder.geometry import FloatArray, invert_transform
+from finder.types import CameraIntrinsics, RgbdFrame
+from twin.sim import Simulation
+
+KINECT_HFOV_RAD = math.radians(57.0)
+KINECT_VFOV_RAD = math.radians(43.0)
+DISPARITY_A = 3.3309495161  # 1/m
+DISPARITY_B = -0.0030711016  # 1/m per raw unit
+DISPARITY_MAX_RAW = 2047  # 11 bits
+# OpenGL camera axes (x right, y up, z backward) from the optical frame (x right, y down, z forward).
+_GL_FROM_OPTICAL = np.diag([1.0, -1.0, -1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class KinectConfig:
+    width_px: int = 640
+    height_px: int = 480
+    hfov_rad: float = KINECT_HFOV_RAD
+    vfov_rad: float = KINECT_VFOV_RAD
+    near_mode: bool = False
+    axial_noise: bool = True
+    lateral_noise_px: float = 0.8  # 0 disables lateral jitter
+    quantize_disparity: bool = True
+    segmentation: bool = True
+    clip_near_m: float = 0.05  # GL clip planes, wider than the valid range
+    clip_far_m: float = 12.0
+
+    def __post_init__(self) -> None:
+        if self.width_px < 8 or self.height_px < 8:
+            raise ConfigError(f"Kinect image must be at least 8x8 px, got {self.width_px}x{self.height_px}")
+        if not 0.0 < self.clip_near_m < self.min_range_m < self.max_range_m < self.clip_far_m:
+            raise ConfigError("Kinect clip planes must enclose the valid depth range")
+
+    @property
+    def min_range_m(self) -> float:
+        return 0.4 if self.near_mode else 0.8
+
+    @property
+    def max_range_m(self) -> float:
+        return 3.0 if self.near_mode else 4.0
+
+    @property
+    def intrinsics(self) -> CameraIntrinsics:
+        return CameraIntrinsics.from_fov(self.width_px, self.height_px, self.hfov_rad, self.vfov_rad)
+
+    def noiseless(self) -> KinectConfig:
+        return replace(self, axial_noise=False, lateral_noise_px=0.0, quantize_disparity=False)
+
+
+@dataclass(frozen=True)
+class KinectCapture:
+    """A frame plus what only a simulator knows: per-pixel body and link ids (-1 = background)."""
+
+    frame: RgbdFrame
+    body_ids: NDArray[np.int32]
+    link_ids: NDArray[np.int32]
+    T_world_camera_true: FloatArray
+
+
+def axial_sigma_m(depth_m: NDArray[np.floating]) -> NDArray[np.float64]:
+    """Nguyen et al. (2012) axial noise standard deviation at z-depth ``depth_m``."""
+    z = np.asarray(depth_m, dtype=np.float64)
+    return 0.0012 + 0.0019 * (z - 0.4) ** 2
+
+
+def quantize_disparity(depth_m: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Round depth to the nearest 11-bit raw disparity level (0 stays 0)."""
+    out = np.zeros_like(depth_m)
+    valid = depth_m > 0.0
+    raw = np.clip(np.rint((1.0 / depth_m[valid] - DISPARITY_A) / DISPARITY_B), 0, DISPARITY_MAX_RAW - 1)
+    out[valid] = 1.0 / (DISPARITY_A + DISPARITY_B * raw)
+    return out
+
+
+class Kinect:
+    """Renders the Kinect's view from a given optical-frame pose."""
+
+    def __init__(self, sim: Simulation, config: KinectConfig, rng: np.random.Generator) -> None:
+        self.sim = sim
+        self.config = config
+        self.intrinsics = config.intrinsics
+        self._rng = rng
+        n, f = config.clip_near_m, config.clip_far_m
+        half_w = n * math.tan(config.hfov_rad / 2.0)
+        half_h = n * math.tan(config.vfov_rad / 2.0)
+        self._projection = pb.computeProjectionMatrix(-half_w, half_w, -half_h, half_h, n, f)
+        self._flags = (
+            pb.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX if config.segmentation else pb.ER_NO_SEGMENTATION_MASK
+        )
+        v, u = np.mgrid[0 : config.height_px, 0 : config.width_px]
+        self._u = u
+        self._v = v
+
+    def capture(
+        self, T_world_camera_true: FloatArray, stamp_s: float, T_world_camera_reported: FloatArray | None = None
+    ) -> KinectCapture:
+        """Render from the true optical pose; the frame carries ``T_world_camera_reported`` (default: the truth)."""
+        cfg = self.config
+        view = _GL_FROM_OPTICAL @ invert_transform(T_world_camera_true)
+        _, _, rgba, gl_depth, seg = pb.getCameraImage(
+            cfg.width_px,
+            cfg.height_px,
+            viewMatrix=tuple(view.T.reshape(-1)),
+            projectionMatrix=self._projection,
+            renderer=self.sim.renderer.pybullet_flag,
+            flags=self._flags,
+            shadow=0,
+            physicsClientId=self.sim.client_id,
+        )
+        rgb = np.ascontiguousarray(np.reshape(rgba, (cfg.height_px, cfg.width_px, 4))[:, :, :3], dtype=np.uint8)
+        depth = self._depth_from_buffer(np.reshape(gl_depth, (cfg.height_px, cfg.width_px)))
+        body_ids, link_ids = self._split_segmentation(seg)
+        reported = T_world_camera_true if T_world_camera_reported is None else T_world_camera_reported
+        frame = RgbdFrame(
+            stamp_s=stamp_s,
+            rgb=rgb,
+            depth_m=depth,
+            intrinsics=self.intrinsics,
+            T_world_camera=np.array(reported, dtype=np.float64),
+            min_range_m=cfg.min_range_m,
+            max_range_m=cfg.max_range_m,
+        )
+        return KinectCapture(frame, body_ids, link_ids, np.array(T_world_camera_true, dtype=np.float64))
+
+    def _depth_from_buffer(self, gl_depth: NDArray[np.floating]) -> NDArray[np.float32]:
+        cfg = self.config
+        n, f = cfg.clip_near_m, cfg.clip_far_m
+        d = np.asarray(gl_depth, dtype=np.float64)
+        z = f * n / (f - (f - n) * d)
+        z[d >= 1.0] = 0.0  # no surface hit within the far plane
+        if cfg.lateral_noise_px > 0.0:
+            z = self._lateral_jitter(z)
+        if cfg.axial_noise:
+            valid = z > 0.0
+            z[valid] += self._rng.standard_normal(int(valid.sum())) * axial_sigma_m(z[valid])
+        z32 = z.astype(np.float32)
+        z32[(z32 < cfg.min_range_m) | (z32 > cfg.max_range_m)] = 0.0
+        if cfg.quantize_disparity:
+            z32 = quantize_disparity(z32)
+            z32[(z32 < cfg.min_range_m) | (z32 > cfg.max_range_m)] = 0.0
+        return z32
+
+    def _lateral_jitter(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        cfg = self.config
+        shape = z.shape
+        du = np.rint(self._rng.standard_normal(shape) * cfg.lateral_noise_px).astype(np.int64)
+        dv = np.rint(self._rng.standard_normal(shape) * cfg.lateral_noise_px).astype(np.int64)
+        uu = np.clip(self._u + du, 0, cfg.width_px - 1)
+        vv = np.clip(self._v + dv, 0, cfg.height_px - 1)
+        return z[vv, uu]
+
+    def _split_segmentation(self, seg: object) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+        cfg = self.config
+        if not cfg.segmentation:
+            empty = np.full((cfg.height_px, cfg.width_px), -1, dtype=np.int32)
+            return empty, empty.copy()
+        s = np.reshape(np.asarray(seg, dtype=np.int64), (cfg.height_px, cfg.width_px))
+        background = s < 0
+        body = np.where(background, -1, s & ((1 << 24) - 1)).astype(np.int32)
+        link = np.where(background, -1, (s >> 24) - 1).astype(np.int32)
+        return body, link

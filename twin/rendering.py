@@ -1,0 +1,48 @@
+"""Off-screen renderer selection: the EGL plugin when it loads (Mesa here), else TinyRenderer."""
+
+from __future__ import annotations
+
+import importlib.util
+from dataclasses import dataclass
+from typing import Literal
+
+import pybullet as pb
+
+from finder.errors import ConfigError
+
+RendererChoice = Literal["auto", "egl", "tiny"]
+
+
+@dataclass(frozen=True)
+class Renderer:
+    """The renderer a simulation uses, as chosen and reported."""
+
+    name: Literal["egl", "tiny"]
+    pybullet_flag: int
+    plugin_id: int  # -1 when no plugin is loaded
+    reason: str
+
+    def unload(self, client_id: int) -> None:
+        if self.plugin_id >= 0:
+            pb.unloadPlugin(self.plugin_id, physicsClientId=client_id)
+
+
+def _load_egl(client_id: int) -> int:
+    spec = importlib.util.find_spec("eglRenderer")
+    if spec is None or spec.origin is None:
+        return -1
+    return int(pb.loadPlugin(spec.origin, "_eglRendererPlugin", physicsClientId=client_id))
+
+
+def select_renderer(client_id: int, choice: RendererChoice = "auto") -> Renderer:
+    """Load the EGL plugin if asked or possible; fall back to TinyRenderer under ``auto``."""
+    if choice not in ("auto", "egl", "tiny"):
+        raise ConfigError(f"renderer must be 'auto', 'egl' or 'tiny', got {choice!r}")
+    if choice == "tiny":
+        return Renderer("tiny", pb.ER_TINY_RENDERER, -1, "TinyRenderer requested")
+    plugin_id = _load_egl(client_id)
+    if plugin_id >= 0:
+        return Renderer("egl", pb.ER_BULLET_HARDWARE_OPENGL, plugin_id, "EGL plugin loaded")
+    if choice == "egl":
+        raise ConfigError("the EGL renderer plugin did not load (no EGL/Mesa on this machine); use 'tiny'")
+    return Renderer("tiny", pb.ER_TINY_RENDERER, -1, "EGL plugin unavailable; using TinyRenderer")
