@@ -1,0 +1,96 @@
+"""Object masks from a detection box: refined by depth (the default) or by GrabCut.
+
+Depth refinement keeps the box pixels whose depth lies near the object's depth mode. The mode
+is taken over the central part of the box, where the object (not the wall behind a chair or the
+floor in front of a bed) is most likely to be.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from finder.errors import ConfigError
+from finder.perception.detector import BoxXyxy, box_mask
+
+
+@dataclass(frozen=True)
+class DepthMaskConfig:
+    """``bin_m``: histogram bin of the depth mode; ``band_m``: kept half-width around the mode;
+    ``centre_fraction``: side fraction of the central box region the mode is taken over;
+    ``min_valid_px``: fewer valid depth pixels than this and the plain box is returned."""
+
+    bin_m: float = 0.05
+    band_m: float = 0.25
+    centre_fraction: float = 0.5
+    min_valid_px: int = 10
+
+    def __post_init__(self) -> None:
+        if self.bin_m <= 0.0 or self.band_m <= 0.0:
+            raise ConfigError("DepthMaskConfig: bin_m and band_m must be > 0")
+        if not 0.0 < self.centre_fraction <= 1.0:
+            raise ConfigError("DepthMaskConfig: centre_fraction must be in (0, 1]")
+
+
+def _central(box: BoxXyxy, fraction: float) -> BoxXyxy:
+    u0, v0, u1, v1 = box
+    du = (u1 - u0) * (1.0 - fraction) / 2.0
+    dv = (v1 - v0) * (1.0 - fraction) / 2.0
+    cu0, cv0 = int(u0 + du), int(v0 + dv)
+    return (cu0, cv0, max(int(np.ceil(u1 - du)), cu0 + 1), max(int(np.ceil(v1 - dv)), cv0 + 1))
+
+
+def depth_mode_m(depths_m: NDArray[np.floating], bin_m: float) -> float:
+    """Centre of the most populated depth bin (ties -> the nearer bin)."""
+    d = np.asarray(depths_m, dtype=np.float64)
+    lo = float(d.min())
+    idx = np.floor((d - lo) / bin_m).astype(np.int64)
+    counts = np.bincount(idx)
+    best = int(np.argmax(counts))  # argmax returns the first (nearest) of equal counts
+    return float(np.median(d[idx == best]))
+
+
+def depth_refined_mask(
+    depth_m: NDArray[np.float32], box: BoxXyxy, config: DepthMaskConfig | None = None
+) -> NDArray[np.bool_]:
+    """Pixels inside ``box`` within ``band_m`` of the object's depth mode (0 depth = invalid)."""
+    cfg = config or DepthMaskConfig()
+    h, w = depth_m.shape
+    cu0, cv0, cu1, cv1 = _central(box, cfg.centre_fraction)
+    centre = depth_m[cv0:cv1, cu0:cu1]
+    valid = centre[np.isfinite(centre) & (centre > 0.0)]
+    if valid.size < cfg.min_valid_px:
+        return box_mask(box, h, w)
+    mode = depth_mode_m(valid, cfg.bin_m)
+    mask = np.zeros((h, w), dtype=bool)
+    u0, v0, u1, v1 = box
+    patch = depth_m[v0:v1, u0:u1]
+    with np.errstate(invalid="ignore"):
+        mask[v0:v1, u0:u1] = np.isfinite(patch) & (patch > 0.0) & (np.abs(patch - mode) <= cfg.band_m)
+    return mask
+
+
+def grabcut_mask(rgb: NDArray[np.uint8], box: BoxXyxy, iterations: int = 3, seed: int = 0) -> NDArray[np.bool_]:
+    """OpenCV GrabCut initialised with the box; falls back to the box if GrabCut finds nothing.
+
+    GrabCut's k-means draws from OpenCV's own generator, so it is re-seeded with ``seed`` first
+    (the same frame and box always give the same mask).
+    """
+    h, w = rgb.shape[:2]
+    u0, v0, u1, v1 = box
+    if u1 - u0 < 3 or v1 - v0 < 3:
+        return box_mask(box, h, w)
+    labels = np.zeros((h, w), dtype=np.uint8)
+    bgd = np.zeros((1, 65), dtype=np.float64)
+    fgd = np.zeros((1, 65), dtype=np.float64)
+    bgr = np.ascontiguousarray(rgb[:, :, ::-1])
+    cv2.setRNGSeed(seed)
+    try:
+        cv2.grabCut(bgr, labels, (u0, v0, u1 - u0, v1 - v0), bgd, fgd, iterations, cv2.GC_INIT_WITH_RECT)
+    except cv2.error:
+        return box_mask(box, h, w)
+    mask = (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
+    return mask if mask.any() else box_mask(box, h, w)

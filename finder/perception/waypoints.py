@@ -1,0 +1,96 @@
+"""Target waypoints (paper IV-A): the closest valid depth point of a detection's mask, in the world.
+
+The mask is eroded (its rim mixes object and background depths), each remaining pixel with a
+valid depth is back-projected with the pinhole model, and isolated points (fewer than
+``min_support_px`` neighbours within ``support_m`` in camera range) are dropped as depth noise.
+The waypoint is the pixel at a low percentile of the remaining camera ranges, lifted to the
+world with the frame's ``T_world_camera``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+from finder.errors import ConfigError
+from finder.geometry import FloatArray, transform_points
+from finder.types import Detection, RgbdFrame
+
+
+@dataclass(frozen=True)
+class WaypointConfig:
+    erosion_px: int = 2
+    closest_percentile: float = 2.0
+    support_m: float = 0.05
+    min_support_px: int = 5
+    min_valid_px: int = 10
+
+    def __post_init__(self) -> None:
+        if self.erosion_px < 0 or self.min_support_px < 1 or self.min_valid_px < 1:
+            raise ConfigError("WaypointConfig: erosion_px >= 0, min_support_px >= 1, min_valid_px >= 1")
+        if not 0.0 <= self.closest_percentile <= 100.0:
+            raise ConfigError("WaypointConfig.closest_percentile must be in [0, 100]")
+        if self.support_m <= 0.0:
+            raise ConfigError("WaypointConfig.support_m must be > 0")
+
+
+@dataclass(frozen=True)
+class TargetWaypoint:
+    """A detected target's closest surface point: world position, camera range, source pixel."""
+
+    label: str
+    score: float
+    point_world: FloatArray  # (3,)
+    range_m: float
+    pixel_uv: tuple[int, int]
+    stamp_s: float
+
+
+def _eroded(mask: NDArray[np.bool_], erosion_px: int, min_px: int) -> NDArray[np.bool_]:
+    if erosion_px == 0:
+        return mask
+    kernel = np.ones((2 * erosion_px + 1, 2 * erosion_px + 1), dtype=np.uint8)
+    eroded = cv2.erode(mask.astype(np.uint8), kernel).astype(bool)
+    return eroded if int(eroded.sum()) >= min_px else mask  # thin objects keep their full mask
+
+
+def supported(ranges_m: NDArray[np.float64], support_m: float, min_support: int) -> NDArray[np.bool_]:
+    """True where at least ``min_support`` values (itself included) lie within ``support_m``."""
+    order = np.argsort(ranges_m, kind="stable")
+    r = ranges_m[order]
+    count = np.searchsorted(r, r + support_m, side="right") - np.searchsorted(r, r - support_m, side="left")
+    keep = np.empty(r.size, dtype=bool)
+    keep[order] = count >= min_support
+    return keep
+
+
+def closest_point_waypoint(
+    frame: RgbdFrame, detection: Detection, config: WaypointConfig | None = None
+) -> TargetWaypoint | None:
+    """The detection's closest robust surface point, or ``None`` with too little valid depth."""
+    cfg = config or WaypointConfig()
+    depth = frame.depth_m
+    mask = np.asarray(detection.mask, dtype=bool)
+    if mask.shape != depth.shape:
+        raise ConfigError(f"detection mask shape {mask.shape} != depth shape {depth.shape}")
+    with np.errstate(invalid="ignore"):
+        valid = np.isfinite(depth) & (depth >= max(frame.min_range_m, 1e-6)) & (depth <= frame.max_range_m)
+    region = _eroded(mask, cfg.erosion_px, cfg.min_valid_px) & valid
+    v, u = np.nonzero(region)
+    if v.size < cfg.min_valid_px:
+        return None
+    pts = frame.intrinsics.backproject(u.astype(np.float64), v.astype(np.float64), depth[v, u].astype(np.float64))
+    ranges = np.linalg.norm(pts, axis=1)
+    keep = supported(ranges, cfg.support_m, min(cfg.min_support_px, v.size))
+    if not keep.any():
+        return None
+    idx = np.flatnonzero(keep)
+    target = np.percentile(ranges[idx], cfg.closest_percentile)
+    best = int(idx[np.argmin(np.abs(ranges[idx] - target))])
+    point = transform_points(np.asarray(frame.T_world_camera, dtype=np.float64), pts[best : best + 1])[0]
+    return TargetWaypoint(
+        detection.label, detection.score, point, float(ranges[best]), (int(u[best]), int(v[best])), frame.stamp_s
+    )
