@@ -16,6 +16,7 @@ from finder.errors import FinderError
 from finder.perception.embedding import TextEmbedder
 
 FloatArray32 = NDArray[np.float32]
+_BLOCK_COLUMNS = 2048
 
 
 class EmbeddingError(FinderError, ValueError):
@@ -71,6 +72,16 @@ def oto_scores(semantic: FloatArray32, W: FloatArray32) -> FloatArray32:
     """Eq. 5: (L x ...) semantic evidence and (L x K) W -> (K x ...) scores."""
     if semantic.shape[0] != W.shape[0]:
         raise EmbeddingError(f"semantic map has {semantic.shape[0]} labels but W has {W.shape[0]} rows")
-    if W.shape[0] == 0:
-        return np.zeros((W.shape[1], *semantic.shape[1:]), dtype=np.float32)
-    return np.tensordot(W.T, semantic, axes=(1, 0)).astype(np.float32, copy=False)
+    k = W.shape[1]
+    out = np.zeros((k, *semantic.shape[1:]), dtype=np.float32)
+    if W.shape[0] == 0 or k == 0:
+        return out
+    src = np.ascontiguousarray(semantic, dtype=np.float32).reshape(W.shape[0], -1)
+    dst = out.reshape(k, -1)
+    Wt = np.ascontiguousarray(W.T, dtype=np.float32)
+    # Column blocks keep each product below OpenBLAS's threading threshold: on a loaded 2-core
+    # machine its threads made K = 8 two orders of magnitude slower than K = 3.
+    for start in range(0, src.shape[1], _BLOCK_COLUMNS):
+        stop = start + _BLOCK_COLUMNS
+        dst[:, start:stop] = Wt @ src[:, start:stop]
+    return out

@@ -19,6 +19,7 @@ from scipy import ndimage
 
 from finder.errors import ConfigError
 from finder.mapping.grid import GridSpec, IntArray
+from finder.mapping.visibility import Window
 from finder.types import Pose2D
 
 BoolArray = NDArray[np.bool_]
@@ -88,9 +89,25 @@ def find_frontiers(
     unified: NDArray[np.float32],
     robot: Pose2D,
     config: FrontierConfig | None = None,
+    explored_window: Window | None = None,
 ) -> list[Frontier]:
-    """Frontiers sorted by value (highest first), ties broken by distance (nearest first)."""
+    """Frontiers sorted by value (highest first), ties broken by distance (nearest first).
+
+    ``explored_window`` (every known cell lies inside it) restricts the work to that window
+    plus a one-cell ring of unknown cells, which gives the same result as the whole map.
+    """
     cfg = config or FrontierConfig()
+    if explored_window is not None:
+        if explored_window.rows == 0 or explored_window.cols == 0:
+            return []
+        r0, c0 = max(0, explored_window.row0 - 1), max(0, explored_window.col0 - 1)
+        r1 = min(spec.height_cells, explored_window.row0 + explored_window.rows + 1)
+        c1 = min(spec.width_cells, explored_window.col0 + explored_window.cols + 1)
+        sub = spec.subgrid(r0, c0, r1 - r0, c1 - c0)
+        local = find_frontiers(
+            sub, free[r0:r1, c0:c1], unknown[r0:r1, c0:c1], unified[r0:r1, c0:c1], robot, cfg
+        )
+        return [_shift(f, r0, c0) for f in local]
     unknown = absorb_small_pockets(unknown, cfg.min_unknown_pocket_cells)
     cells = frontier_cells(free, unknown)
     labels, n = ndimage.label(cells, structure=_EIGHT)
@@ -112,6 +129,11 @@ def find_frontiers(
         found.append(Frontier(float(x), float(y), np.stack([rr, cc], axis=1), value, dist))
     found.sort(key=lambda f: (-f.value, f.distance_m))
     return found
+
+
+def _shift(f: Frontier, row0: int, col0: int) -> Frontier:
+    cells = f.cells_rc + np.array([row0, col0], dtype=np.int64)
+    return Frontier(f.x_m, f.y_m, cells, f.value, f.distance_m)
 
 
 def _value_near(

@@ -86,6 +86,16 @@ class GridSpec:
     def meters_to_cells(self, distance_m: float) -> float:
         return distance_m / self.resolution_m
 
+    def subgrid(self, row0: int, col0: int, rows: int, cols: int) -> GridSpec:
+        """The grid of the cells [row0, row0 + rows) x [col0, col0 + cols) of this one."""
+        return GridSpec(
+            self.origin_x_m + col0 * self.resolution_m,
+            self.origin_y_m + row0 * self.resolution_m,
+            self.resolution_m,
+            rows,
+            cols,
+        )
+
 
 @dataclass(frozen=True)
 class OccupancyGrid:

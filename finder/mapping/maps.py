@@ -133,8 +133,11 @@ class FinderMaps:
     def frontiers(self, robot_pose: Pose2D) -> list[Frontier]:
         """Frontiers sorted by unified value, each with its distance from ``robot_pose``."""
         occ = self.occupancy
+        win = occ.explored_window()
+        if win is None:
+            return []
         return find_frontiers(
-            self.spec, occ.free(), occ.unknown(), self.unified(), robot_pose, self.config.frontier
+            self.spec, occ.free(), occ.unknown(), self.unified(), robot_pose, self.config.frontier, win
         )
 
 

@@ -11,9 +11,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage
 
 from finder.errors import ConfigError
 from finder.mapping.grid import GridSpec, IntArray, OccupancyGrid
@@ -133,8 +133,8 @@ class OccupancyMap:
         if r <= 0:
             return occ
         yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
-        disk = (xx * xx + yy * yy) <= r * r
-        return np.asarray(ndimage.binary_dilation(occ, structure=disk))
+        disk = ((xx * xx + yy * yy) <= r * r).astype(np.uint8)
+        return cv2.dilate(occ.astype(np.uint8), disk).astype(bool)
 
     def navigable(self) -> BoolArray:
         """Known-free cells at least the robot radius from every known obstacle."""

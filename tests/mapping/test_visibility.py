@@ -1,0 +1,83 @@
+"""The FOV cone: cos^2 profile, symmetry, range and occlusion by depth."""
+
+import math
+
+import numpy as np
+import pytest
+
+from finder.mapping.grid import GridSpec
+from finder.mapping.occupancy import OccupancyMap
+from finder.mapping.projection import DepthProjector
+from finder.mapping.visibility import Visibility, VisibilityConfig, compute_visibility, cone_weight
+from finder.types import RgbdFrame
+
+from .scenes import KINECT_320, Box, camera_pose, frame, render, wall_x
+
+SPEC = GridSpec.centered(20.0, 20.0)
+HFOV = KINECT_320.hfov_rad
+
+
+def test_cone_profile_by_hand() -> None:
+    theta = np.array([0.0, HFOV / 4, -HFOV / 4, HFOV / 2, -HFOV / 2, HFOV / 2 + 0.01, math.pi])
+    # cos^2(0) = 1; cos^2(pi/4) = 0.5; cos^2(pi/2) = 0; outside the FOV 0.
+    np.testing.assert_allclose(cone_weight(theta, HFOV), [1.0, 0.5, 0.5, 0.0, 0.0, 0.0, 0.0], atol=1e-12)
+
+
+def _see(boxes: list[Box], stride: int = 1, yaw: float = 0.0, cfg: VisibilityConfig | None = None) -> Visibility:
+    occ = OccupancyMap(SPEC)
+    proj = DepthProjector(stride).project(frame(boxes, camera_pose(0.025, 0.025, yaw)))
+    obstacle, hits = occ.obstacle_hits(proj)
+    return compute_visibility(SPEC, proj, obstacle, hits, cfg or VisibilityConfig())
+
+
+def _cone_image(vis: Visibility) -> np.ndarray:
+    img = np.full(SPEC.height_cells * SPEC.width_cells, -1.0)
+    img[vis.flat_index] = vis.cone
+    return img.reshape(SPEC.shape)
+
+
+def test_cone_on_open_floor_is_symmetric_one_on_axis_and_bounded_by_range() -> None:
+    img = _cone_image(_see([]))
+    row, col = SPEC.world_to_cell(0.025, 0.025)
+    ahead = img[row, col + 1 : col + 60]
+    assert np.all(ahead > 0.999)  # cells on the optical axis
+    # Mirror symmetry about the axis (the camera sits on a cell centre, stride 1 is symmetric).
+    for d in range(1, 40):
+        np.testing.assert_allclose(img[row + d], img[row - d], atol=1e-5)
+    seen_r, seen_c = np.nonzero(img >= 0)
+    x, y = SPEC.cell_to_world(seen_r, seen_c)
+    assert np.hypot(x - 0.025, y - 0.025).max() < 4.0  # nothing beyond max range
+    assert np.all(x >= 0.025)  # nothing behind the camera
+    # Near the FOV edge the weight goes to 0: the widest seen bearing has a tiny weight.
+    assert img[img >= 0].min() < 0.01
+
+
+def test_nothing_behind_an_obstacle_is_seen_and_the_obstacle_has_zero_cone() -> None:
+    vis = _see([wall_x(2.025, -3.0, 3.0)])
+    img = _cone_image(vis)
+    row, _ = SPEC.world_to_cell(0.025, 0.025)
+    _, c_wall = SPEC.world_to_cell(2.025, 0.0)
+    assert np.all(img[:, c_wall + 1 :] < 0)  # behind the wall: never seen
+    assert np.all(img[row, c_wall - 30 : c_wall] > 0.99)  # in front, on the axis
+    assert row * SPEC.width_cells + c_wall in set(vis.hit_flat_index.tolist())
+    assert img[row, c_wall] <= 0.0  # the obstacle cell: seen as a hit, zero confidence
+
+
+def test_invalid_far_pixels_clear_to_max_range_only_when_configured() -> None:
+    # Returns stop at 1.5 m (e.g. a dark floor) although the sensor range is 4 m.
+    T = camera_pose(0.025, 0.025, 0.0)
+    depth, _ = render([], T, max_range_m=1.5)
+    f = RgbdFrame(0.0, np.zeros((240, 320, 3), np.uint8), depth, KINECT_320, T, 0.4, 4.0)
+
+    def farthest_seen(cfg: VisibilityConfig) -> float:
+        occ = OccupancyMap(SPEC)
+        proj = DepthProjector(2).project(f)
+        vis = compute_visibility(SPEC, proj, *occ.obstacle_hits(proj), cfg)
+        x, y = SPEC.cell_to_world(*np.divmod(vis.flat_index, SPEC.width_cells))
+        return float(np.hypot(x - 0.025, y - 0.025).max())
+
+    # 1.5 m is z-depth: at the FOV edge that is 1.5 / cos(28.5 deg) = 1.71 m away horizontally.
+    assert farthest_seen(VisibilityConfig()) < 1.5 / math.cos(HFOV / 2) + 0.01
+    assert farthest_seen(VisibilityConfig(clear_invalid_to_max_range=True)) > 3.9
+    with pytest.raises(ValueError, match="n_bearing_bins"):
+        VisibilityConfig(n_bearing_bins=0)
