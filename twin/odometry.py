@@ -25,8 +25,8 @@ class OdometryNoiseConfig:
 
     @classmethod
     def kobuki_like(cls) -> OdometryNoiseConfig:
-        """Drift of a few centimetres per metre and a few degrees per turn, as Kobukis show."""
-        return cls(wheel_radius_error_std=0.003, wheel_separation_error_std=0.01, encoder_noise_std=0.02)
+        """About 1 cm of drift per metre and under a degree per quarter turn (a Kobuki's wheel odometry)."""
+        return cls(wheel_radius_error_std=0.003, wheel_separation_error_std=0.004, encoder_noise_std=0.01)
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import importlib.util
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal
 
@@ -24,14 +28,34 @@ class Renderer:
 
     def unload(self, client_id: int) -> None:
         if self.plugin_id >= 0:
-            pb.unloadPlugin(self.plugin_id, physicsClientId=client_id)
+            with _quiet_native_output():
+                pb.unloadPlugin(self.plugin_id, physicsClientId=client_id)
+
+
+@contextmanager
+def _quiet_native_output() -> Iterator[None]:
+    """Silence what native code prints on the process's stdout/stderr (the EGL plugin's banner)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
 
 
 def _load_egl(client_id: int) -> int:
     spec = importlib.util.find_spec("eglRenderer")
     if spec is None or spec.origin is None:
         return -1
-    return int(pb.loadPlugin(spec.origin, "_eglRendererPlugin", physicsClientId=client_id))
+    with _quiet_native_output():
+        return int(pb.loadPlugin(spec.origin, "_eglRendererPlugin", physicsClientId=client_id))
 
 
 def select_renderer(client_id: int, choice: RendererChoice = "auto") -> Renderer:

@@ -127,7 +127,9 @@ def joint(
 def _standoffs(radius_m: float, length_m: float, z_m: float) -> str:
     """Four aluminium standoffs below a plate (visual and collision; their 10 g each are neglected)."""
     out = ""
-    for x, y in ((0.12, 0.08), (0.12, -0.08), (-0.055, 0.13), (-0.055, -0.13)):
+    # On a 0.155 m circle at +-55 and +-100 deg: outside the Kinect's 57 deg view and clear of its body.
+    for angle_deg in (55.0, -55.0, 100.0, -100.0):
+        x, y = 0.155 * math.cos(math.radians(angle_deg)), 0.155 * math.sin(math.radians(angle_deg))
         out += both(cyl(radius_m, length_m), (x, y, z_m), "standoff_silver")
     return out
 

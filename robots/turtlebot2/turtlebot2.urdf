@@ -136,39 +136,39 @@
       <geometry><cylinder radius="0.165" length="0.006"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.12 0.08 0.0052" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 0.126968567 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.12 0.08 0.0052" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 0.126968567 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.12 -0.08 0.0052" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 -0.126968567 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.12 -0.08 0.0052" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 -0.126968567 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.055 0.13 0.0052" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 0.152645202 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.055 0.13 0.0052" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 0.152645202 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.055 -0.13 0.0052" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 -0.152645202 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.055 -0.13 0.0052" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 -0.152645202 0.0052" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
     </collision>
   </link>
@@ -193,39 +193,39 @@
       <geometry><cylinder radius="0.165" length="0.006"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.12 0.08 -0.0284" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 0.126968567 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.12 0.08 -0.0284" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 0.126968567 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.12 -0.08 -0.0284" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 -0.126968567 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.12 -0.08 -0.0284" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 -0.126968567 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.055 0.13 -0.0284" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 0.152645202 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.055 0.13 -0.0284" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 0.152645202 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.055 -0.13 -0.0284" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 -0.152645202 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.055 -0.13 -0.0284" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 -0.152645202 -0.0284" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.0508"/></geometry>
     </collision>
   </link>
@@ -250,39 +250,39 @@
       <geometry><cylinder radius="0.165" length="0.006"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.12 0.08 -0.1046" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 0.126968567 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.12 0.08 -0.1046" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 0.126968567 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.12 -0.08 -0.1046" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 -0.126968567 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.12 -0.08 -0.1046" rpy="0 0 0"/>
+      <origin xyz="0.0889043476 -0.126968567 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.055 0.13 -0.1046" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 0.152645202 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.055 0.13 -0.1046" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 0.152645202 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.055 -0.13 -0.1046" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 -0.152645202 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.055 -0.13 -0.1046" rpy="0 0 0"/>
+      <origin xyz="-0.0269154675 -0.152645202 -0.1046" rpy="0 0 0"/>
       <geometry><cylinder radius="0.006" length="0.2032"/></geometry>
     </collision>
   </link>
