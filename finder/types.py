@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from finder.geometry import FloatArray, make_transform, rot_z, wrap_angle
 
@@ -74,7 +74,7 @@ class CameraIntrinsics:
     def vfov_rad(self) -> float:
         return 2.0 * math.atan((self.height_px / 2.0) / self.fy_px)
 
-    def backproject(self, u_px: FloatArray, v_px: FloatArray, depth_m: FloatArray) -> FloatArray:
+    def backproject(self, u_px: ArrayLike, v_px: ArrayLike, depth_m: ArrayLike) -> FloatArray:
         """Pixels (u right, v down) with z-depth -> (N, 3) points in the optical frame."""
         z = np.asarray(depth_m, dtype=np.float64)
         x = (np.asarray(u_px, dtype=np.float64) - self.cx_px) * z / self.fx_px
