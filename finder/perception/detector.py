@@ -41,11 +41,15 @@ def to_vocabulary(label: str) -> str | None:
 
 
 def clip_box(box: Sequence[float], width_px: int, height_px: int) -> BoxXyxy | None:
-    """Round a float box outward to whole pixels inside the image; ``None`` if it is empty."""
-    u0 = int(np.clip(np.floor(box[0]), 0, width_px))
-    v0 = int(np.clip(np.floor(box[1]), 0, height_px))
-    u1 = int(np.clip(np.ceil(box[2]), 0, width_px))
-    v1 = int(np.clip(np.ceil(box[3]), 0, height_px))
+    """Round a float box outward to whole pixels inside the image; ``None`` if it is empty.
+
+    Corners within 1e-3 px of an integer snap to it (float32 network outputs such as 60.000002).
+    """
+    eps = 1e-3
+    u0 = int(np.clip(np.floor(box[0] + eps), 0, width_px))
+    v0 = int(np.clip(np.floor(box[1] + eps), 0, height_px))
+    u1 = int(np.clip(np.ceil(box[2] - eps), 0, width_px))
+    v1 = int(np.clip(np.ceil(box[3] - eps), 0, height_px))
     if u1 <= u0 or v1 <= v0:
         return None
     return (u0, v0, u1, v1)

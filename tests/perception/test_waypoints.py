@@ -1,0 +1,94 @@
+"""Closest-point target waypoints (paper IV-A) and the instance tracker."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from finder.errors import ConfigError
+from finder.geometry import transform_points
+from finder.perception.tracking import TargetTracker, TrackerConfig
+from finder.perception.waypoints import TargetWaypoint, WaypointConfig, closest_point_waypoint, supported
+
+from .frames import camera_pose, detection, make_frame, sphere_depth
+
+CENTRE = (0.2, 0.1, 2.0)  # optical frame, metres
+RADIUS = 0.3
+
+
+def _true_closest_world(T: np.ndarray) -> np.ndarray:
+    c = np.array(CENTRE)
+    closest = c - RADIUS * c / np.linalg.norm(c)
+    return transform_points(T, closest[None, :])[0]
+
+
+def test_waypoint_is_the_true_closest_surface_point_in_a_noise_free_frame() -> None:
+    T = camera_pose(1.0, 2.0, 0.3, math.pi / 2)
+    depth = sphere_depth(CENTRE, RADIUS)
+    wp = closest_point_waypoint(make_frame(depth, T), detection("toilet", depth > 0))
+    assert wp is not None
+    assert np.linalg.norm(wp.point_world - _true_closest_world(T)) < 0.05
+    assert wp.range_m == pytest.approx(np.linalg.norm(CENTRE) - RADIUS, abs=0.02)
+    assert wp.label == "toilet" and wp.score == 0.9
+
+
+def test_isolated_near_outliers_and_noise_are_rejected() -> None:
+    T = camera_pose()
+    depth = sphere_depth(CENTRE, RADIUS)
+    mask = depth > 0
+    rng = np.random.default_rng(3)
+    noisy = np.where(mask, depth + rng.normal(0.0, 0.01, depth.shape), 0.0).astype(np.float32)
+    v, u = np.nonzero(mask)
+    picks = rng.choice(v.size, size=4, replace=False)
+    noisy[v[picks], u[picks]] = 0.6  # flying pixels well in front of the object
+    frame = make_frame(noisy, T)
+    wp = closest_point_waypoint(frame, detection("toilet", mask))
+    assert wp is not None and np.linalg.norm(wp.point_world - _true_closest_world(T)) < 0.05
+    naive = closest_point_waypoint(
+        frame, detection("toilet", mask), WaypointConfig(min_support_px=1, closest_percentile=0)
+    )
+    assert naive is not None and naive.range_m < 0.7  # without rejection the outlier wins
+
+
+def test_no_valid_depth_gives_no_waypoint_and_bad_mask_is_an_error() -> None:
+    depth = np.zeros((120, 160), dtype=np.float32)
+    mask = np.zeros((120, 160), dtype=bool)
+    mask[10:20, 10:20] = True
+    assert closest_point_waypoint(make_frame(depth), detection("tv", mask)) is None
+    with pytest.raises(ConfigError):
+        closest_point_waypoint(make_frame(depth), detection("tv", np.ones((5, 5), dtype=bool)))
+
+
+def test_supported_counts_neighbours_within_the_window() -> None:
+    r = np.array([1.0, 2.0, 2.01, 2.02, 5.0])
+    np.testing.assert_array_equal(supported(r, 0.05, 3), [False, True, True, True, False])
+
+
+def _wp(label: str, x: float, y: float, t: float, score: float = 0.8) -> TargetWaypoint:
+    return TargetWaypoint(label, score, np.array([x, y, 0.5]), 2.0, (0, 0), t)
+
+
+def test_tracker_merges_by_distance_and_smooths_the_goal() -> None:
+    tracker = TargetTracker(TrackerConfig(merge_distance_m=1.0, smoothing=0.5, min_observations=2))
+    first = tracker.update([_wp("tv", 1.0, 0.0, 0.0), _wp("tv", 5.0, 0.0, 0.0), _wp("bed", 1.2, 0.0, 0.0)])
+    assert [t.track_id for t in first] == [0, 1, 2] and not any(t.confirmed for t in first)
+    second = tracker.update([_wp("tv", 1.4, 0.0, 1.0, score=0.9)])
+    assert len(second) == 1 and second[0].track_id == 0
+    np.testing.assert_allclose(second[0].goal_world, [1.2, 0.0, 0.5])  # 0.5 * 1.0 + 0.5 * 1.4
+    assert second[0].confirmed and second[0].n_observations == 2 and second[0].best_score == 0.9
+    assert tracker.nearest("tv", 0.0, 0.0) is second[0]
+    assert tracker.nearest("bed", 0.0, 0.0) is None  # seen once: not confirmed
+    third = tracker.update([_wp("tv", 3.0, 0.0, 2.0)])  # 1.8 m from track 0, 2 m from track 1
+    assert third[0].track_id == 3
+    tracker.forget("tv")
+    assert [t.label for t in tracker.tracks()] == ["bed"]
+    assert tracker.update([_wp("tv", 1.0, 0.0, 3.0)])[0].track_id == 4  # ids are never reused
+
+
+def test_tracker_gives_each_track_at_most_one_waypoint_per_frame() -> None:
+    tracker = TargetTracker(TrackerConfig(merge_distance_m=1.0, smoothing=1.0, min_observations=1))
+    tracker.update([_wp("chair", 0.0, 0.0, 0.0)])
+    out = tracker.update([_wp("chair", 0.5, 0.0, 1.0), _wp("chair", 0.2, 0.0, 1.0)])
+    assert [(t.track_id, float(t.goal_world[0])) for t in out] == [(0, 0.2), (1, 0.5)]
