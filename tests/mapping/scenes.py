@@ -11,6 +11,7 @@ from finder.geometry import R_BODY_OPTICAL, make_transform, rot_z
 from finder.types import CameraIntrinsics, Detection, RgbdFrame
 
 KINECT_320 = CameraIntrinsics.from_fov(320, 240, math.radians(57.0), math.radians(43.0))
+KINECT_160 = CameraIntrinsics.from_fov(160, 120, math.radians(57.0), math.radians(43.0))
 
 
 @dataclass(frozen=True)
@@ -67,7 +68,16 @@ def frame(
 
 def detections(boxes: list[Box], T_world_camera: np.ndarray, intr: CameraIntrinsics = KINECT_320) -> list[Detection]:
     """One perfect detection per visible non-wall box, its mask the pixels that see it."""
-    depth, hit = render(boxes, T_world_camera, intr)
+    return observe(boxes, T_world_camera, intr)[1]
+
+
+def observe(
+    boxes: list[Box], T_world_camera: np.ndarray, intr: CameraIntrinsics = KINECT_320, max_range_m: float = 4.0
+) -> tuple[RgbdFrame, list[Detection]]:
+    """A frame and its perfect detections from a single render."""
+    depth, hit = render(boxes, T_world_camera, intr, max_range_m)
+    rgb = np.zeros((intr.height_px, intr.width_px, 3), dtype=np.uint8)
+    f = RgbdFrame(0.0, rgb, depth, intr, T_world_camera, 0.4, max_range_m)
     out = []
     for i, b in enumerate(boxes):
         mask = (hit == i) & (depth > 0)
@@ -75,7 +85,7 @@ def detections(boxes: list[Box], T_world_camera: np.ndarray, intr: CameraIntrins
             vv, uu = np.nonzero(mask)
             box = (int(uu.min()), int(vv.min()), int(uu.max()) + 1, int(vv.max()) + 1)
             out.append(Detection(b.label, 0.9, box, mask))
-    return out
+    return f, out
 
 
 def wall_x(x: float, y0: float, y1: float, t: float = 0.03) -> Box:
