@@ -43,10 +43,10 @@ def test_cosines_and_embedder_errors() -> None:
 def test_channels_differing_by_a_constant_contribute_equally() -> None:
     rng = np.random.default_rng(1)
     a = rng.random((4, 5)).astype(np.float32)
-    sto = np.stack([a, a + 5.0])
+    sto = np.stack([a, a + 5.0]).astype(np.float32)
     normed, _ = minmax_normalise(sto)
     np.testing.assert_allclose(normed[0], normed[1], atol=1e-6)
-    unified, _ = fuse(sto, sto * 0.5 - 2.0, np.ones(2, np.float32), FusionConfig())
+    unified, _ = fuse(sto, (sto * 0.5 - 2.0).astype(np.float32), np.ones(2, np.float32), FusionConfig())
     np.testing.assert_allclose(unified, 4.0 * normed[0], atol=1e-5)
 
 
