@@ -63,7 +63,7 @@ class CameraIntrinsics:
         return cls(width_px, height_px, fx, fy, width_px / 2.0 - 0.5, height_px / 2.0 - 0.5)
 
     @property
-    def K(self) -> FloatArray:  # noqa: N802 - the conventional name of the matrix
+    def K(self) -> FloatArray:
         return np.array([[self.fx_px, 0.0, self.cx_px], [0.0, self.fy_px, self.cy_px], [0.0, 0.0, 1.0]])
 
     @property
