@@ -1,0 +1,348 @@
+"""Finder's exploration planner (paper IV-D) over the Robot Protocol and injected parts.
+
+One :meth:`FinderAgent.step` is one decision step (``decision_hz``, 2-3 Hz): capture a frame,
+detect, score the scene, update the maps, track target waypoints, mark targets found, choose a
+goal (a tracked target's waypoint if any, else the best frontier), then run the local controller
+at the robot's control rate until the next decision. The episode starts with a 360 deg turn in
+place. A target is found when the robot is within ``found_distance_m`` of a target it has seen
+(its tracked waypoint, or a current detection); it then leaves the maps and the search list.
+Detections closer than ``min_waypoint_range_m`` do not update waypoints (VLFM). The agent sees
+only frames, odometry and detections, never simulator truth.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from finder.agent_frontiers import FrontierSelector
+from finder.agent_nav import GoalNavigator, NavPhase
+from finder.errors import ConfigError
+from finder.geometry import FloatArray
+from finder.mapping.frontiers import Frontier
+from finder.mapping.grid import OccupancyGrid
+from finder.mapping.maps import FinderMaps
+from finder.perception.detector import Detector
+from finder.perception.scene_scorer import SceneScorer
+from finder.perception.tracking import TargetTracker, TrackedTarget
+from finder.perception.waypoints import TargetWaypoint, WaypointConfig, closest_point_waypoint
+from finder.robot import Robot
+from finder.types import STOP, Detection, Pose2D, VelocityCommand
+
+XY = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    decision_hz: float = 2.5
+    look_around_rad: float = 2.0 * math.pi
+    look_around_radps: float = 1.0
+    found_distance_m: float = 1.0  # epsilon of IV-D
+    min_waypoint_range_m: float = 1.0
+    min_target_score: float = 0.5
+    near_confirmations: int = 2  # consecutive close sightings that count as found without a track
+    goal_change_m: float = 0.3  # a new goal this close to the old one does not restart navigation
+    max_decisions_per_goal: int = 75  # give up on a goal after this long (30 s at 2.5 Hz)
+    target_reject_radius_m: float = 0.5
+    waypoint: WaypointConfig = field(default_factory=WaypointConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("decision_hz", "look_around_radps", "found_distance_m", "goal_change_m"):
+            if not getattr(self, name) > 0.0:
+                raise ConfigError(f"AgentConfig.{name} must be positive")
+        if self.look_around_rad < 0.0 or self.min_waypoint_range_m < 0.0:
+            raise ConfigError("AgentConfig.look_around_rad and min_waypoint_range_m must be >= 0")
+        if self.near_confirmations < 1 or self.max_decisions_per_goal < 1:
+            raise ConfigError("AgentConfig.near_confirmations and max_decisions_per_goal must be >= 1")
+
+    def ticks_per_decision(self, control_period_s: float) -> int:
+        """Control ticks between decisions; the decision period must be a whole number of them."""
+        ratio = 1.0 / (self.decision_hz * control_period_s)
+        if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+            raise ConfigError(
+                f"decision period 1/{self.decision_hz} Hz is not a whole number of {control_period_s} s control ticks"
+            )
+        return round(ratio)
+
+
+class AgentPhase(enum.Enum):
+    LOOK_AROUND = "look_around"
+    TO_TARGET = "to_target"
+    TO_FRONTIER = "to_frontier"
+    DONE = "done"
+
+
+class StopReason(enum.Enum):
+    ALL_FOUND = "all_found"
+    NO_FRONTIER = "no_frontier"
+
+
+@dataclass(frozen=True)
+class Goal:
+    kind: AgentPhase  # TO_TARGET or TO_FRONTIER
+    xy_m: XY
+    label: str = ""  # the target's label for TO_TARGET
+
+
+@dataclass(frozen=True)
+class AgentStatus:
+    """What one decision step did (the agent's belief; the evaluator judges separately)."""
+
+    decision_index: int
+    phase: AgentPhase
+    goal: Goal | None
+    found_now: tuple[str, ...]
+    remaining: tuple[str, ...]
+    stop_reason: StopReason | None
+    n_frontiers: int
+
+    @property
+    def done(self) -> bool:
+        return self.phase is AgentPhase.DONE
+
+
+@dataclass(frozen=True)
+class FoundTarget:
+    label: str
+    stamp_s: float
+    robot_pose: Pose2D  # odometry pose when it was declared found
+
+
+def choose_target(tracks: Sequence[TrackedTarget], robot: Pose2D) -> TrackedTarget | None:
+    """The confirmed track nearest the robot (ties: lower track id)."""
+    confirmed = [t for t in tracks if t.confirmed]
+    return min(confirmed, key=lambda t: (_dist(t.goal_world, robot), t.track_id), default=None)
+
+
+def _dist(p: Sequence[float] | FloatArray, robot: Pose2D) -> float:
+    return math.hypot(float(p[0]) - robot.x_m, float(p[1]) - robot.y_m)
+
+
+class FinderAgent:
+    """The exploration planner; all parts are injected (see the module docstring)."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        detector: Detector,
+        scene_scorer: SceneScorer,
+        maps: FinderMaps,
+        navigator: GoalNavigator,
+        selector: FrontierSelector,
+        targets: Sequence[str],
+        config: AgentConfig | None = None,
+        tracker: TargetTracker | None = None,
+    ) -> None:
+        self.robot = robot
+        self.detector = detector
+        self.scene_scorer = scene_scorer
+        self.maps = maps
+        self.navigator = navigator
+        self.selector = selector
+        self.config = config or AgentConfig()
+        self.tracker = tracker or TargetTracker()
+        self.remaining: list[str] = list(dict.fromkeys(targets))
+        self.maps.set_targets(self.remaining)
+        self.found: list[FoundTarget] = []
+        self.frontiers: list[Frontier] = []
+        self._ticks = self.config.ticks_per_decision(robot.control_period_s)
+        self._phase = AgentPhase.LOOK_AROUND if self.config.look_around_rad > 0.0 else AgentPhase.TO_FRONTIER
+        self._turned_rad = 0.0
+        self._goal: Goal | None = None
+        self._goal_decisions = 0
+        self._rejected: list[tuple[str, XY]] = []
+        self._near_hits: dict[str, int] = {}
+        self._grid: OccupancyGrid | None = None
+        self._decisions = 0
+        self._stop: StopReason | None = None
+        self.last_detections: list[Detection] = []
+
+    @property
+    def phase(self) -> AgentPhase:
+        return self._phase
+
+    @property
+    def goal(self) -> Goal | None:
+        return self._goal
+
+    # -- one decision step --------------------------------------------------------------------
+    def step(self) -> AgentStatus:
+        if self._phase is AgentPhase.DONE:
+            return self._status(())
+        pose = self.robot.odometry().pose
+        self.last_detections, waypoints = self._perceive()
+        found_now = self._mark_found(pose, waypoints)
+        if not self.remaining:
+            return self._finish(StopReason.ALL_FOUND, found_now)
+        self._grid = self.maps.occupancy_grid()
+        if self._phase is AgentPhase.LOOK_AROUND:
+            self._look_around()
+            return self._status(found_now)
+        self._decide(pose)
+        if self._goal is None:
+            return self._finish(StopReason.NO_FRONTIER, found_now)
+        self._drive()
+        return self._status(found_now)
+
+    def _perceive(self) -> tuple[list[Detection], list[TargetWaypoint]]:
+        frame = self.robot.capture()
+        detections = self.detector.detect(frame)
+        scores = self.scene_scorer.score(frame, detections, self.remaining)
+        self.maps.update(frame, detections, scores)
+        waypoints = []
+        for det in detections:
+            if det.label in self.remaining and det.score >= self.config.min_target_score:
+                wp = closest_point_waypoint(frame, det, self.config.waypoint)
+                if wp is not None:
+                    waypoints.append(wp)
+        far = [w for w in waypoints if w.range_m >= self.config.min_waypoint_range_m and not self._is_rejected(w)]
+        self.tracker.update(far)
+        return detections, waypoints
+
+    def _is_rejected(self, w: TargetWaypoint) -> bool:
+        radius = self.config.target_reject_radius_m
+        return any(lab == w.label and _dist(xy, _pose(w)) <= radius for lab, xy in self._rejected)
+
+    def _mark_found(self, pose: Pose2D, waypoints: Sequence[TargetWaypoint]) -> tuple[str, ...]:
+        eps = self.config.found_distance_m
+        close_now = {w.label for w in waypoints if _dist(w.point_world, pose) <= eps}
+        for label in list(self._near_hits):
+            if label not in close_now:
+                self._near_hits.pop(label)
+        for label in close_now:
+            self._near_hits[label] = self._near_hits.get(label, 0) + 1
+        found: list[str] = []
+        for label in list(self.remaining):
+            track = self.tracker.nearest(label, pose.x_m, pose.y_m, confirmed_only=True)
+            by_track = track is not None and _dist(track.goal_world, pose) <= eps
+            by_sight = self._near_hits.get(label, 0) >= self.config.near_confirmations
+            if by_track or by_sight:
+                found.append(label)
+                self._declare_found(label, pose)
+        return tuple(found)
+
+    def _declare_found(self, label: str, pose: Pose2D) -> None:
+        self.remaining.remove(label)
+        self.maps.drop_target(label)
+        self.tracker.forget(label)
+        self._near_hits.pop(label, None)
+        self.found.append(FoundTarget(label, self.robot.now_s(), pose))
+        if self._goal is not None and self._goal.label == label:
+            self._clear_goal()
+
+    def _look_around(self) -> None:
+        start_yaw = self.robot.odometry().pose.yaw_rad
+        prev = start_yaw
+        for _ in range(self._ticks):
+            self.robot.command_velocity(VelocityCommand(0.0, self.config.look_around_radps))
+            self.robot.tick()
+            yaw = self.robot.odometry().pose.yaw_rad
+            self._turned_rad += abs(math.remainder(yaw - prev, 2.0 * math.pi))
+            prev = yaw
+        if self._turned_rad >= self.config.look_around_rad:
+            self.robot.command_velocity(STOP)
+            self._phase = AgentPhase.TO_FRONTIER
+
+    def _decide(self, pose: Pose2D) -> None:
+        tracks = [t for r in self.remaining for t in self.tracker.tracks(r) if not self._track_rejected(t)]
+        track = choose_target(tracks, pose)
+        self.frontiers = self.maps.frontiers(pose)
+        if track is not None:
+            self.selector.reset_current()
+            self._set_goal(Goal(AgentPhase.TO_TARGET, (float(track.goal_world[0]), float(track.goal_world[1])),
+                                track.label))
+            return
+        choice = self.selector.select(self.frontiers, pose)
+        if choice is None:
+            self._clear_goal()
+            return
+        self._set_goal(Goal(AgentPhase.TO_FRONTIER, (choice.frontier.x_m, choice.frontier.y_m)))
+
+    def _set_goal(self, goal: Goal) -> None:
+        old = self._goal
+        same = (
+            old is not None
+            and old.kind is goal.kind
+            and old.label == goal.label
+            and math.dist(old.xy_m, goal.xy_m) <= self.config.goal_change_m
+        )
+        self._phase = goal.kind
+        if same:
+            self._goal_decisions += 1
+            self._goal = Goal(goal.kind, old.xy_m, goal.label) if old is not None else goal
+        else:
+            self._goal = goal
+            self._goal_decisions = 0
+            self.navigator.set_goal(goal.xy_m)
+        if self._goal_decisions >= self.config.max_decisions_per_goal:
+            self._give_up("took too long")
+
+    def _drive(self) -> None:
+        assert self._grid is not None
+        for _ in range(self._ticks):
+            if self._goal is None:
+                self.robot.command_velocity(STOP)
+            else:
+                nav = self.navigator.step(self.robot.odometry(), self._grid, self.robot.now_s())
+                self.robot.command_velocity(nav.command)
+                if nav.phase is NavPhase.FAILED:
+                    self._give_up(nav.reason)
+                elif nav.phase is NavPhase.REACHED:
+                    self._reached()
+            self.robot.tick()
+
+    def _reached(self) -> None:
+        goal = self._goal
+        if goal is not None and goal.kind is AgentPhase.TO_FRONTIER:
+            self.selector.blacklist_point(goal.xy_m)  # it is still a frontier at the next decision otherwise
+        elif goal is not None:
+            self._reject_target(goal)
+        self._clear_goal()
+
+    def _give_up(self, reason: str) -> None:
+        goal = self._goal
+        if goal is None:
+            return
+        if goal.kind is AgentPhase.TO_FRONTIER:
+            self.selector.blacklist_point(goal.xy_m)
+        else:
+            self._reject_target(goal)
+        self._clear_goal()
+
+    def _reject_target(self, goal: Goal) -> None:
+        """A waypoint reached (yet not within epsilon) or unreachable is not followed again."""
+        self._rejected.append((goal.label, goal.xy_m))
+
+    def _track_rejected(self, track: TrackedTarget) -> bool:
+        radius = self.config.target_reject_radius_m
+        return any(lab == track.label and _dist(xy, _xy_pose(
+            (float(track.goal_world[0]), float(track.goal_world[1])))) <= radius for lab, xy in self._rejected)
+
+    def _clear_goal(self) -> None:
+        self._goal = None
+        self._goal_decisions = 0
+        self.navigator.clear_goal()
+
+    def _finish(self, reason: StopReason, found_now: tuple[str, ...]) -> AgentStatus:
+        self.robot.command_velocity(STOP)
+        self._phase = AgentPhase.DONE
+        self._stop = reason
+        self._clear_goal()
+        return self._status(found_now)
+
+    def _status(self, found_now: tuple[str, ...]) -> AgentStatus:
+        self._decisions += 1
+        return AgentStatus(
+            self._decisions - 1, self._phase, self._goal, found_now, tuple(self.remaining), self._stop,
+            len(self.frontiers),
+        )  # fmt: skip
+
+
+def _pose(w: TargetWaypoint) -> Pose2D:
+    return Pose2D(float(w.point_world[0]), float(w.point_world[1]), 0.0)
+
+
+def _xy_pose(xy: XY) -> Pose2D:
+    return Pose2D(xy[0], xy[1], 0.0)

@@ -1,0 +1,150 @@
+"""Frontier selection (paper IV-D 1): an injected scorer, hysteresis and a blacklist of failed frontiers.
+
+A :class:`FrontierScorer` turns one frontier into a number (higher is better). Finder's scorer is
+the frontier's unified-map value; the nearest-frontier baseline scores by negative distance, so
+baselines are configurations of the same selector. The :class:`FrontierSelector` keeps the current
+frontier unless another one beats it by ``hysteresis_margin`` (in the scorer's units) and never
+returns a frontier whose midpoint lies within ``blacklist_radius_m`` of a blacklisted point.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+from finder.errors import ConfigError
+from finder.mapping.frontiers import Frontier
+from finder.types import Pose2D
+
+XY = tuple[float, float]
+
+
+@runtime_checkable
+class FrontierScorer(Protocol):
+    """Value of exploring ``frontier`` from ``robot`` (higher is better)."""
+
+    @property
+    def name(self) -> str: ...
+
+    def score(self, frontier: Frontier, robot: Pose2D) -> float: ...
+
+
+@dataclass(frozen=True)
+class UnifiedValueScorer:
+    """Finder: the frontier's unified score (Eq. 6), minus a small distance cost that breaks ties."""
+
+    distance_weight_per_m: float = 1e-3
+
+    @property
+    def name(self) -> str:
+        return "unified"
+
+    def score(self, frontier: Frontier, robot: Pose2D) -> float:
+        distance = math.hypot(frontier.x_m - robot.x_m, frontier.y_m - robot.y_m)
+        return float(frontier.value) - self.distance_weight_per_m * distance
+
+
+@dataclass(frozen=True)
+class NearestFrontierScorer:
+    """Baseline: the nearest frontier (Euclidean from the robot) wins."""
+
+    @property
+    def name(self) -> str:
+        return "nearest"
+
+    def score(self, frontier: Frontier, robot: Pose2D) -> float:
+        return -math.hypot(frontier.x_m - robot.x_m, frontier.y_m - robot.y_m)
+
+
+@dataclass(frozen=True)
+class FrontierSelectorConfig:
+    hysteresis_margin: float = 0.05  # a challenger must beat the current frontier by this much
+    match_radius_m: float = 0.6  # a frontier this close to the current goal is "the same" frontier
+    blacklist_radius_m: float = 0.5
+    min_distance_m: float = 0.0  # frontiers nearer than this (e.g. under the robot) are skipped
+
+    def __post_init__(self) -> None:
+        if self.hysteresis_margin < 0.0:
+            raise ConfigError("FrontierSelectorConfig.hysteresis_margin must be >= 0")
+        for name in ("match_radius_m", "blacklist_radius_m", "min_distance_m"):
+            if getattr(self, name) < 0.0:
+                raise ConfigError(f"FrontierSelectorConfig.{name} must be >= 0")
+
+
+@dataclass(frozen=True)
+class FrontierChoice:
+    frontier: Frontier
+    score: float
+    kept: bool  # True when hysteresis kept the previous frontier
+
+
+class FrontierSelector:
+    """Chooses the frontier to explore; remembers the current one and the blacklist."""
+
+    def __init__(self, scorer: FrontierScorer, config: FrontierSelectorConfig | None = None) -> None:
+        self.scorer = scorer
+        self.config = config or FrontierSelectorConfig()
+        self._current: XY | None = None
+        self._blacklist: list[XY] = []
+
+    @property
+    def current(self) -> XY | None:
+        return self._current
+
+    @property
+    def blacklist(self) -> tuple[XY, ...]:
+        return tuple(self._blacklist)
+
+    def reset_current(self) -> None:
+        self._current = None
+
+    def blacklist_point(self, xy: XY) -> None:
+        """Never choose a frontier near ``xy`` again (it failed to plan, or was reached in vain)."""
+        self._blacklist.append((float(xy[0]), float(xy[1])))
+        if self._current is not None and _near(self._current, xy, self.config.blacklist_radius_m):
+            self._current = None
+
+    def is_blacklisted(self, frontier: Frontier) -> bool:
+        return any(_near((frontier.x_m, frontier.y_m), b, self.config.blacklist_radius_m) for b in self._blacklist)
+
+    def candidates(self, frontiers: Sequence[Frontier], robot: Pose2D) -> list[tuple[float, Frontier]]:
+        """(score, frontier) of the admissible frontiers, best first (ties: nearer, then x, y)."""
+        out = [
+            (self.scorer.score(f, robot), f)
+            for f in frontiers
+            if not self.is_blacklisted(f) and _dist((f.x_m, f.y_m), robot) >= self.config.min_distance_m
+        ]
+        out.sort(key=lambda sf: (-sf[0], _dist((sf[1].x_m, sf[1].y_m), robot), sf[1].x_m, sf[1].y_m))
+        return out
+
+    def select(self, frontiers: Sequence[Frontier], robot: Pose2D) -> FrontierChoice | None:
+        """The frontier to head for now, or ``None`` when no admissible frontier remains."""
+        ranked = self.candidates(frontiers, robot)
+        if not ranked:
+            self._current = None
+            return None
+        best_score, best = ranked[0]
+        if self._current is not None:
+            same = [(s, f) for s, f in ranked if _near((f.x_m, f.y_m), self._current, self.config.match_radius_m)]
+            if same:
+                cur_score, cur = min(same, key=lambda sf: _dist((sf[1].x_m, sf[1].y_m), self._current_pose()))
+                if best_score <= cur_score + self.config.hysteresis_margin:
+                    self._current = (cur.x_m, cur.y_m)
+                    return FrontierChoice(cur, cur_score, kept=True)
+        self._current = (best.x_m, best.y_m)
+        return FrontierChoice(best, best_score, kept=False)
+
+    def _current_pose(self) -> Pose2D:
+        assert self._current is not None
+        return Pose2D(self._current[0], self._current[1], 0.0)
+
+
+def _dist(a: XY, robot: Pose2D | XY) -> float:
+    bx, by = (robot.x_m, robot.y_m) if isinstance(robot, Pose2D) else robot
+    return math.hypot(a[0] - bx, a[1] - by)
+
+
+def _near(a: XY, b: XY, radius_m: float) -> bool:
+    return math.hypot(a[0] - b[0], a[1] - b[1]) <= radius_m

@@ -1,0 +1,127 @@
+"""The agent's decision logic on a kinematic fake robot with stub maps and a scripted detector."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from finder.agent import AgentConfig, AgentPhase, FinderAgent, StopReason, choose_target
+from finder.agent_frontiers import FrontierSelector, NearestFrontierScorer, UnifiedValueScorer
+from finder.errors import ConfigError
+from finder.perception.tracking import TargetTracker
+from finder.perception.waypoints import TargetWaypoint
+from finder.types import Pose2D
+from tests.agent.fakes import KinematicRobot, RecordingNavigator, ScriptedDetector, StubMaps, ZeroScorer, frontier
+
+
+def make_agent(
+    frontiers: list, script=lambda i: (), wall_m: float = 3.0, look_rad: float = 0.0, unreachable=(), scorer=None,
+    targets=("tv",),
+) -> tuple[FinderAgent, KinematicRobot, StubMaps, RecordingNavigator]:  # type: ignore[no-untyped-def]
+    robot = KinematicRobot(wall_depth_m=wall_m)
+    maps = StubMaps(frontiers)
+    nav = RecordingNavigator(unreachable)
+    agent = FinderAgent(
+        robot, ScriptedDetector(script), ZeroScorer(), maps, nav,  # type: ignore[arg-type]
+        FrontierSelector(scorer or UnifiedValueScorer()), targets, AgentConfig(look_around_rad=look_rad),
+    )  # fmt: skip
+    return agent, robot, maps, nav
+
+
+def test_ticks_per_decision_checks_divisibility() -> None:
+    assert AgentConfig(decision_hz=2.5).ticks_per_decision(0.1) == 4
+    with pytest.raises(ConfigError):
+        AgentConfig(decision_hz=3.0).ticks_per_decision(0.1)
+
+
+def test_initial_look_around_turns_in_place_once() -> None:
+    agent, _robot, _, nav = make_agent([frontier(3.0, 0.0, 0.5)], look_rad=2 * math.pi)
+    phases = [agent.step().phase for _ in range(20)]
+    n_look = phases.count(AgentPhase.LOOK_AROUND)
+    # 2 pi at 1 rad/s = 6.3 s = 16 decisions of 0.4 s (the last one completes the turn)
+    assert n_look == 15 and phases[15] is AgentPhase.TO_FRONTIER
+    assert nav.goals[0] == (3.0, 0.0)
+
+
+def test_best_frontier_is_the_goal_without_targets() -> None:
+    agent, _, _, nav = make_agent([frontier(2.0, 2.0, 0.1), frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.0, 0.3)])
+    status = agent.step()
+    assert status.phase is AgentPhase.TO_FRONTIER and nav.goals == [(-3.0, 1.0)]
+    assert status.goal is not None and status.goal.xy_m == (-3.0, 1.0)
+
+
+def test_nearest_frontier_baseline_is_a_configuration() -> None:
+    agent, _, _, nav = make_agent(
+        [frontier(2.0, 2.0, 0.1), frontier(-3.0, 1.0, 0.7), frontier(1.0, 0.5, 0.0)], scorer=NearestFrontierScorer()
+    )
+    agent.step()
+    assert nav.goals == [(1.0, 0.5)]
+
+
+def test_a_failed_frontier_is_blacklisted_and_the_next_one_tried() -> None:
+    agent, _, _, nav = make_agent([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.0, 0.3)], unreachable=[(-3.0, 1.0)])
+    agent.step()
+    agent.step()
+    assert nav.goals == [(-3.0, 1.0), (4.0, 0.0)]
+    assert agent.selector.blacklist == ((-3.0, 1.0),)
+
+
+def test_no_frontier_and_no_target_stops() -> None:
+    agent, _, _, _ = make_agent([])
+    status = agent.step()
+    assert status.done and status.stop_reason is StopReason.NO_FRONTIER
+    assert agent.step().done
+
+
+def test_a_seen_target_becomes_the_goal_and_is_found_within_epsilon() -> None:
+    # The target is seen 3 m ahead in the first two frames only (confirmation), then approached.
+    agent, _robot, maps, _nav = make_agent([frontier(6.0, 0.0, 0.9)], script=lambda i: ("tv",) if i < 2 else ())
+    first = agent.step()
+    assert first.phase is AgentPhase.TO_FRONTIER  # one sighting is not yet a confirmed track
+    second = agent.step()
+    assert second.phase is AgentPhase.TO_TARGET and second.goal is not None and second.goal.label == "tv"
+    assert second.goal.xy_m[0] == pytest.approx(3.0, abs=0.3) and abs(second.goal.xy_m[1]) < 0.3
+    for _ in range(40):
+        status = agent.step()
+        if status.done:
+            break
+    assert status.done and status.stop_reason is StopReason.ALL_FOUND
+    assert maps.dropped == ["tv"] and agent.remaining == []
+    assert agent.found[0].label == "tv"
+    # found as soon as it came within epsilon = 1 m, i.e. about 2 m from the start
+    assert 1.9 <= agent.found[0].robot_pose.x_m <= 2.3
+
+
+def test_close_detections_do_not_make_waypoints_but_count_as_found() -> None:
+    agent, _, maps, _ = make_agent([frontier(-4.0, 0.0, 0.9)], wall_m=0.8, script=lambda i: ("tv",))
+    agent.step()
+    assert agent.tracker.tracks("tv") == []  # closer than 1 m: no waypoint update
+    status = agent.step()
+    assert status.found_now == ("tv",) and status.done and maps.dropped == ["tv"]
+
+
+def test_non_targets_and_low_scores_are_ignored() -> None:
+    agent, _, _, _ = make_agent([frontier(-4.0, 0.0, 0.9)], script=lambda i: ("chair",))
+    for _ in range(3):
+        status = agent.step()
+    assert status.phase is AgentPhase.TO_FRONTIER and agent.tracker.tracks() == []
+
+
+def test_one_target_found_leaves_the_others_in_the_list() -> None:
+    agent, _, maps, _ = make_agent([frontier(-4.0, 0.0, 0.9)], wall_m=0.8, script=lambda i: ("tv",),
+                                   targets=("tv", "bed"))  # fmt: skip
+    agent.step()
+    status = agent.step()
+    assert status.remaining == ("bed",) and not status.done and maps.targets == ("bed",)
+
+
+def test_choose_target_prefers_the_nearest_confirmed_track() -> None:
+    tracker = TargetTracker()
+    for x in (5.0, 2.0, 8.0):
+        for t in (0.0, 1.0):
+            tracker.update([TargetWaypoint("tv", 0.9, np.array([x, 0.0, 0.5]), x, (0, 0), t)])
+    tracker.update([TargetWaypoint("bed", 0.9, np.array([1.0, 0.0, 0.5]), 1.0, (0, 0), 0.0)])  # unconfirmed
+    best = choose_target(tracker.tracks(), Pose2D(0.0, 0.0, 0.0))
+    assert best is not None and best.label == "tv" and best.goal_world[0] == 2.0
