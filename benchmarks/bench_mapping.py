@@ -19,6 +19,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from finder.mapping.cooccurrence import oto_scores
+from finder.mapping.fusion import FusionConfig, fuse
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps
 from finder.mapping.projection import DepthProjector
@@ -113,7 +115,22 @@ def run(k: int, data: list[tuple[RgbdFrame, list[Detection]]]) -> dict[str, floa
     out["frontiers (incl. unified)"] = median_ms(lambda: maps.frontiers(pose), 20)
     out["inflated obstacles"] = median_ms(maps.occupancy.inflated_obstacles, 20)
     out["update + frontiers"] = out["update (total)"] + out["frontiers (incl. unified)"]
+    out.update(whole_map_explored(k))
     return out
+
+
+def whole_map_explored(k: int) -> dict[str, float]:
+    """Decision-time cost once all 400 x 400 cells are explored (random evidence and values)."""
+    rng = np.random.default_rng(0)
+    semantic = rng.random((N_LABELS, 400, 400)).astype(np.float32)
+    W = rng.uniform(-1.0, 1.0, (N_LABELS, k)).astype(np.float32)
+    sto = rng.random((k, 400, 400)).astype(np.float32)
+    weights = np.ones(k, dtype=np.float32)
+    oto = oto_scores(semantic, W)
+    return {
+        "whole map: OtO Eq.5": median_ms(lambda: oto_scores(semantic, W), 15),
+        "whole map: fusion Eq.6": median_ms(lambda: fuse(sto, oto, weights, FusionConfig()), 15),
+    }
 
 
 def main() -> None:

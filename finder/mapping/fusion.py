@@ -71,6 +71,7 @@ def fuse(
         if not use or maps.shape[0] == 0:
             continue
         normed, out = minmax_normalise(maps, extra)
-        total += np.tensordot(weights, normed, axes=(0, 0)).astype(np.float32)
+        for j in range(normed.shape[0]):  # K is small; a BLAS call here stalls on a busy machine
+            total += np.float32(weights[j]) * normed[j]
         outside += float(weights @ out)
     return total, outside
