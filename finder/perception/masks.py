@@ -73,24 +73,40 @@ def depth_refined_mask(
     return mask
 
 
-def grabcut_mask(rgb: NDArray[np.uint8], box: BoxXyxy, iterations: int = 3, seed: int = 0) -> NDArray[np.bool_]:
+def grabcut_mask(
+    rgb: NDArray[np.uint8], box: BoxXyxy, iterations: int = 3, seed: int = 0, max_side_px: int = 160
+) -> NDArray[np.bool_]:
     """OpenCV GrabCut initialised with the box; falls back to the box if GrabCut finds nothing.
 
-    GrabCut's k-means draws from OpenCV's own generator, so it is re-seeded with ``seed`` first
+    GrabCut runs on a crop of the box with a 10 % margin, shrunk so its longer side is at most
+    ``max_side_px`` (full-resolution GrabCut takes seconds), and the mask is scaled back up.
+    Its k-means draws from OpenCV's own generator, so that is re-seeded with ``seed`` first
     (the same frame and box always give the same mask).
     """
     h, w = rgb.shape[:2]
     u0, v0, u1, v1 = box
     if u1 - u0 < 3 or v1 - v0 < 3:
         return box_mask(box, h, w)
-    labels = np.zeros((h, w), dtype=np.uint8)
+    mu, mv = max((u1 - u0) // 10, 2), max((v1 - v0) // 10, 2)
+    cu0, cv0, cu1, cv1 = max(u0 - mu, 0), max(v0 - mv, 0), min(u1 + mu, w), min(v1 + mv, h)
+    scale = min(1.0, max_side_px / max(cu1 - cu0, cv1 - cv0))
+    crop = np.ascontiguousarray(rgb[cv0:cv1, cu0:cu1, ::-1])  # OpenCV wants BGR
+    small = cv2.resize(crop, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA) if scale < 1.0 else crop
+    sh, sw = small.shape[:2]
+    rect_u0, rect_v0 = int((u0 - cu0) * scale), int((v0 - cv0) * scale)
+    rect = (rect_u0, rect_v0, max(min(int((u1 - cu0) * scale), sw) - rect_u0, 1),
+            max(min(int((v1 - cv0) * scale), sh) - rect_v0, 1))  # fmt: skip
+    labels = np.zeros((sh, sw), dtype=np.uint8)
     bgd = np.zeros((1, 65), dtype=np.float64)
     fgd = np.zeros((1, 65), dtype=np.float64)
-    bgr = np.ascontiguousarray(rgb[:, :, ::-1])
     cv2.setRNGSeed(seed)
     try:
-        cv2.grabCut(bgr, labels, (u0, v0, u1 - u0, v1 - v0), bgd, fgd, iterations, cv2.GC_INIT_WITH_RECT)
+        cv2.grabCut(small, labels, rect, bgd, fgd, iterations, cv2.GC_INIT_WITH_RECT)
     except cv2.error:
         return box_mask(box, h, w)
-    mask = (labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)
+    fg = ((labels == cv2.GC_FGD) | (labels == cv2.GC_PR_FGD)).astype(np.uint8)
+    fg = cv2.resize(fg, (cu1 - cu0, cv1 - cv0), interpolation=cv2.INTER_NEAREST)
+    mask = np.zeros((h, w), dtype=bool)
+    mask[cv0:cv1, cu0:cu1] = fg.astype(bool)
+    mask &= box_mask(box, h, w)
     return mask if mask.any() else box_mask(box, h, w)

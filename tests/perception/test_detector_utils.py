@@ -78,3 +78,17 @@ def test_depth_refined_mask_drops_background_inside_box() -> None:
 def test_depth_refined_mask_without_depth_is_the_box() -> None:
     mask = depth_refined_mask(np.zeros((20, 20), dtype=np.float32), (2, 3, 8, 9))
     assert mask.sum() == 36 and mask[3:9, 2:8].all()
+
+
+def test_grabcut_separates_a_coloured_object_from_its_background_deterministically() -> None:
+    from finder.perception.masks import grabcut_mask
+
+    rgb = np.full((120, 160, 3), (200, 200, 200), dtype=np.uint8)
+    rgb[40:80, 60:100] = (20, 40, 200)  # a blue 40 x 40 block inside a 60 x 70 box
+    box = (50, 25, 110, 95)
+    mask = grabcut_mask(rgb, box)
+    block = np.zeros((120, 160), dtype=bool)
+    block[40:80, 60:100] = True
+    iou = (mask & block).sum() / (mask | block).sum()
+    assert iou > 0.9 and not mask[:, :50].any()  # never outside the box
+    np.testing.assert_array_equal(mask, grabcut_mask(rgb, box))
