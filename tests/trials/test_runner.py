@@ -1,0 +1,150 @@
+"""Runner: resume, failures, timeouts, torn result files, serial vs pool equivalence, progress bar."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import io
+from pathlib import Path
+
+import pytest
+
+from tests.trials.tasks import demo_run_fn
+from twin.trials.errors import BackendUnavailableError, ResultsFileError
+from twin.trials.execution import TrialTask
+from twin.trials.metrics import EpisodeMetrics
+from twin.trials.progress import ProgressBar, format_duration
+from twin.trials.results_io import ResultsWriter, read_results
+from twin.trials.runner import RunnerConfig, run_trials
+
+QUIET = RunnerConfig(show_progress=False, fsync=False)
+
+
+def make_tasks(n: int, payloads: dict[int, str] | None = None) -> list[TrialTask]:
+    payloads = payloads or {}
+    return [TrialTask(f"ep{i:03d}", m, seed=i, num_targets=3, payload=payloads.get(i))
+            for i in range(n) for m in ("finder", "vlfm")]
+
+
+def test_resume_skips_finished_pairs(tmp_path: Path) -> None:
+    calls: list[tuple[str, str]] = []
+
+    def counting(task: TrialTask) -> EpisodeMetrics:
+        calls.append(task.key)
+        return demo_run_fn(task)
+
+    path = tmp_path / "results.jsonl"
+    tasks = make_tasks(3)
+    first = run_trials(tasks[:4], counting, path, QUIET)
+    assert first.ran == 4 and first.skipped == 0
+    second = run_trials(tasks, counting, path, QUIET)
+    assert second.ran == 2 and second.skipped == 4
+    assert calls == [t.key for t in tasks]  # every pair ran exactly once
+    assert len(read_results(path)) == 6
+    third = run_trials(tasks, counting, path, QUIET)
+    assert third.ran == 0 and len(calls) == 6
+
+
+def test_raising_task_becomes_failed_row_and_batch_continues(tmp_path: Path) -> None:
+    path = tmp_path / "r.jsonl"
+    report = run_trials(make_tasks(3, {1: "raise"}), demo_run_fn, path, QUIET)
+    assert report.ran == 6 and report.failed == 2
+    failed = [r for r in report.rows if r.failed]
+    assert {r.episode_id for r in failed} == {"ep001"}
+    assert all("RuntimeError: boom in ep001" in (r.error or "") for r in failed)
+    assert not any(r.success for r in failed)
+    # retry_failed reruns only those pairs; the new (still failing) row supersedes the old one
+    again = run_trials(make_tasks(3, {1: "raise"}), demo_run_fn, path, dataclasses.replace(QUIET, retry_failed=True))
+    assert again.ran == 2 and len(again.rows) == 6
+
+
+def test_timing_out_task_becomes_failed_row(tmp_path: Path) -> None:
+    tasks = make_tasks(2, {0: "sleep"})[:3]
+    report = run_trials(tasks, demo_run_fn, tmp_path / "r.jsonl", dataclasses.replace(QUIET, timeout_s=0.2))
+    timed_out = [r for r in report.rows if r.failed]
+    assert len(timed_out) == 2 and all("EpisodeTimeoutError" in (r.error or "") for r in timed_out)
+    assert [r.episode_id for r in report.rows if not r.failed] == ["ep001"]
+
+
+def _comparable(rows: tuple[EpisodeMetrics, ...]) -> set[tuple[object, ...]]:
+    return {(r.episode_id, r.method, r.success, r.mspl, r.decision_steps, (r.error or "").split(":")[0])
+            for r in rows}
+
+
+def test_two_worker_pool_gives_the_same_rows_as_serial(tmp_path: Path) -> None:
+    tasks = make_tasks(4, {2: "raise", 3: "sleep"})
+    config = dataclasses.replace(QUIET, timeout_s=0.5)
+    serial = run_trials(tasks, demo_run_fn, tmp_path / "serial.jsonl", config)
+    pool_config = dataclasses.replace(config, backend="process", workers=2, hard_timeout_grace_s=20.0)
+    pooled = run_trials(tasks, demo_run_fn, tmp_path / "pool.jsonl", pool_config)
+    assert len(pooled.rows) == len(tasks) and pooled.failed == serial.failed == 4
+    assert _comparable(pooled.rows) == _comparable(serial.rows)
+
+
+def test_pool_watchdog_kills_a_hung_worker_and_finishes_the_rest(tmp_path: Path) -> None:
+    tasks = make_tasks(3, {0: "hang"})[:4]  # ep000 ignores SIGALRM: only the parent's hard timeout stops it
+    config = dataclasses.replace(QUIET, backend="process", workers=2, timeout_s=0.2, hard_timeout_grace_s=0.5)
+    report = run_trials(tasks, demo_run_fn, tmp_path / "r.jsonl", config)
+    assert len(report.rows) == 4
+    hung = [r for r in report.rows if r.failed]
+    assert {r.episode_id for r in hung} == {"ep000"} and all("hard timeout" in (r.error or "") for r in hung)
+
+
+def test_torn_last_line_is_tolerated_and_earlier_rows_kept(tmp_path: Path) -> None:
+    path = tmp_path / "r.jsonl"
+    tasks = make_tasks(2)
+    with ResultsWriter(path, fsync=False) as writer:
+        for task in tasks[:2]:
+            writer.write(demo_run_fn(task))
+    with path.open("ab") as fh:
+        fh.write(b'{"episode_id": "ep001", "meth')  # crash mid-write
+    assert [r.key for r in read_results(path)] == [t.key for t in tasks[:2]]
+    report = run_trials(tasks, demo_run_fn, path, QUIET)
+    assert report.ran == 2 and report.skipped == 2
+    assert len(read_results(path)) == 4 and path.read_bytes().endswith(b"}\n")
+
+
+def test_damage_before_the_last_line_is_an_error(tmp_path: Path) -> None:
+    path = tmp_path / "r.jsonl"
+    good = demo_run_fn(make_tasks(1)[0])
+    with ResultsWriter(path, fsync=False) as writer:
+        writer.write(good)
+    with path.open("ab") as fh:
+        fh.write(b"not json\n")
+    with ResultsWriter(path, fsync=False) as writer:  # the tail is trimmed, so this would be fine ...
+        writer.write(good)
+    with path.open("r+b") as fh:  # ... but corrupt a middle line by hand
+        data = fh.read()
+        fh.seek(0)
+        fh.write(b"garbage" + data[7:])
+    with pytest.raises(ResultsFileError, match="line 1"):
+        read_results(path)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is not None, reason="ray is installed")
+def test_ray_backend_without_ray_is_a_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(BackendUnavailableError, match="ray"):
+        run_trials(make_tasks(1), demo_run_fn, tmp_path / "r.jsonl", dataclasses.replace(QUIET, backend="ray"))
+
+
+class FakeTty(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bar_eta_on_tty_and_pipe() -> None:
+    now = [0.0]
+    tty = FakeTty()
+    bar = ProgressBar(4, stream=tty, clock=lambda: now[0], min_interval_s=0.0)
+    now[0] = 10.0
+    bar.update()
+    assert "1/4" in tty.getvalue() and "eta 0:30" in tty.getvalue() and tty.getvalue().startswith("\r")
+    now[0] = 20.0
+    bar.update(failed=1)
+    assert "1 failed" in bar.line()
+    pipe = io.StringIO()
+    log = ProgressBar(100, stream=pipe, clock=lambda: now[0])
+    for _ in range(100):
+        log.update()
+    assert pipe.getvalue().count("\n") == 10 and "\r" not in pipe.getvalue()
+    assert format_duration(3725) == "1:02:05" and format_duration(float("inf")) == "?"

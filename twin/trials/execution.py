@@ -1,0 +1,92 @@
+"""Running one task safely: a per-episode timeout and exceptions turned into failed rows.
+
+``execute`` is what every backend calls (in-process, in a pool worker, or in a Ray task), so the
+behaviour on errors is the same everywhere. The timeout uses ``SIGALRM`` where the task runs on a
+process's main thread (serial runs and pool workers on POSIX); the pool backend adds a hard watchdog
+in the parent for code that never returns to the interpreter.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+import traceback
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from types import FrameType
+from typing import Any
+
+from twin.trials.metrics import EpisodeMetrics
+
+
+@dataclass(frozen=True)
+class TrialTask:
+    """One (episode, method) to run. ``payload`` is whatever ``run_fn`` needs (e.g. a dataset ``Episode``);
+    it must be picklable for the process and Ray backends."""
+
+    episode_id: str
+    method: str
+    seed: int = 0
+    num_targets: int = 0
+    payload: Any = None
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return (self.episode_id, self.method)
+
+
+RunFn = Callable[[TrialTask], EpisodeMetrics]
+
+
+class EpisodeTimeoutError(Exception):
+    """Raised inside a task that ran longer than its per-episode timeout."""
+
+
+def _alarm_available() -> bool:
+    return hasattr(signal, "SIGALRM") and threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def _deadline(timeout_s: float | None) -> Iterator[None]:
+    if timeout_s is None or not _alarm_available():
+        yield
+        return
+
+    def _on_alarm(signum: int, frame: FrameType | None) -> None:
+        raise EpisodeTimeoutError(f"episode exceeded its timeout of {timeout_s:g} s")
+
+    previous = signal.signal(signal.SIGALRM, _on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, timeout_s)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def describe_error(exc: BaseException) -> str:
+    """``'TypeName: message'`` plus the innermost frame, short enough for one JSON field."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = f" (at {frames[-1].filename}:{frames[-1].lineno})" if frames else ""
+    return f"{type(exc).__name__}: {exc}{where}"
+
+
+def execute(run_fn: RunFn, task: TrialTask, timeout_s: float | None = None) -> EpisodeMetrics:
+    """``run_fn(task)``, or a failed row when it raises, times out or returns a row for another task."""
+    start = time.perf_counter()
+    try:
+        with _deadline(timeout_s):
+            row = run_fn(task)
+    except Exception as exc:  # an episode's failure must not stop the batch
+        return EpisodeMetrics.crashed(
+            task.episode_id, task.method, describe_error(exc), time.perf_counter() - start, task.num_targets
+        )
+    if not isinstance(row, EpisodeMetrics) or row.key != task.key:
+        got = row.key if isinstance(row, EpisodeMetrics) else type(row).__name__
+        return EpisodeMetrics.crashed(
+            task.episode_id, task.method, f"run_fn returned {got} for task {task.key}",
+            time.perf_counter() - start, task.num_targets,
+        )
+    return row

@@ -1,0 +1,111 @@
+"""The results file: one JSON object per line, one line per (episode, method), appended and fsync'd per row.
+
+A crash can only damage the LAST line (a partial write): readers skip it and the writer trims it
+before appending, so every complete earlier row survives. Damage anywhere else is reported as a
+``ResultsFileError`` naming the line, rather than silently dropping data.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable
+from pathlib import Path
+from typing import IO
+
+from twin.trials.errors import ResultsFileError
+from twin.trials.metrics import EpisodeMetrics
+
+
+def _parse(line: bytes, number: int, path: Path) -> EpisodeMetrics:
+    try:
+        return EpisodeMetrics.from_json_dict(json.loads(line))
+    except (ValueError, TypeError) as exc:
+        raise ResultsFileError(f"{path}: line {number} is not a valid results row ({exc})") from exc
+
+
+def read_results(path: Path | str) -> list[EpisodeMetrics]:
+    """Every complete row in file order; a missing file is empty; a damaged last line is ignored."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    lines = path.read_bytes().split(b"\n")
+    rows: list[EpisodeMetrics] = []
+    last = max((i for i, raw in enumerate(lines) if raw.strip()), default=-1)
+    for i, raw in enumerate(lines):
+        if not raw.strip():
+            continue
+        try:
+            rows.append(_parse(raw, i + 1, path))
+        except ResultsFileError:
+            if i == last:
+                break  # torn write of the final row: it is rerun on resume
+            raise
+    return rows
+
+
+def latest_rows(rows: Iterable[EpisodeMetrics]) -> list[EpisodeMetrics]:
+    """One row per (episode, method): the last one written (a retried episode supersedes its failure)."""
+    by_key: dict[tuple[str, str], EpisodeMetrics] = {}
+    for row in rows:
+        by_key.pop(row.key, None)
+        by_key[row.key] = row
+    return list(by_key.values())
+
+
+def _trim_torn_tail(path: Path) -> None:
+    """Cut a last line that is incomplete (no newline, or not parseable) so appends start on a clean line."""
+    if not path.exists():
+        return
+    data = path.read_bytes()
+    if not data:
+        return
+    body = data.rstrip(b"\n")
+    cut = body.rfind(b"\n") + 1  # start of the last non-empty line
+    tail = body[cut:]
+    try:
+        EpisodeMetrics.from_json_dict(json.loads(tail))
+        ok = True
+    except (ValueError, TypeError):
+        ok = False
+    keep = len(body) if ok else cut
+    if keep == len(data) - 1 and data.endswith(b"\n") and ok:
+        return
+    with path.open("r+b") as fh:
+        fh.truncate(keep)
+        if ok:
+            fh.seek(keep)
+            fh.write(b"\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+class ResultsWriter:
+    """Append-only writer; each ``write`` is one line, flushed and fsync'd before it returns."""
+
+    def __init__(self, path: Path | str, *, fsync: bool = True) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        _trim_torn_tail(self.path)
+        self._fsync = fsync
+        self._fh: IO[bytes] | None = self.path.open("ab")
+
+    def write(self, row: EpisodeMetrics) -> None:
+        if self._fh is None:
+            raise ValueError("ResultsWriter is closed")
+        line = json.dumps(row.to_json_dict(), allow_nan=False, sort_keys=True) + "\n"
+        self._fh.write(line.encode("utf-8"))
+        self._fh.flush()
+        if self._fsync:
+            os.fsync(self._fh.fileno())
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def __enter__(self) -> ResultsWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

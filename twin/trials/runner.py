@@ -1,0 +1,201 @@
+"""Batch runner: one episode per task over a serial, process-pool or Ray backend, resumable.
+
+Every finished row is appended to a JSON-lines results file (flushed and fsync'd) as soon as it
+arrives, so a killed batch loses at most the episodes in flight. A rerun with the same file skips
+the (episode_id, method) pairs already there. A task that raises or times out becomes a failed row
+(``error`` set) and the batch goes on.
+
+The pool uses the ``spawn`` (default) or ``forkserver`` start method: each worker is a fresh
+interpreter that creates its own resources (simulator clients, models) inside ``run_fn``; nothing is
+inherited from the parent. ``run_fn`` and task payloads must therefore be picklable (a module-level
+function or a ``functools.partial`` of one).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal, TextIO
+
+from finder.errors import ConfigError
+from twin.trials.errors import BackendUnavailableError
+from twin.trials.execution import RunFn, TrialTask, execute
+from twin.trials.metrics import EpisodeMetrics
+from twin.trials.progress import ProgressBar
+from twin.trials.results_io import ResultsWriter, latest_rows, read_results
+
+Backend = Literal["serial", "process", "ray"]
+
+
+@dataclass(frozen=True)
+class RunnerConfig:
+    backend: Backend = "serial"
+    workers: int = 2
+    timeout_s: float | None = None  # per episode; None = no limit
+    hard_timeout_grace_s: float = 10.0  # pool watchdog: a worker silent this long past the timeout is killed
+    start_method: Literal["spawn", "forkserver"] = "spawn"
+    retry_failed: bool = False  # rerun pairs whose stored row has an error (the new row supersedes it)
+    show_progress: bool = True
+    fsync: bool = True
+
+    def __post_init__(self) -> None:
+        if self.backend not in ("serial", "process", "ray"):
+            raise ConfigError(f"RunnerConfig.backend must be serial, process or ray, got {self.backend!r}")
+        if self.workers < 1:
+            raise ConfigError(f"RunnerConfig.workers must be >= 1, got {self.workers}")
+        if self.timeout_s is not None and not self.timeout_s > 0:
+            raise ConfigError(f"RunnerConfig.timeout_s must be > 0 or None, got {self.timeout_s}")
+        if self.start_method not in ("spawn", "forkserver"):
+            raise ConfigError(f"RunnerConfig.start_method must be spawn or forkserver, got {self.start_method!r}")
+
+
+@dataclass(frozen=True)
+class RunReport:
+    """What one ``run_trials`` call did; ``rows`` = every row in the file afterwards (latest per pair)."""
+
+    ran: int
+    skipped: int
+    failed: int
+    rows: tuple[EpisodeMetrics, ...] = field(repr=False)
+
+
+Sink = Callable[[EpisodeMetrics], None]
+
+
+def pending_tasks(
+    tasks: Sequence[TrialTask], existing: Iterable[EpisodeMetrics], retry_failed: bool
+) -> list[TrialTask]:
+    """Tasks without a stored row (or whose stored row failed, with ``retry_failed``)."""
+    keys = [t.key for t in tasks]
+    if len(set(keys)) != len(keys):
+        raise ConfigError("tasks contain duplicate (episode_id, method) pairs")
+    done = {r.key for r in latest_rows(existing) if not (retry_failed and r.failed)}
+    return [t for t in tasks if t.key not in done]
+
+
+def run_trials(
+    tasks: Sequence[TrialTask],
+    run_fn: RunFn,
+    results_path: Path | str,
+    config: RunnerConfig | None = None,
+    *,
+    stream: TextIO | None = None,
+) -> RunReport:
+    """Run every task not yet in ``results_path`` and append its row there."""
+    config = config or RunnerConfig()
+    existing = read_results(results_path)
+    todo = pending_tasks(tasks, existing, config.retry_failed)
+    bar = ProgressBar(len(todo), stream=stream, enabled=config.show_progress)
+    failed = 0
+    with ResultsWriter(results_path, fsync=config.fsync) as writer:
+
+        def sink(row: EpisodeMetrics) -> None:
+            nonlocal failed
+            writer.write(row)
+            failed += int(row.failed)
+            bar.update(failed=int(row.failed))
+
+        if config.backend == "serial":
+            _run_serial(todo, run_fn, config, sink)
+        elif config.backend == "process":
+            _run_pool(todo, run_fn, config, sink)
+        else:
+            _run_ray(todo, run_fn, config, sink)
+    bar.close()
+    rows = tuple(latest_rows(read_results(results_path)))
+    return RunReport(ran=len(todo), skipped=len(tasks) - len(todo), failed=failed, rows=rows)
+
+
+def _run_serial(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink) -> None:
+    for task in todo:
+        sink(execute(run_fn, task, config.timeout_s))
+
+
+def _kill_pool(pool: ProcessPoolExecutor) -> None:
+    # ProcessPoolExecutor cannot stop one busy worker; a hung one is terminated through its (private)
+    # process table, then the pool is discarded and a fresh one takes the remaining tasks.
+    processes: dict[Any, Any] = getattr(pool, "_processes", None) or {}
+    for process in list(processes.values()):
+        process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _run_pool(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink) -> None:
+    context = multiprocessing.get_context(config.start_method)
+    queue = list(reversed(todo))  # pop() from the end = original order
+    attempts: dict[tuple[str, str], int] = {}
+    hard_limit = None if config.timeout_s is None else config.timeout_s + config.hard_timeout_grace_s
+    while queue:
+        pool = ProcessPoolExecutor(max_workers=config.workers, mp_context=context)
+        running: dict[Future[EpisodeMetrics], tuple[TrialTask, float]] = {}
+        broken = False
+        clean = False
+        try:
+            while (queue or running) and not broken:
+                while queue and len(running) < config.workers:  # in-flight = workers: submit time ~ start time
+                    task = queue.pop()
+                    running[pool.submit(execute, run_fn, task, config.timeout_s)] = (task, time.monotonic())
+                done, _ = wait(running, timeout=0.5, return_when=FIRST_COMPLETED)
+                for future in done:
+                    task, _started = running.pop(future)
+                    try:
+                        sink(future.result())
+                    except BrokenProcessPool:
+                        broken = _requeue(task, attempts, queue, sink, "worker process died")
+                    except Exception as exc:  # e.g. an unpicklable result
+                        sink(EpisodeMetrics.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}"))
+                now = time.monotonic()
+                for future, (task, started) in list(running.items()):
+                    if hard_limit is not None and now - started > hard_limit:
+                        running.pop(future)
+                        sink(EpisodeMetrics.crashed(
+                            task.episode_id, task.method,
+                            f"EpisodeTimeoutError: worker unresponsive {now - started:.1f} s (hard timeout)",
+                            now - started, task.num_targets,
+                        ))
+                        broken = True
+            clean = True
+        finally:
+            queue.extend(task for task, _started in running.values())  # in flight in a broken pool: run again
+            if broken or not clean:
+                _kill_pool(pool)
+            else:
+                pool.shutdown(wait=True)
+
+
+def _requeue(
+    task: TrialTask, attempts: dict[tuple[str, str], int], queue: list[TrialTask], sink: Sink, reason: str
+) -> bool:
+    """A task whose worker died runs once more in a fresh pool; a second death records a failed row."""
+    attempts[task.key] = attempts.get(task.key, 0) + 1
+    if attempts[task.key] >= 2:
+        sink(EpisodeMetrics.crashed(task.episode_id, task.method, f"WorkerDied: {reason}", 0.0, task.num_targets))
+    else:
+        queue.append(task)
+    return True
+
+
+def _run_ray(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink) -> None:
+    try:
+        import ray  # type: ignore[import-not-found]
+    except ImportError as exc:
+        raise BackendUnavailableError(
+            "the 'ray' backend needs the ray package (pip install ray); use backend 'process' instead"
+        ) from exc
+    if not ray.is_initialized():
+        ray.init(num_cpus=config.workers, include_dashboard=False)
+    remote = ray.remote(execute)
+    pending = {remote.remote(run_fn, task, config.timeout_s): task for task in todo}
+    while pending:
+        ready, _ = ray.wait(list(pending), num_returns=1)
+        for ref in ready:
+            task = pending.pop(ref)
+            try:
+                sink(ray.get(ref))
+            except Exception as exc:  # a dead Ray worker
+                sink(EpisodeMetrics.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}"))
