@@ -46,6 +46,7 @@ class AgentConfig:
     goal_change_m: float = 0.3  # a new goal this close to the old one does not restart navigation
     max_decisions_per_goal: int = 75  # give up on a goal after this long (30 s at 2.5 Hz)
     target_reject_radius_m: float = 0.5
+    max_goal_retries: int = 5  # goals given up at decision time before the agent reports no frontier
     waypoint: WaypointConfig = field(default_factory=WaypointConfig)
 
     def __post_init__(self) -> None:
@@ -54,8 +55,8 @@ class AgentConfig:
                 raise ConfigError(f"AgentConfig.{name} must be positive")
         if self.look_around_rad < 0.0 or self.min_waypoint_range_m < 0.0:
             raise ConfigError("AgentConfig.look_around_rad and min_waypoint_range_m must be >= 0")
-        if self.near_confirmations < 1 or self.max_decisions_per_goal < 1:
-            raise ConfigError("AgentConfig.near_confirmations and max_decisions_per_goal must be >= 1")
+        if min(self.near_confirmations, self.max_decisions_per_goal, self.max_goal_retries) < 1:
+            raise ConfigError("AgentConfig.near_confirmations, max_decisions_per_goal, max_goal_retries must be >= 1")
 
     def ticks_per_decision(self, control_period_s: float) -> int:
         """Control ticks between decisions; the decision period must be a whole number of them."""
@@ -180,7 +181,10 @@ class FinderAgent:
         if self._phase is AgentPhase.LOOK_AROUND:
             self._look_around()
             return self._status(found_now)
-        self._decide(pose)
+        for _ in range(self.config.max_goal_retries):
+            self._decide(pose)
+            if self._goal is not None:
+                break
         if self._goal is None:
             return self._finish(StopReason.NO_FRONTIER, found_now)
         self._drive()

@@ -7,6 +7,7 @@ footprint), for the true path length and for the optimal length ``l`` of MSPL.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -212,8 +213,9 @@ def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTra
         )  # fmt: skip
         found, false_claims, found_at = [], [], []
         stop_reason, steps = "budget", 0
-        for steps in range(1, config.max_decision_steps + 1):
+        while steps < config.max_decision_steps:
             status = agent.step()
+            steps += 1
             for label in status.found_now:
                 pose = robot.capture_pose
                 d = min(float(footprint_distance_m(world.objects[i], pose.x_m, pose.y_m)) for i in reachable[label])
@@ -224,7 +226,7 @@ def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTra
                 break
         sim_time = sim.time_s
     path = robot.true_path
-    length = float(sum(a.distance_to(b) for a, b in zip(path, path[1:], strict=False)))
+    length = float(sum(a.distance_to(b) for a, b in itertools.pairwise(path)))
     success = len(found) == len(targets)
     progress = len(found) / len(targets)
     ratio = None if optimal is None or not math.isfinite(optimal) else optimal / max(length, optimal, 1e-9)

@@ -125,3 +125,12 @@ def test_choose_target_prefers_the_nearest_confirmed_track() -> None:
     tracker.update([TargetWaypoint("bed", 0.9, np.array([1.0, 0.0, 0.5]), 1.0, (0, 0), 0.0)])  # unconfirmed
     best = choose_target(tracker.tracks(), Pose2D(0.0, 0.0, 0.0))
     assert best is not None and best.label == "tv" and best.goal_world[0] == 2.0
+
+
+def test_a_goal_given_up_at_decision_time_falls_back_to_the_next_frontier() -> None:
+    agent, _, _, nav = make_agent([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.0, 0.3)])
+    agent.config = AgentConfig(look_around_rad=0.0, max_decisions_per_goal=2)
+    nav.speed_mps = 0.0  # never arrives
+    statuses = [agent.step() for _ in range(4)]
+    assert not any(s.done for s in statuses)
+    assert nav.goals[:2] == [(-3.0, 1.0), (4.0, 0.0)]
