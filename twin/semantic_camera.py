@@ -41,6 +41,7 @@ DEFAULT_CONFUSION: tuple[tuple[str, str, float], ...] = (
     ("backpack", "handbag", 0.08),
     ("garbage bin", "vase", 0.05),
 )
+InstanceKey = int | str  # the world builder names instances by string, the episode spawner by index
 DEFAULT_FALSE_POSITIVE_LABELS: tuple[str, ...] = ("chair", "tv", "plant", "bottle", "cup", "book", "lamp")
 
 
@@ -115,10 +116,10 @@ class SemanticCameraConfig:
 
 
 def instance_masks(
-    body_ids: NDArray[np.int32], body_to_object: Mapping[int, tuple[int, str]]
-) -> dict[int, tuple[str, NDArray[np.bool_]]]:
-    """instance id -> (category, visible mask); bodies of one instance are merged, unknown ids ignored."""
-    out: dict[int, tuple[str, NDArray[np.bool_]]] = {}
+    body_ids: NDArray[np.int32], body_to_object: Mapping[int, tuple[InstanceKey, str]]
+) -> dict[InstanceKey, tuple[str, NDArray[np.bool_]]]:
+    """instance -> (category, visible mask), in order of first body id; bodies of one instance merged."""
+    out: dict[InstanceKey, tuple[str, NDArray[np.bool_]]] = {}
     for body in np.unique(body_ids):
         if int(body) < 0 or int(body) not in body_to_object:
             continue
@@ -128,7 +129,7 @@ def instance_masks(
             out[instance] = (category, out[instance][1] | mask)
         else:
             out[instance] = (category, mask)
-    return dict(sorted(out.items()))
+    return out
 
 
 def _box_of(mask: NDArray[np.bool_]) -> tuple[int, int, int, int]:
@@ -142,7 +143,7 @@ class SemanticCamera:
 
     def __init__(
         self,
-        body_to_object: Mapping[int, tuple[int, str]],
+        body_to_object: Mapping[int, tuple[InstanceKey, str]],
         rng: np.random.Generator,
         config: SemanticCameraConfig | None = None,
     ) -> None:
@@ -154,7 +155,7 @@ class SemanticCamera:
         return self.detect(capture.frame, capture.body_ids)
 
     def detect(self, frame: RgbdFrame, body_ids: NDArray[np.int32]) -> list[Detection]:
-        """Detections of one frame: true positives in instance-id order, then any false positive."""
+        """Detections of one frame: true positives in body-id order, then any false positive."""
         if body_ids.shape != frame.depth_m.shape:
             raise ConfigError(f"body_ids shape {body_ids.shape} != depth shape {frame.depth_m.shape}")
         found: list[Detection] = []
