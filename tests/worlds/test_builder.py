@@ -1,0 +1,102 @@
+"""The PyBullet builder (DIRECT mode): bodies, id mapping, walls with doors, a rendered frame."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import pytest
+
+from twin.kinect import Kinect, KinectConfig
+from twin.sim import SimConfig, Simulation
+from twin.world_builder import BuilderConfig, spawn_world, wall_pieces
+from worlds.assets.cache import AssetCacheConfig, read_attribution
+from worlds.assets.catalog import DEFAULT_FURNITURE_DIR, load_catalog
+from worlds.generator import generate_world
+from worlds.model import Door, Wall, World
+
+pytestmark = pytest.mark.sim
+
+
+def _primitive_config(tmp_path: Path) -> BuilderConfig:
+    # An empty furniture folder: the path a machine without the Debian package takes.
+    return BuilderConfig("auto", AssetCacheConfig(tmp_path / "cache", tmp_path / "no-furniture"))
+
+
+def test_wall_pieces_leave_door_openings() -> None:
+    wall = Wall("w", (0.0, 0.0), (4.0, 0.0), 0.1)
+    door = Door("d", "w", 1.0, 0.0, 0.8, ("a", "b"), 2.05)
+    expected = [(-0.05, 0.6, 0.0, 2.5), (0.6, 1.4, 2.05, 2.5), (1.4, 4.05, 0.0, 2.5)]
+    assert np.allclose(wall_pieces(wall, [door]), expected)
+    assert wall_pieces(wall, []) == [(-0.05, 4.05, 0.0, 2.5)]
+
+
+def test_spawn_maps_bodies_to_instances_and_places_them(tmp_path: Path) -> None:
+    world = generate_world(2)
+    with Simulation(SimConfig(renderer="tiny")) as sim:
+        spawned = spawn_world(world, sim.client_id, _primitive_config(tmp_path))
+        assert spawned.real_asset_count == 0
+        assert len(spawned.objects_by_body) == len(world.objects)
+        assert len(spawned.floor_body_ids) == len(world.rooms)
+        assert set(spawned.objects_by_body.values()) == {(o.instance_id, o.category) for o in world.objects}
+        obj = next(o for o in world.objects if abs(math.remainder(o.pose.yaw_rad, math.pi / 2)) < 1e-6
+                   and o.support_id is None)
+        lo, hi = pb.getAABB(spawned.body_by_instance[obj.instance_id], -1, physicsClientId=sim.client_id)
+        w, d, h = obj.size_m
+        if abs(math.sin(obj.pose.yaw_rad)) > 0.5:
+            w, d = d, w
+        assert np.allclose(lo, [obj.pose.x_m - w / 2, obj.pose.y_m - d / 2, 0.0], atol=0.03)
+        assert np.allclose(hi, [obj.pose.x_m + w / 2, obj.pose.y_m + d / 2, h], atol=0.03)
+
+
+def _look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
+    z = (target - eye) / np.linalg.norm(target - eye)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
+    T[:3, 3] = eye
+    return T
+
+
+def _living_room_only(world: World) -> World:
+    room = next(r for r in world.rooms if r.room_type == "living room")
+    return replace(world, objects=world.objects_in(room.room_id))
+
+
+def _render_categories(world: World, config: BuilderConfig) -> tuple[set[str], float, int]:
+    room = next(r for r in world.rooms if r.room_type == "living room")
+    x0, y0, x1, y1 = room.bounds
+    with Simulation(SimConfig(renderer="tiny")) as sim:
+        spawned = spawn_world(world, sim.client_id, config)
+        kinect = Kinect(sim, KinectConfig(width_px=160, height_px=120).noiseless(), np.random.default_rng(0))
+        best: tuple[set[str], float] = (set(), 0.0)
+        for eye in ([x0 + 0.3, y0 + 0.3], [x1 - 0.3, y1 - 0.3], [x0 + 0.3, y1 - 0.3], [x1 - 0.3, y0 + 0.3]):
+            T = _look_at(np.array([*eye, 1.2]), np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.4]))
+            capture = kinect.capture(T, 0.0)
+            seen = {spawned.objects_by_body[int(b)][1] for b in np.unique(capture.body_ids)
+                    if int(b) in spawned.objects_by_body}
+            if len(seen) > len(best[0]):
+                best = (seen, float(capture.frame.rgb.std()))
+        return best[0], best[1], spawned.real_asset_count
+
+
+def test_rendered_furnished_room_shows_several_categories(tmp_path: Path) -> None:
+    seen, rgb_std, n_real = _render_categories(generate_world(5), _primitive_config(tmp_path))
+    assert n_real == 0
+    assert rgb_std > 10.0  # not a blank image
+    assert len(seen) >= 3 and {"sofa", "tv"} & seen
+
+
+@pytest.mark.skipif(not DEFAULT_FURNITURE_DIR.is_dir(), reason="sweethome3d-furniture not installed")
+def test_real_assets_render_and_are_credited(tmp_path: Path) -> None:
+    catalog = load_catalog("sh3d")
+    world = _living_room_only(generate_world(5, catalog=catalog))
+    config = BuilderConfig("sh3d", AssetCacheConfig(tmp_path / "cache"))
+    seen, rgb_std, n_real = _render_categories(world, config)
+    assert n_real > 0 and rgb_std > 10.0 and len(seen) >= 3
+    credits = read_attribution(tmp_path / "cache")
+    assert credits and all(e["creator"] and e["license"] for e in credits.values())

@@ -1,0 +1,239 @@
+"""Spawn a ``World`` into a PyBullet client: floors, walls with door openings, static objects.
+
+Each object is one static multi-body: a bounding-box collision shape on the base and one
+link per coloured part (PyBullet draws a mesh in a single colour). Visual shapes are created
+once per asset and shared by its instances. Real Sweet Home 3D assets come from the asset
+cache; any object whose asset is a primitive, unknown or unavailable gets the primitive of
+its category scaled to the object's size.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import pybullet as pb
+
+from worlds.assets.cache import AssetCache, AssetCacheConfig
+from worlds.assets.catalog import AssetCatalog, load_catalog
+from worlds.assets.convert import AssetConversionError
+from worlds.assets.primitives import primitive_parts
+from worlds.assets.spec import AssetSpec
+from worlds.model import Door, PlacedObject, Room, Wall, World
+
+Rgba = tuple[float, float, float, float]
+FLOOR_THICKNESS_M = 0.05
+FLOOR_RGBA: dict[str, Rgba] = {
+    "living room": (0.62, 0.47, 0.33, 1.0), "lounge": (0.58, 0.44, 0.32, 1.0), "study": (0.55, 0.45, 0.35, 1.0),
+    "bedroom": (0.70, 0.60, 0.48, 1.0), "dining room": (0.60, 0.50, 0.38, 1.0),
+    "kitchen": (0.80, 0.80, 0.78, 1.0), "bathroom": (0.85, 0.88, 0.90, 1.0), "hallway": (0.55, 0.52, 0.50, 1.0),
+}
+
+
+@dataclass(frozen=True)
+class BuilderConfig:
+    """``asset_source``: ``auto`` uses real models when the Debian package is installed."""
+
+    asset_source: Literal["auto", "primitive", "sh3d"] = "auto"
+    cache: AssetCacheConfig = field(default_factory=AssetCacheConfig)
+    wall_rgba: Rgba = (0.93, 0.91, 0.86, 1.0)
+    exterior_wall_rgba: Rgba = (0.85, 0.83, 0.80, 1.0)
+
+
+@dataclass(frozen=True)
+class SpawnedWorld:
+    """What the builder created. ``objects_by_body`` maps body id -> (instance id, category)."""
+
+    world: World
+    objects_by_body: dict[int, tuple[str, str]]
+    body_by_instance: dict[str, int]
+    floor_body_ids: tuple[int, ...]
+    wall_body_ids: tuple[int, ...]
+    real_asset_count: int
+
+
+_Visual = list[int]  # visual shape ids, each with its offset in the object frame
+
+
+class _Spawner:
+    def __init__(self, client_id: int, catalog: AssetCatalog, cache: AssetCache | None) -> None:
+        self.cid = client_id
+        self.catalog = catalog
+        self.cache = cache
+        self._visuals: dict[tuple[str, tuple[float, float, float]], tuple[_Visual, bool]] = {}
+
+    def _box_visual(self, half: tuple[float, float, float], rgba: Rgba,
+                    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
+        return int(pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=rgba, visualFramePosition=offset,
+                                        physicsClientId=self.cid))
+
+    def static_box(self, center: tuple[float, float, float], half: tuple[float, float, float], yaw: float,
+                   rgba: Rgba) -> int:
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=self.cid)
+        quat = pb.getQuaternionFromEuler((0.0, 0.0, yaw))
+        return int(pb.createMultiBody(0.0, col, self._box_visual(half, rgba), center, quat, physicsClientId=self.cid))
+
+    def _primitive_visual(self, category: str, size: tuple[float, float, float]) -> _Visual:
+        out: _Visual = []
+        w, d, h = size
+        for part in primitive_parts(category):
+            (fx, fy, fz), (sx, sy, sz) = part.center_frac, part.extent_frac
+            pos = ((fx - 0.5) * w, (fy - 0.5) * d, fz * h)
+            if part.shape == "box":
+                vis = self._box_visual((sx * w / 2, sy * d / 2, sz * h / 2), part.rgba, pos)
+            elif part.shape == "cylinder":
+                vis = int(pb.createVisualShape(pb.GEOM_CYLINDER, radius=min(sx * w, sy * d) / 2, length=sz * h,
+                                               rgbaColor=part.rgba, visualFramePosition=pos,
+                                               physicsClientId=self.cid))
+            else:
+                vis = int(pb.createVisualShape(pb.GEOM_SPHERE, radius=min(sx * w, sy * d, sz * h) / 2,
+                                               rgbaColor=part.rgba, visualFramePosition=pos,
+                                               physicsClientId=self.cid))
+            out.append(vis)
+        return out
+
+    def _real_visual(self, spec: AssetSpec, size: tuple[float, float, float]) -> _Visual | None:
+        if self.cache is None:
+            return None
+        try:
+            asset = self.cache.get(spec)
+        except AssetConversionError:
+            return None
+        scale = [s / a for s, a in zip(size, asset.size_m, strict=True)]
+        return [int(pb.createVisualShape(pb.GEOM_MESH, fileName=str(p.mesh_path), meshScale=scale,
+                                         rgbaColor=p.rgba, physicsClientId=self.cid))
+                for p in asset.parts]
+
+    def visual(self, obj: PlacedObject) -> tuple[_Visual, bool]:
+        key = (obj.asset_id, obj.size_m)
+        if key not in self._visuals:
+            spec = self.catalog.by_id(obj.asset_id)
+            real = self._real_visual(spec, obj.size_m) if spec and spec.source == "sh3d" else None
+            self._visuals[key] = (real, True) if real else (self._primitive_visual(obj.category, obj.size_m), False)
+        return self._visuals[key]
+
+    def spawn_object(self, obj: PlacedObject) -> tuple[int, bool]:
+        visual, real = self.visual(obj)
+        w, d, h = obj.size_m
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=(w / 2, d / 2, h / 2),
+                                      collisionFramePosition=(0.0, 0.0, h / 2), physicsClientId=self.cid)
+        n = len(visual) - 1  # the first part is the base's visual (a base without one shows its box)
+        body = pb.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=visual[0],
+            basePosition=(obj.pose.x_m, obj.pose.y_m, obj.pose.z_m),
+            baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, obj.pose.yaw_rad)),
+            linkMasses=[0.0] * n, linkCollisionShapeIndices=[-1] * n,
+            linkVisualShapeIndices=visual[1:], linkPositions=[(0.0, 0.0, 0.0)] * n,
+            linkOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n,
+            linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkParentIndices=[0] * n,
+            linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n,
+            physicsClientId=self.cid,
+        )
+        return int(body), real
+
+
+def wall_pieces(wall: Wall, doors: list[Door]) -> list[tuple[float, float, float, float]]:
+    """Boxes of a wall as (start along, end along, z bottom, z top): solid runs plus door lintels."""
+    x0, y0 = wall.start
+    length = wall.length_m
+    ext = wall.thickness_m / 2
+    cuts = []
+    for door in doors:
+        along = math.hypot(door.center_x_m - x0, door.center_y_m - y0)
+        cuts.append((along - door.width_m / 2, along + door.width_m / 2, door.height_m))
+    cuts.sort()
+    pieces = []
+    cursor = -ext
+    for lo, hi, top in cuts:
+        if lo > cursor:
+            pieces.append((cursor, lo, 0.0, wall.height_m))
+        if top < wall.height_m:
+            pieces.append((lo, hi, top, wall.height_m))
+        cursor = max(cursor, hi)
+    if length + ext > cursor:
+        pieces.append((cursor, length + ext, 0.0, wall.height_m))
+    return pieces
+
+
+def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[list[int], list[int]]:
+    floors = [_spawn_floor(sp, room) for room in world.rooms]
+    walls = []
+    for wall in world.walls:
+        doors = [d for d in world.doors if d.wall_id == wall.wall_id]
+        (x0, y0), (x1, y1) = wall.start, wall.end
+        yaw = math.atan2(y1 - y0, x1 - x0)
+        ux, uy = math.cos(yaw), math.sin(yaw)
+        rgba = cfg.exterior_wall_rgba if wall.exterior else cfg.wall_rgba
+        for a, b, z0, z1 in wall_pieces(wall, doors):
+            mid = (a + b) / 2
+            center = (x0 + ux * mid, y0 + uy * mid, (z0 + z1) / 2)
+            walls.append(sp.static_box(center, ((b - a) / 2, wall.thickness_m / 2, (z1 - z0) / 2), yaw, rgba))
+    return floors, walls
+
+
+def _spawn_floor(sp: _Spawner, room: Room) -> int:
+    """One box per room over its bounding box (L rooms: per rectangle of the L would be tighter)."""
+    x0, y0, x1, y1 = room.bounds
+    rgba = FLOOR_RGBA.get(room.room_type, (0.6, 0.6, 0.6, 1.0))
+    if len(room.polygon) == 4:
+        return sp.static_box(((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS_M / 2),
+                             ((x1 - x0) / 2, (y1 - y0) / 2, FLOOR_THICKNESS_M / 2), 0.0, rgba)
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    verts = [(x - cx, y - cy, FLOOR_THICKNESS_M / 2) for x, y in room.polygon]
+    vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts, indices=_prism_indices(len(room.polygon), room.polygon),
+                               rgbaColor=rgba, physicsClientId=sp.cid)
+    half = ((x1 - x0) / 2, (y1 - y0) / 2, FLOOR_THICKNESS_M / 2)
+    col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=sp.cid)
+    return int(pb.createMultiBody(0.0, col, vis, (cx, cy, -FLOOR_THICKNESS_M / 2), physicsClientId=sp.cid))
+
+
+def _prism_indices(n: int, polygon: tuple[tuple[float, float], ...]) -> list[int]:
+    """Top-face triangles of a rectilinear polygon by ear clipping (fan is wrong for L shapes)."""
+    idx = list(range(n))
+    tris: list[int] = []
+    while len(idx) > 3:
+        for k in range(len(idx)):
+            a, b, c = idx[k - 1], idx[k], idx[(k + 1) % len(idx)]
+            (ax, ay), (bx, by), (cx, cy) = polygon[a], polygon[b], polygon[c]
+            if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) <= 1e-12:
+                continue
+            if any(_in_tri(polygon[m], polygon[a], polygon[b], polygon[c]) for m in idx if m not in (a, b, c)):
+                continue
+            tris += [a, b, c]
+            idx.pop(k)
+            break
+        else:
+            break
+    return tris + idx[:3]
+
+
+def _in_tri(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]) -> bool:
+    def s(p1: tuple[float, float], p2: tuple[float, float], p3: tuple[float, float]) -> float:
+        return (p1[0] - p3[0]) * (p2[1] - p3[1]) - (p2[0] - p3[0]) * (p1[1] - p3[1])
+
+    d1, d2, d3 = s(p, a, b), s(p, b, c), s(p, c, a)
+    return not ((d1 < 0 or d2 < 0 or d3 < 0) and (d1 > 0 or d2 > 0 or d3 > 0))
+
+
+def spawn_world(world: World, client_id: int, config: BuilderConfig | None = None,
+                catalog: AssetCatalog | None = None) -> SpawnedWorld:
+    """Create every body of ``world`` in ``client_id`` (all static) and return the id mapping."""
+    cfg = config or BuilderConfig()
+    cat = catalog or load_catalog(cfg.asset_source, cfg.cache.furniture_dir)
+    cache = AssetCache(cfg.cache) if cat.has_real_assets else None
+    sp = _Spawner(client_id, cat, cache)
+    pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0, physicsClientId=client_id)
+    try:
+        floors, walls = _spawn_structure(sp, world, cfg)
+        by_body: dict[int, tuple[str, str]] = {}
+        by_instance: dict[str, int] = {}
+        n_real = 0
+        for obj in world.objects:
+            body, real = sp.spawn_object(obj)
+            by_body[body] = (obj.instance_id, obj.category)
+            by_instance[obj.instance_id] = body
+            n_real += int(real)
+    finally:
+        pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=client_id)
+    return SpawnedWorld(world, by_body, by_instance, tuple(floors), tuple(walls), n_real)
