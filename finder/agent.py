@@ -46,6 +46,8 @@ class AgentConfig:
     goal_change_m: float = 0.3  # a new goal this close to the old one does not restart navigation
     max_decisions_per_goal: int = 75  # give up on a goal after this long (30 s at 2.5 Hz)
     target_reject_radius_m: float = 0.5
+    backup_ticks: int = 8  # control ticks of reversing after a bumper contact
+    backup_mps: float = 0.1
     max_goal_retries: int = 5  # goals given up at decision time before the agent reports no frontier
     waypoint: WaypointConfig = field(default_factory=WaypointConfig)
 
@@ -159,6 +161,7 @@ class FinderAgent:
         self._decisions = 0
         self._stop: StopReason | None = None
         self.last_detections: list[Detection] = []
+        self._backup_ticks = 0
 
     @property
     def phase(self) -> AgentPhase:
@@ -286,10 +289,17 @@ class FinderAgent:
     def _drive(self) -> None:
         assert self._grid is not None
         for _ in range(self._ticks):
-            if self._goal is None:
+            odom = self.robot.odometry()
+            if odom.bumper_pressed and self._backup_ticks == 0:
+                self._backup_ticks = self.config.backup_ticks
+                self._give_up("bumper")
+            if self._backup_ticks > 0:
+                self._backup_ticks -= 1
+                self.robot.command_velocity(VelocityCommand(-self.config.backup_mps, 0.0))
+            elif self._goal is None:
                 self.robot.command_velocity(STOP)
             else:
-                nav = self.navigator.step(self.robot.odometry(), self._grid, self.robot.now_s())
+                nav = self.navigator.step(odom, self._grid, self.robot.now_s())
                 self.robot.command_velocity(nav.command)
                 if nav.phase is NavPhase.FAILED:
                     self._give_up(nav.reason)

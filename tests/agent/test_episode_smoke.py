@@ -1,0 +1,46 @@
+"""End-to-end smoke episode: a small house, two targets, a short budget, a 160x120 Kinect, TinyRenderer."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from twin.episode import EpisodeConfig, EpisodeResult, run_episode
+from twin.kinect import KinectConfig
+from worlds.floorplan import FloorPlanConfig
+from worlds.generator import GeneratorConfig
+
+pytestmark = pytest.mark.slow
+
+CONFIG = EpisodeConfig(
+    world_seed=1,
+    seed=0,
+    n_targets=2,
+    max_decision_steps=60,
+    kinect=KinectConfig(width_px=160, height_px=120),
+    renderer="tiny",
+    generator=GeneratorConfig(floor_plan=FloorPlanConfig(min_rooms=3, max_rooms=4, min_area_m2=40, max_area_m2=70)),
+)
+
+
+def _check(row: EpisodeResult) -> None:
+    assert len(row.targets) == 2 and len(set(row.targets)) == 2
+    assert set(row.found) <= set(row.targets) and set(row.false_claims) <= set(row.targets)
+    assert row.progress == len(row.found) / 2 and row.success == (len(row.found) == 2)
+    assert 1 <= row.decision_steps <= 60
+    assert row.stop_reason in ("all_found", "no_frontier", "budget")
+    assert row.sim_time_s == pytest.approx(row.decision_steps * 0.4, abs=0.41)
+    assert row.path_length_m > 0.0
+    assert row.optimal_length_m is not None and 0.0 < row.optimal_length_m < math.inf
+    assert row.mspl is not None and 0.0 <= row.mspl <= 1.0 and (row.mspl > 0.0) == row.success
+    assert row.ppl is not None and 0.0 <= row.ppl <= 1.0
+
+
+def test_smoke_episode_is_well_formed_and_deterministic() -> None:
+    first = run_episode(CONFIG)
+    _check(first)
+    second = run_episode(CONFIG)
+    same = dataclasses.replace(second, wall_time_s=first.wall_time_s)
+    assert same == first
