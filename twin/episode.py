@@ -211,7 +211,9 @@ def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTra
             robot, _GroundTruthDetector(robot, camera), CaptionSceneScorer(embedder), maps, PursuitNavigator(),  # type: ignore[arg-type]
             FrontierSelector(_scorer(config.frontier_scorer)), targets, config.agent,
         )  # fmt: skip
-        found, false_claims, found_at = [], [], []
+        found: list[str] = []
+        false_claims: list[str] = []
+        found_at: list[tuple[str, Pose2D]] = []
         stop_reason, steps = "budget", 0
         while steps < config.max_decision_steps:
             status = agent.step()
