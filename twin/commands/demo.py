@@ -1,102 +1,95 @@
-"""``finder demo``: the scripted drive of the robot foundation (until the Finder agent lands).
+"""``finder demo``: one Finder episode on a generated house with 3 targets, drawn to a PNG.
 
-Drives the TurtleBot2 around furniture-sized boxes in an empty room with Kinect noise and
-odometry drift on, and writes a picture: true vs odometry path from above, and the last RGB and
-depth frames.
+The picture: the house from above (walls, objects, targets highlighted), the robot's true path,
+where targets were declared found, the final frontiers, and the agent's unified score map.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
 import numpy as np
 
-from finder.types import Pose2D, VelocityCommand
-
-# (linear m/s, angular rad/s, seconds): a look-around, then a loop 0.9 m inside the walls.
-SIDE_S = 5.2 / 0.3
-SCRIPT: tuple[tuple[float, float, float], ...] = ((0.0, 1.0, 2 * math.pi),) + (
-    (0.3, 0.0, SIDE_S),
-    (0.0, 1.0, math.pi / 2),
-) * 4
-BOXES: tuple[tuple[float, float, float, float, tuple[float, float, float, float]], ...] = (
-    (1.2, 1.2, 0.9, 0.45, (0.55, 0.35, 0.2, 1.0)),  # x, y, width, height, colour
-    (-1.3, 0.8, 0.6, 0.8, (0.2, 0.45, 0.3, 1.0)),
-    (0.3, -1.3, 1.2, 0.5, (0.3, 0.3, 0.6, 1.0)),
-    (-0.8, -0.9, 0.4, 1.2, (0.7, 0.7, 0.2, 1.0)),
-)
-
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    parser = subparsers.add_parser("demo", help="drive the robot through a scripted path and write a picture")
+    parser = subparsers.add_parser("demo", help="run Finder for one episode on a generated house and draw it")
     parser.add_argument("--out", type=Path, default=Path("out/demo"), help="output directory")
-    parser.add_argument("--seed", type=int, default=0, help="seed of sensor and odometry noise")
+    parser.add_argument("--world-seed", type=int, default=4, help="seed of the generated house")
+    parser.add_argument("--seed", type=int, default=0, help="seed of start, targets and sensor noise")
+    parser.add_argument("--targets", type=int, default=3, help="number of targets")
+    parser.add_argument("--steps", type=int, default=500, help="decision-step budget")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from twin.kinect import KinectConfig
-    from twin.odometry import OdometryNoiseConfig
-    from twin.robot import TurtleBot2, TurtleBot2Config
-    from twin.scenery import add_box, add_empty_room
-    from twin.sim import Simulation
+    from twin.episode import EpisodeConfig, run_episode_traced
 
-    config = TurtleBot2Config(odometry_noise=OdometryNoiseConfig.kobuki_like(), kinect=KinectConfig())
-    with Simulation() as sim:
-        floor, _ = add_empty_room(sim, 7.0, 7.0)
-        for x, y, width, height, rgba in BOXES:
-            add_box(sim, (x, y, height / 2), (width / 2, width / 2, height / 2), rgba)
-        start = Pose2D(-2.6, -2.6, 0.0)
-        robot = TurtleBot2(sim, np.random.default_rng(args.seed), start, config, frozenset({floor}))
-        truth, odom = [start], [start]
-        for linear, angular, seconds in SCRIPT:
-            robot.command_velocity(VelocityCommand(linear, angular))
-            for _ in range(round(seconds / robot.control_period_s)):
-                robot.tick()
-                truth.append(robot.ground_truth_pose())
-                odom.append(robot.odometry().pose)
-        frame = robot.capture()
-        contacts = robot.contact_ticks
-        renderer = sim.renderer.name
+    config = EpisodeConfig(world_seed=args.world_seed, seed=args.seed, n_targets=args.targets,
+                           max_decision_steps=args.steps)  # fmt: skip
+    result, trace = run_episode_traced(config)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "demo.png"
-    _plot(path, truth, odom, frame.rgb, frame.depth_m, renderer)
-    drift = truth[-1].distance_to(odom[-1])
+    _plot(path, result, trace)
     print(
-        f"drove {len(truth) - 1} control ticks ({contacts} in contact); odometry drift {drift:.3f} m; "
-        f"renderer {renderer}; wrote {path}"
+        f"targets {', '.join(result.targets)}; found {len(result.found)}/{len(result.targets)} "
+        f"({', '.join(result.found) or 'none'}); success {result.success}; path {result.path_length_m:.1f} m, "
+        f"optimal {result.optimal_length_m:.1f} m, MSPL {result.mspl}; {result.decision_steps} decisions, "
+        f"{result.sim_time_s:.0f} s simulated in {result.wall_time_s:.1f} s; stop: {result.stop_reason}; wrote {path}"
     )
     return 0
 
 
-def _plot(
-    path: Path, truth: list[Pose2D], odom: list[Pose2D], rgb: np.ndarray, depth_m: np.ndarray, renderer: str
-) -> None:
+def _plot(path: Path, result: object, trace: object) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Rectangle
+    from matplotlib.patches import Polygon
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
+    from twin.episode import EpisodeResult, EpisodeTrace
+    from worlds.geometry2d import wall_corners
+    from worlds.occupancy import object_footprint
+
+    assert isinstance(result, EpisodeResult) and isinstance(trace, EpisodeTrace)
+    world = trace.world
+    fig, axes = plt.subplots(1, 2, figsize=(15, 7))
     ax = axes[0]
-    ax.add_patch(Rectangle((-3.5, -3.5), 7.0, 7.0, fill=False, lw=3, color="0.3"))
-    for x, y, width, _, rgba in BOXES:
-        ax.add_patch(Rectangle((x - width / 2, y - width / 2), width, width, color=rgba[:3]))
-    ax.plot([p.x_m for p in truth], [p.y_m for p in truth], "k-", label="true path")
-    ax.plot([p.x_m for p in odom], [p.y_m for p in odom], "r--", label="wheel odometry")
+    for wall in world.walls:
+        ax.add_patch(Polygon(wall_corners(wall), closed=True, color="0.35"))
+    for door in world.doors:
+        ax.plot(door.center_x_m, door.center_y_m, "s", color="white", ms=6, mec="0.6")
+    for obj in world.objects:
+        is_target = obj.category in result.targets
+        ax.add_patch(Polygon(object_footprint(obj), closed=True, alpha=0.9 if is_target else 0.35,
+                             color="tab:orange" if is_target else "tab:blue"))  # fmt: skip
+        if is_target:
+            ax.annotate(obj.category, (obj.pose.x_m, obj.pose.y_m), fontsize=7, ha="center")
+    xs = [p.x_m for p in trace.true_path]
+    ys = [p.y_m for p in trace.true_path]
+    ax.plot(xs, ys, "k-", lw=1.2, label="true path")
+    ax.plot(trace.start.x_m, trace.start.y_m, "go", ms=9, label="start")
+    for label, pose in trace.found_at:
+        ax.plot(pose.x_m, pose.y_m, "r*", ms=14)
+        ax.annotate(f"found {label}", (pose.x_m, pose.y_m), color="red", fontsize=8, xytext=(4, 4),
+                    textcoords="offset points")  # fmt: skip
+    for f in trace.agent.frontiers:
+        ax.plot(f.x_m, f.y_m, "m^", ms=6)
+    ax.plot([], [], "m^", label="frontiers (last decision)")
     ax.set_aspect("equal")
-    ax.set_title("TurtleBot2 scripted drive (top view, m)")
-    ax.legend(loc="lower right")
-    axes[1].imshow(rgb)
-    axes[1].set_title(f"Kinect RGB ({renderer})")
-    shown = axes[2].imshow(np.where(depth_m > 0, depth_m, np.nan), cmap="viridis")
-    axes[2].set_title("Kinect depth (m), invalid blank")
-    fig.colorbar(shown, ax=axes[2], fraction=0.04)
-    for a in axes[1:]:
-        a.axis("off")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"Finder, world {result.world_seed}: found {len(result.found)}/{len(result.targets)}, "
+                 f"path {result.path_length_m:.1f} m (optimal {result.optimal_length_m:.1f} m)")  # fmt: skip
+    spec = trace.maps.spec
+    extent = (spec.origin_x_m, spec.max_x_m, spec.origin_y_m, spec.max_y_m)
+    grid = trace.maps.occupancy_grid().data
+    unified = np.ma.masked_where(grid != 0, trace.maps.unified())
+    axes[1].imshow(np.where(grid < 0, 0.5, np.where(grid >= 50, 0.0, 1.0)), cmap="gray", origin="lower",
+                   extent=extent, vmin=0, vmax=1)  # fmt: skip
+    shown = axes[1].imshow(unified, cmap="inferno", origin="lower", extent=extent, alpha=0.8)
+    axes[1].plot(xs, ys, "c-", lw=0.8)
+    axes[1].set_title("agent's occupancy map and unified score map (remaining targets) at the end")
+    fig.colorbar(shown, ax=axes[1], fraction=0.04)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
