@@ -1,8 +1,8 @@
 """Object masks from a detection box: refined by depth (the default) or by GrabCut.
 
-Depth refinement keeps the box pixels whose depth lies near the object's depth mode. The mode
-is taken over the central part of the box, where the object (not the wall behind a chair or the
-floor in front of a bed) is most likely to be.
+Depth refinement keeps the box pixels whose depth lies near the object's depth: the nearest
+well-supported depth in the central part of the box, where the object (not the floor in front
+of a bed) is most likely to be, and in front of the wall it stands against.
 """
 
 from __future__ import annotations
@@ -19,14 +19,16 @@ from finder.perception.detector import BoxXyxy, box_mask
 
 @dataclass(frozen=True)
 class DepthMaskConfig:
-    """``bin_m``: histogram bin of the depth mode; ``band_m``: kept half-width around the mode;
-    ``centre_fraction``: side fraction of the central box region the mode is taken over;
-    ``min_valid_px``: fewer valid depth pixels than this and the plain box is returned."""
+    """``bin_m``: spacing of candidate depths; ``band_m``: kept half-width around the object depth;
+    ``centre_fraction``: side fraction of the central box region the depth is taken from;
+    ``min_valid_px``: fewer valid depth pixels than this and the plain box is returned;
+    ``min_share``: support a nearer surface needs, relative to the best one, to be the object."""
 
     bin_m: float = 0.05
     band_m: float = 0.25
     centre_fraction: float = 0.5
     min_valid_px: int = 10
+    min_share: float = 0.5
 
     def __post_init__(self) -> None:
         if self.bin_m <= 0.0 or self.band_m <= 0.0:
@@ -43,14 +45,19 @@ def _central(box: BoxXyxy, fraction: float) -> BoxXyxy:
     return (cu0, cv0, max(int(np.ceil(u1 - du)), cu0 + 1), max(int(np.ceil(v1 - dv)), cv0 + 1))
 
 
-def depth_mode_m(depths_m: NDArray[np.floating], bin_m: float) -> float:
-    """Centre of the most populated depth bin (ties -> the nearer bin)."""
-    d = np.asarray(depths_m, dtype=np.float64)
-    lo = float(d.min())
-    idx = np.floor((d - lo) / bin_m).astype(np.int64)
-    counts = np.bincount(idx)
-    best = int(np.argmax(counts))  # argmax returns the first (nearest) of equal counts
-    return float(np.median(d[idx == best]))
+def object_depth_m(depths_m: NDArray[np.floating], bin_m: float, band_m: float, min_share: float) -> float:
+    """The depth of the nearest well-supported surface among ``depths_m``.
+
+    Each candidate depth (bin centres ``bin_m`` apart) is supported by the values within
+    ``band_m`` of it; the nearest candidate with at least ``min_share`` of the best support wins
+    (an object in front of the wall it stands against), and its supporting values' median is returned.
+    """
+    d = np.sort(np.asarray(depths_m, dtype=np.float64).ravel())
+    centres = np.arange(d[0], d[-1] + bin_m, bin_m)
+    support = np.searchsorted(d, centres + band_m, side="right") - np.searchsorted(d, centres - band_m, side="left")
+    best = int(np.flatnonzero(support >= min_share * support.max())[0])
+    lo, hi = np.searchsorted(d, centres[best] - band_m), np.searchsorted(d, centres[best] + band_m, side="right")
+    return float(np.median(d[lo:hi]))
 
 
 def depth_refined_mask(
@@ -64,7 +71,7 @@ def depth_refined_mask(
     valid = centre[np.isfinite(centre) & (centre > 0.0)]
     if valid.size < cfg.min_valid_px:
         return box_mask(box, h, w)
-    mode = depth_mode_m(valid, cfg.bin_m)
+    mode = object_depth_m(valid, cfg.bin_m, cfg.band_m, cfg.min_share)
     mask = np.zeros((h, w), dtype=bool)
     u0, v0, u1, v1 = box
     patch = depth_m[v0:v1, u0:u1]

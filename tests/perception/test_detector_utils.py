@@ -7,7 +7,7 @@ import pytest
 
 from finder.perception.coco_labels import COCO_90_LABELS
 from finder.perception.detector import DetectorError, box_iou, clip_box, mask_box, nms, to_vocabulary
-from finder.perception.masks import DepthMaskConfig, depth_mode_m, depth_refined_mask
+from finder.perception.masks import DepthMaskConfig, depth_refined_mask, object_depth_m
 from finder.vocabulary import from_coco_id
 
 
@@ -59,9 +59,11 @@ def test_mask_box_of_mask() -> None:
     assert mask_box(np.zeros((3, 3), dtype=bool)) is None
 
 
-def test_depth_mode_picks_the_most_populated_bin() -> None:
-    d = np.array([1.0] * 3 + [2.01, 2.02, 2.03, 2.04] + [3.0] * 2)
-    assert depth_mode_m(d, 0.1) == pytest.approx(2.025)
+def test_object_depth_is_the_nearest_well_supported_surface() -> None:
+    d = np.array([1.0] * 2 + [2.01, 2.02, 2.03, 2.04] + [3.0] * 6)
+    # the wall at 3 m has 6 values, the object at ~2 m has 4 (>= half of 6), the 2 at 1 m are too few
+    assert object_depth_m(d, 0.05, 0.1, 0.5) == pytest.approx(2.025)
+    assert object_depth_m(d, 0.05, 0.1, 0.7) == pytest.approx(3.0)
 
 
 def test_depth_refined_mask_drops_background_inside_box() -> None:
