@@ -20,7 +20,8 @@ from worlds.assets.catalog import AssetCatalog, load_catalog
 from worlds.assets.convert import AssetConversionError
 from worlds.assets.primitives import primitive_parts
 from worlds.assets.spec import AssetSpec
-from worlds.model import Door, PlacedObject, Room, Wall, World
+from worlds.model import PlacedObject, Room, World
+from worlds.walls import wall_pieces
 
 Rgba = tuple[float, float, float, float]
 FLOOR_THICKNESS_M = 0.05
@@ -131,29 +132,6 @@ class _Spawner:
             physicsClientId=self.cid,
         )
         return int(body), real
-
-
-def wall_pieces(wall: Wall, doors: list[Door]) -> list[tuple[float, float, float, float]]:
-    """Boxes of a wall as (start along, end along, z bottom, z top): solid runs plus door lintels."""
-    x0, y0 = wall.start
-    length = wall.length_m
-    ext = wall.thickness_m / 2
-    cuts = []
-    for door in doors:
-        along = math.hypot(door.center_x_m - x0, door.center_y_m - y0)
-        cuts.append((along - door.width_m / 2, along + door.width_m / 2, door.height_m))
-    cuts.sort()
-    pieces = []
-    cursor = -ext
-    for lo, hi, top in cuts:
-        if lo > cursor:
-            pieces.append((cursor, lo, 0.0, wall.height_m))
-        if top < wall.height_m:
-            pieces.append((lo, hi, top, wall.height_m))
-        cursor = max(cursor, hi)
-    if length + ext > cursor:
-        pieces.append((cursor, length + ext, 0.0, wall.height_m))
-    return pieces
 
 
 def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[list[int], list[int]]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 from collections import defaultdict
 from dataclasses import dataclass
 
@@ -110,3 +111,26 @@ def shared_walls(walls: tuple[Wall, ...]) -> dict[frozenset[str], list[Wall]]:
         if not w.exterior and len(w.rooms) == 2:
             out[frozenset(w.rooms)].append(w)
     return out
+
+
+def wall_pieces(wall: Wall, doors: list[Door]) -> list[tuple[float, float, float, float]]:
+    """Boxes of a wall as (start along, end along, z bottom, z top): solid runs plus door lintels."""
+    x0, y0 = wall.start
+    length = wall.length_m
+    ext = wall.thickness_m / 2
+    cuts = []
+    for door in doors:
+        along = math.hypot(door.center_x_m - x0, door.center_y_m - y0)
+        cuts.append((along - door.width_m / 2, along + door.width_m / 2, door.height_m))
+    cuts.sort()
+    pieces = []
+    cursor = -ext
+    for lo, hi, top in cuts:
+        if lo > cursor:
+            pieces.append((cursor, lo, 0.0, wall.height_m))
+        if top < wall.height_m:
+            pieces.append((lo, hi, top, wall.height_m))
+        cursor = max(cursor, hi)
+    if length + ext > cursor:
+        pieces.append((cursor, length + ext, 0.0, wall.height_m))
+    return pieces

@@ -12,11 +12,12 @@ import pytest
 
 from twin.kinect import Kinect, KinectConfig
 from twin.sim import SimConfig, Simulation
-from twin.world_builder import BuilderConfig, spawn_world, wall_pieces
+from twin.world_builder import BuilderConfig, spawn_world
 from worlds.assets.cache import AssetCacheConfig, read_attribution
 from worlds.assets.catalog import DEFAULT_FURNITURE_DIR, load_catalog
 from worlds.generator import generate_world
 from worlds.model import Door, Wall, World
+from worlds.walls import wall_pieces
 
 pytestmark = pytest.mark.sim
 
