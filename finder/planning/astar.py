@@ -92,9 +92,7 @@ def astar_cells(
             return float(expansions)
         base = g[node]
         moves = [(node + d, c) for d, c in straight if free[node + d]]
-        moves += [
-            (node + d, _SQRT2) for d, a, b in diagonal if free[node + d] and free[node + a] and free[node + b]
-        ]
+        moves += [(node + d, _SQRT2) for d, a, b in diagonal if free[node + d] and free[node + a] and free[node + b]]
         for nb, step in moves:
             cost = base + step * mult[nb]
             if cost < g.get(nb, math.inf):
@@ -131,9 +129,7 @@ class AStarPlanner:
         t0 = time.perf_counter()
         start_xy, goal_xy = as_xy(start, "start"), as_xy(goal, "goal")
         costmap = as_costmap(grid, self.config.costmap)
-        ends = resolve_endpoints(
-            costmap, start_xy, goal_xy, self.config.start_escape_m, self.config.goal_projection_m
-        )
+        ends = resolve_endpoints(costmap, start_xy, goal_xy, self.config.start_escape_m, self.config.goal_projection_m)
         if isinstance(ends, EndpointFailure):
             return PlanFailure(ends.reason, ends.message, time.perf_counter() - t0, self.name)
         found = astar_cells(

@@ -28,9 +28,7 @@ class CostmapConfig:
 
     def __post_init__(self) -> None:
         if not 0 < self.occupied_threshold <= 100:
-            raise ConfigError(
-                f"CostmapConfig.occupied_threshold must be in 1..100, got {self.occupied_threshold}"
-            )
+            raise ConfigError(f"CostmapConfig.occupied_threshold must be in 1..100, got {self.occupied_threshold}")
         if not self.inflation_radius_m >= 0.0:
             raise ConfigError(f"CostmapConfig.inflation_radius_m must be >= 0, got {self.inflation_radius_m}")
 

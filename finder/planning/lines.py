@@ -28,29 +28,41 @@ def _crossings(a: float, b: float) -> FloatArray:
     return (ints - a) / (b - a)
 
 
-def supercover_cells(spec: GridSpec, p0_xy_m: FloatArray, p1_xy_m: FloatArray) -> tuple[IntArray, IntArray]:
-    """(rows, cols) of all cells touched by the closed segment p0-p1 (may include off-grid cells)."""
-    u0 = (float(p0_xy_m[0]) - spec.origin_x_m) / spec.resolution_m
-    v0 = (float(p0_xy_m[1]) - spec.origin_y_m) / spec.resolution_m
-    u1 = (float(p1_xy_m[0]) - spec.origin_x_m) / spec.resolution_m
-    v1 = (float(p1_xy_m[1]) - spec.origin_y_m) / spec.resolution_m
-    t = np.unique(np.concatenate(([0.0, 1.0], _crossings(u0, u1), _crossings(v0, v1))))
-    t = t[(t >= 0.0) & (t <= 1.0)]
-    t = np.concatenate((t, 0.5 * (t[:-1] + t[1:])))
+def _touched_cells(spec: GridSpec, p0_xy_m: FloatArray, p1_xy_m: FloatArray) -> tuple[IntArray, IntArray]:
+    """Rows and cols (with repeats) of every cell whose closed square the segment touches."""
+    res = spec.resolution_m
+    u0 = (float(p0_xy_m[0]) - spec.origin_x_m) / res
+    v0 = (float(p0_xy_m[1]) - spec.origin_y_m) / res
+    u1 = (float(p1_xy_m[0]) - spec.origin_x_m) / res
+    v1 = (float(p1_xy_m[1]) - spec.origin_y_m) / res
+    t = np.sort(np.concatenate(([0.0, 1.0], _crossings(u0, u1), _crossings(v0, v1))))
+    t = np.concatenate((t, 0.5 * (t[:-1] + t[1:])))  # crossing points and the interval midpoints
     u = u0 + t * (u1 - u0)
     v = v0 + t * (v1 - v0)
-    cols = np.concatenate((np.floor(u - _EPS), np.floor(u + _EPS))).astype(np.int64)
-    rows = np.concatenate((np.floor(v - _EPS), np.floor(v + _EPS))).astype(np.int64)
-    n = len(t)
-    rr = np.concatenate((rows[:n], rows[:n], rows[n:], rows[n:]))
-    cc = np.concatenate((cols[:n], cols[n:], cols[:n], cols[n:]))
-    flat = np.unique(np.stack((rr, cc), axis=1), axis=0)
-    return flat[:, 0], flat[:, 1]
+    c_lo, c_hi = np.floor(u - _EPS).astype(np.int64), np.floor(u + _EPS).astype(np.int64)
+    r_lo, r_hi = np.floor(v - _EPS).astype(np.int64), np.floor(v + _EPS).astype(np.int64)
+    rows = np.concatenate((r_lo, r_lo, r_hi, r_hi))
+    cols = np.concatenate((c_lo, c_hi, c_lo, c_hi))
+    return rows, cols
+
+
+def supercover_cells(spec: GridSpec, p0_xy_m: FloatArray, p1_xy_m: FloatArray) -> tuple[IntArray, IntArray]:
+    """(rows, cols), without repeats, of all cells touched by the closed segment p0-p1
+    (may include off-grid cells)."""
+    rows, cols = _touched_cells(spec, p0_xy_m, p1_xy_m)
+    offset = 2  # keep the -1 border rows/cols non-negative for the linear key
+    key = np.unique((rows + offset) * (spec.width_cells + 2 * offset) + (cols + offset))
+    r, c = np.divmod(key, spec.width_cells + 2 * offset)
+    return r - offset, c - offset
 
 
 def segment_is_free(costmap: Costmap, p0_xy_m: FloatArray, p1_xy_m: FloatArray) -> bool:
-    rows, cols = supercover_cells(costmap.spec, p0_xy_m, p1_xy_m)
-    return not bool(costmap.blocked_at_cells(rows, cols).any())
+    spec = costmap.spec
+    rows, cols = _touched_cells(spec, p0_xy_m, p1_xy_m)
+    h, w = spec.shape
+    if rows.min() < 0 or cols.min() < 0 or rows.max() >= h or cols.max() >= w:
+        return False
+    return not bool(costmap.blocked[rows, cols].any())
 
 
 def first_blocked_segment(costmap: Costmap, path_xy_m: FloatArray, start_index: int = 0) -> int | None:

@@ -39,9 +39,7 @@ def _split(occ: np.ndarray, r0: int, r1: int, c0: int, c1: int, rng: np.random.G
         _split(occ, r + thick, r1, c0, c1, rng, res)
 
 
-def make_house(
-    rng: np.random.Generator, size_m: float = 10.0, res: float = 0.05, furniture: int = 4
-) -> OccupancyGrid:
+def make_house(rng: np.random.Generator, size_m: float = 10.0, res: float = 0.05, furniture: int = 4) -> OccupancyGrid:
     spec = GridSpec.centered(size_m, size_m, res)
     occ = np.zeros(spec.shape, dtype=bool)
     occ[:2, :] = occ[-2:, :] = occ[:, :2] = occ[:, -2:] = True

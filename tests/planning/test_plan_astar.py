@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 import pytest
-from synthetic_houses import make_house, random_free_point, segment_touches_blocked
 
 from finder.mapping.grid import OCCUPIED, GridSpec, OccupancyGrid
 from finder.planning.astar import AStarConfig, AStarPlanner
@@ -15,6 +14,8 @@ from finder.planning.costmap import CostmapConfig, build_costmap
 from finder.planning.geodesic import geodesic_distance_field_m
 from finder.planning.result import PlanFailure, PlanFailureReason, PlanningInputError, PlanSuccess
 from finder.types import Pose2D
+
+from .synthetic_houses import make_house, random_free_point, segment_touches_blocked
 
 NO_INFLATION = CostmapConfig(inflation_radius_m=0.0)
 
