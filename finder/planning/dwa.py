@@ -1,0 +1,185 @@
+"""Dynamic-window local controller at the velocity level (vectorised numpy).
+
+Each tick: sample (v, omega) reachable from the current twist within one control period of the
+acceleration limits, roll each pair forward at constant twist over ``horizon_s``, drop rollouts
+whose footprint (a disc of ``robot_radius_m``) touches an obstacle, and score the rest by
+distance to the path, distance and heading to a lookahead point on the path, clearance and
+speed. A large heading error to the lookahead point switches to rotating in place.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from finder.errors import ConfigError
+from finder.geometry import wrap_angle
+from finder.planning.costmap import Costmap
+from finder.types import Pose2D, VelocityCommand
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class DwaConfig:
+    max_linear_mps: float = 0.3
+    max_angular_radps: float = 1.0
+    max_linear_accel_mps2: float = 0.5
+    max_angular_accel_radps2: float = 1.5
+    control_period_s: float = 0.1
+    horizon_s: float = 1.5
+    rollout_dt_s: float = 0.1
+    linear_samples: int = 7
+    angular_samples: int = 15
+    robot_radius_m: float = 0.18
+    lookahead_m: float = 0.6
+    rotate_in_place_rad: float = 0.9  # heading error above which the robot turns on the spot
+    path_weight: float = 2.0
+    lookahead_weight: float = 1.5
+    heading_weight: float = 0.4
+    clearance_weight: float = 0.3
+    clearance_preferred_m: float = 0.35
+    speed_weight: float = 0.3
+    goal_tolerance_m: float = 0.15
+
+    def __post_init__(self) -> None:
+        for name in (
+            "max_linear_mps",
+            "max_angular_radps",
+            "max_linear_accel_mps2",
+            "max_angular_accel_radps2",
+            "control_period_s",
+            "horizon_s",
+            "rollout_dt_s",
+            "robot_radius_m",
+            "lookahead_m",
+        ):
+            if not getattr(self, name) > 0.0:
+                raise ConfigError(f"DwaConfig.{name} must be positive, got {getattr(self, name)}")
+        if self.linear_samples < 2 or self.angular_samples < 3:
+            raise ConfigError("DwaConfig needs linear_samples >= 2 and angular_samples >= 3")
+
+
+@dataclass(frozen=True)
+class DwaOutput:
+    command: VelocityCommand
+    admissible: bool  # False: every rollout collides; the command brakes
+    rotating_in_place: bool
+    lookahead_xy_m: tuple[float, float]
+    remaining_m: float  # path length from the closest path point to the end
+    cross_track_m: float
+
+
+def path_progress(path_xy_m: FloatArray, x_m: float, y_m: float) -> tuple[int, float, float, FloatArray]:
+    """(closest vertex index, cross-track distance, remaining length, cumulative arc length)."""
+    seg = np.diff(path_xy_m, axis=0)
+    arc = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
+    d = np.hypot(path_xy_m[:, 0] - x_m, path_xy_m[:, 1] - y_m)
+    i = int(np.argmin(d))
+    return i, float(d[i]), float(arc[-1] - arc[i]), arc
+
+
+def lookahead_point(path_xy_m: FloatArray, arc: FloatArray, index: int, distance_m: float) -> FloatArray:
+    s = min(arc[index] + distance_m, arc[-1])
+    return np.array([np.interp(s, arc, path_xy_m[:, 0]), np.interp(s, arc, path_xy_m[:, 1])])
+
+
+class DynamicWindowController:
+    def __init__(self, config: DwaConfig | None = None) -> None:
+        self.config = config or DwaConfig()
+
+    def _window(self, v_mps: float, w_radps: float) -> tuple[FloatArray, FloatArray]:
+        c = self.config
+        dv, dw = c.max_linear_accel_mps2 * c.control_period_s, c.max_angular_accel_radps2 * c.control_period_s
+        v = np.linspace(max(0.0, v_mps - dv), min(c.max_linear_mps, max(v_mps + dv, 0.0)), c.linear_samples)
+        lo, hi = max(-c.max_angular_radps, w_radps - dw), min(c.max_angular_radps, w_radps + dw)
+        w = np.unique(np.concatenate((np.linspace(lo, hi, c.angular_samples), np.clip([0.0], lo, hi))))
+        vv, ww = np.meshgrid(v, w, indexing="ij")
+        return vv.ravel(), ww.ravel()
+
+    def rollout(self, pose: Pose2D, v: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Constant-twist unicycle rollouts: x, y, yaw arrays of shape (K, T) (exact arcs)."""
+        c = self.config
+        t = np.arange(1, round(c.horizon_s / c.rollout_dt_s) + 1) * c.rollout_dt_s
+        yaw = pose.yaw_rad + w[:, None] * t
+        straight = np.abs(w) < 1e-6
+        w_safe = np.where(straight, 1.0, w)[:, None]
+        x_arc = (np.sin(yaw) - math.sin(pose.yaw_rad)) * (v[:, None] / w_safe)
+        y_arc = (math.cos(pose.yaw_rad) - np.cos(yaw)) * (v[:, None] / w_safe)
+        x_lin = v[:, None] * t * math.cos(pose.yaw_rad)
+        y_lin = v[:, None] * t * math.sin(pose.yaw_rad)
+        x = pose.x_m + np.where(straight[:, None], x_lin, x_arc)
+        y = pose.y_m + np.where(straight[:, None], y_lin, y_arc)
+        return x, y, yaw
+
+    def compute(self, pose: Pose2D, v_mps: float, w_radps: float, path_xy_m: FloatArray, costmap: Costmap) -> DwaOutput:
+        c = self.config
+        index, cross, remaining, arc = path_progress(path_xy_m, pose.x_m, pose.y_m)
+        target = lookahead_point(path_xy_m, arc, index, c.lookahead_m)
+        heading_error = wrap_angle(math.atan2(target[1] - pose.y_m, target[0] - pose.x_m) - pose.yaw_rad)
+        end_dist = math.hypot(path_xy_m[-1, 0] - pose.x_m, path_xy_m[-1, 1] - pose.y_m)
+        if end_dist < 1e-3:
+            heading_error = 0.0
+        v, w = self._window(v_mps, w_radps)
+        rotate = abs(heading_error) > c.rotate_in_place_rad
+        if rotate:  # slowest reachable forward speed only; turn toward the lookahead point
+            keep = v <= v.min() + 1e-9
+            v, w = v[keep], w[keep]
+        # Near the end of the path, do not carry more speed than can be braked away.
+        v_cap = math.sqrt(2.0 * c.max_linear_accel_mps2 * max(end_dist - 0.5 * c.goal_tolerance_m, 0.0))
+        x, y, yaw = self.rollout(pose, v, w)
+        clearance = costmap.clearance_at_xy(x, y).min(axis=1)
+        ok = clearance > c.robot_radius_m
+        if not ok.any():
+            return DwaOutput(
+                self._brake(v_mps, w_radps), False, rotate, (float(target[0]), float(target[1])), remaining, cross
+            )
+        cost = self._score(x, y, yaw, v, clearance, path_xy_m, arc, index, target, rotate, heading_error, w)
+        cost = np.where(ok, cost, np.inf) + np.where(v > v_cap + 1e-9, 10.0 * (v - v_cap), 0.0)
+        best = int(np.argmin(cost))
+        cmd = VelocityCommand(float(v[best]), float(w[best]))
+        return DwaOutput(cmd, True, rotate, (float(target[0]), float(target[1])), remaining, cross)
+
+    def _score(
+        self,
+        x: FloatArray,
+        y: FloatArray,
+        yaw: FloatArray,
+        v: FloatArray,
+        clearance: FloatArray,
+        path: FloatArray,
+        arc: FloatArray,
+        index: int,
+        target: FloatArray,
+        rotate: bool,
+        heading_error: float,
+        w: FloatArray,
+    ) -> FloatArray:
+        c = self.config
+        if rotate:  # pick the turn rate that best matches a proportional turn toward the target
+            desired = float(np.clip(2.0 * heading_error, -c.max_angular_radps, c.max_angular_radps))
+            return np.abs(w - desired)
+        window = path[index : index + max(2, int(np.searchsorted(arc, arc[index] + 2.0 * c.lookahead_m)) - index + 1)]
+        ex, ey = x[:, -1], y[:, -1]
+        to_path = np.hypot(ex[:, None] - window[None, :, 0], ey[:, None] - window[None, :, 1]).min(axis=1)
+        to_target = np.hypot(ex - target[0], ey - target[1])
+        head = np.abs(np.angle(np.exp(1j * (np.arctan2(target[1] - ey, target[0] - ex) - yaw[:, -1]))))
+        head = np.where(to_target < 0.1, 0.0, head)
+        clear = np.clip(1.0 - (clearance - c.robot_radius_m) / c.clearance_preferred_m, 0.0, 1.0)
+        return (
+            c.path_weight * to_path
+            + c.lookahead_weight * to_target
+            + c.heading_weight * head
+            + c.clearance_weight * clear
+            + c.speed_weight * (1.0 - v / c.max_linear_mps)
+        )
+
+    def _brake(self, v_mps: float, w_radps: float) -> VelocityCommand:
+        c = self.config
+        v = max(0.0, v_mps - c.max_linear_accel_mps2 * c.control_period_s)
+        dw = c.max_angular_accel_radps2 * c.control_period_s
+        w = math.copysign(max(0.0, abs(w_radps) - dw), w_radps)
+        return VelocityCommand(v, w)

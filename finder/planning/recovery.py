@@ -1,0 +1,130 @@
+"""Stuck detection and recovery behaviours as a small state machine (no simulator needed).
+
+Progress = the remaining path length dropping by ``min_progress_m`` below its best value. No
+progress for ``stuck_timeout_s``, or a bumper press, starts the next behaviour of the sequence
+clear-and-replan -> rotate -> back up; the Navigator replans after each. After
+``max_recoveries`` behaviours without progress the goal is given up.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+from finder.errors import ConfigError
+from finder.geometry import wrap_angle
+from finder.types import OdometryReading, VelocityCommand
+
+
+class RecoveryMode(enum.Enum):
+    NONE = "none"
+    CLEAR = "clear"  # one tick: ask the mapper to forget obstacles near the robot, then replan
+    ROTATE = "rotate"
+    BACK_UP = "back_up"
+
+
+@dataclass(frozen=True)
+class RecoveryConfig:
+    stuck_timeout_s: float = 6.0
+    min_progress_m: float = 0.1
+    rotate_rad: float = 2.0 * math.pi
+    rotate_speed_radps: float = 0.8
+    back_up_m: float = 0.2
+    back_up_speed_mps: float = 0.1
+    behaviour_timeout_s: float = 10.0
+    max_recoveries: int = 4
+    clear_radius_m: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.max_recoveries < 0:
+            raise ConfigError(f"RecoveryConfig.max_recoveries must be >= 0, got {self.max_recoveries}")
+        for name in ("stuck_timeout_s", "rotate_speed_radps", "back_up_speed_mps", "behaviour_timeout_s"):
+            if not getattr(self, name) > 0.0:
+                raise ConfigError(f"RecoveryConfig.{name} must be positive, got {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
+class RecoveryOutput:
+    mode: RecoveryMode
+    command: VelocityCommand | None  # None: the local controller drives
+    request_clear: bool = False
+    request_replan: bool = False
+    gave_up: bool = False
+
+
+_SEQUENCE = (RecoveryMode.CLEAR, RecoveryMode.ROTATE, RecoveryMode.BACK_UP)
+
+
+class RecoveryMachine:
+    def __init__(self, config: RecoveryConfig | None = None) -> None:
+        self.config = config or RecoveryConfig()
+        self.reset(0.0)
+
+    def reset(self, now_s: float) -> None:
+        """A new goal or a new path: forget progress history and the recovery count."""
+        self._best_remaining_m = math.inf
+        self._last_progress_s = now_s
+        self._attempts = 0
+        self._mode = RecoveryMode.NONE
+        self._mode_start_s = now_s
+        self._turned_rad = 0.0
+        self._last_yaw: float | None = None
+        self._start_xy = (0.0, 0.0)
+
+    @property
+    def attempts(self) -> int:
+        return self._attempts
+
+    def update(self, odom: OdometryReading, remaining_m: float, now_s: float) -> RecoveryOutput:
+        if self._mode is not RecoveryMode.NONE:
+            return self._continue(odom, now_s)
+        if math.isinf(self._best_remaining_m):  # fresh baseline (new path): not progress by itself
+            self._best_remaining_m = remaining_m
+            self._last_progress_s = now_s
+        elif remaining_m < self._best_remaining_m - self.config.min_progress_m:
+            self._best_remaining_m = remaining_m
+            self._last_progress_s = now_s
+            self._attempts = 0
+        stuck = now_s - self._last_progress_s > self.config.stuck_timeout_s
+        if not (stuck or odom.bumper_pressed):
+            return RecoveryOutput(RecoveryMode.NONE, None)
+        if self._attempts >= self.config.max_recoveries:
+            return RecoveryOutput(RecoveryMode.NONE, VelocityCommand(0.0, 0.0), gave_up=True)
+        mode = RecoveryMode.BACK_UP if odom.bumper_pressed else _SEQUENCE[self._attempts % len(_SEQUENCE)]
+        self._attempts += 1
+        return self._begin(mode, odom, now_s)
+
+    def _begin(self, mode: RecoveryMode, odom: OdometryReading, now_s: float) -> RecoveryOutput:
+        self._mode_start_s = now_s
+        if mode is RecoveryMode.CLEAR:
+            self._end(now_s)
+            return RecoveryOutput(mode, VelocityCommand(0.0, 0.0), request_clear=True, request_replan=True)
+        self._mode = mode
+        self._turned_rad = 0.0
+        self._last_yaw = odom.pose.yaw_rad
+        self._start_xy = (odom.pose.x_m, odom.pose.y_m)
+        return self._continue(odom, now_s)
+
+    def _continue(self, odom: OdometryReading, now_s: float) -> RecoveryOutput:
+        c = self.config
+        if self._mode is RecoveryMode.ROTATE:
+            if self._last_yaw is not None:
+                self._turned_rad += abs(wrap_angle(odom.pose.yaw_rad - self._last_yaw))
+            self._last_yaw = odom.pose.yaw_rad
+            done = self._turned_rad >= c.rotate_rad
+            cmd = VelocityCommand(0.0, c.rotate_speed_radps)
+        else:
+            moved = math.hypot(odom.pose.x_m - self._start_xy[0], odom.pose.y_m - self._start_xy[1])
+            done = moved >= c.back_up_m
+            cmd = VelocityCommand(-c.back_up_speed_mps, 0.0)
+        if done or now_s - self._mode_start_s > c.behaviour_timeout_s:
+            mode = self._mode
+            self._end(now_s)
+            return RecoveryOutput(mode, VelocityCommand(0.0, 0.0), request_replan=True)
+        return RecoveryOutput(self._mode, cmd)
+
+    def _end(self, now_s: float) -> None:
+        self._mode = RecoveryMode.NONE
+        self._last_progress_s = now_s
+        self._best_remaining_m = math.inf

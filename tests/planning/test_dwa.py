@@ -1,0 +1,105 @@
+"""Dynamic-window controller: hand-built situations with known right answers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from finder.errors import ConfigError
+from finder.mapping.grid import OCCUPIED, GridSpec, OccupancyGrid
+from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
+from finder.planning.dwa import DwaConfig, DynamicWindowController
+from finder.types import Pose2D
+
+SPEC = GridSpec.centered(10.0, 10.0, 0.05)
+
+
+def _costmap(wall_x_m: float | None = None) -> Costmap:
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    if wall_x_m is not None:
+        _, c = SPEC.world_to_cell(wall_x_m, 0.0)
+        data[:, int(c)] = OCCUPIED
+    return build_costmap(OccupancyGrid(SPEC, data), CostmapConfig(inflation_radius_m=0.0))
+
+
+STRAIGHT = np.array([[0.0, 0.0], [4.0, 0.0]])
+
+
+def test_straight_path_ahead_gives_a_forward_command_within_the_window() -> None:
+    ctrl = DynamicWindowController()
+    out = ctrl.compute(Pose2D(0.0, 0.0, 0.0), 0.2, 0.0, STRAIGHT, _costmap())
+    c = ctrl.config
+    assert out.admissible and not out.rotating_in_place
+    # Accelerate: the fastest reachable speed is 0.2 + 0.5 * 0.1 = 0.25 m/s.
+    assert out.command.linear_mps == pytest.approx(0.25)
+    assert abs(out.command.angular_radps) <= 1e-9
+    assert out.remaining_m == pytest.approx(4.0)
+    assert out.command.linear_mps <= c.max_linear_mps
+
+
+def test_speed_saturates_at_the_limit() -> None:
+    out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.3, 0.0, STRAIGHT, _costmap())
+    assert out.command.linear_mps == pytest.approx(0.3)
+
+
+def test_goal_behind_rotates_in_place_toward_it() -> None:
+    path = np.array([[0.0, 0.0], [-3.0, 0.1]])  # behind, slightly to the left
+    out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, path, _costmap())
+    assert out.rotating_in_place
+    assert out.command.linear_mps == 0.0
+    # Turn left (the target is at +177 deg), limited by 1.5 rad/s^2 over 0.1 s.
+    assert out.command.angular_radps == pytest.approx(0.15)
+
+
+def test_rotation_in_place_brakes_the_forward_speed() -> None:
+    path = np.array([[0.0, 0.0], [0.0, -3.0]])  # 90 deg to the right
+    out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.3, 0.0, path, _costmap())
+    assert out.rotating_in_place
+    assert out.command.linear_mps == pytest.approx(0.25)  # 0.3 - 0.5 * 0.1
+    assert out.command.angular_radps < 0.0
+
+
+def test_wall_ahead_no_chosen_command_collides_within_the_horizon() -> None:
+    ctrl = DynamicWindowController()
+    costmap = _costmap(wall_x_m=0.5)  # wall 0.5 m ahead, path goes through it
+    for v0 in (0.0, 0.1, 0.2, 0.3):
+        out = ctrl.compute(Pose2D(0.0, 0.0, 0.0), v0, 0.0, STRAIGHT, costmap)
+        x, y, _ = ctrl.rollout(
+            Pose2D(0.0, 0.0, 0.0), np.array([out.command.linear_mps]), np.array([out.command.angular_radps])
+        )
+        if out.admissible:
+            assert costmap.clearance_at_xy(x, y).min() > ctrl.config.robot_radius_m
+        else:
+            assert out.command.linear_mps == pytest.approx(max(0.0, v0 - 0.05))
+
+
+def test_limits_hold_for_random_states() -> None:
+    rng = np.random.default_rng(0)
+    ctrl = DynamicWindowController()
+    c = ctrl.config
+    costmap = _costmap(wall_x_m=2.0)
+    for _ in range(50):
+        v0 = float(rng.uniform(0.0, 0.3))
+        w0 = float(rng.uniform(-1.0, 1.0))
+        pose = Pose2D(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(-math.pi, math.pi)))
+        out = ctrl.compute(pose, v0, w0, STRAIGHT, costmap)
+        assert 0.0 <= out.command.linear_mps <= c.max_linear_mps + 1e-12
+        assert abs(out.command.angular_radps) <= c.max_angular_radps + 1e-12
+        assert abs(out.command.linear_mps - v0) <= c.max_linear_accel_mps2 * c.control_period_s + 1e-9
+        assert abs(out.command.angular_radps - w0) <= c.max_angular_accel_radps2 * c.control_period_s + 1e-9
+
+
+def test_rollout_of_a_pure_turn_is_a_circle() -> None:
+    ctrl = DynamicWindowController(DwaConfig(horizon_s=math.pi, rollout_dt_s=math.pi / 10))
+    x, y, yaw = ctrl.rollout(Pose2D(0.0, 0.0, 0.0), np.array([0.2]), np.array([1.0]))
+    # Radius v / w = 0.2 m: after pi rad the robot is at (0, 0.4) heading backwards.
+    assert x[0, -1] == pytest.approx(0.0, abs=1e-12)
+    assert y[0, -1] == pytest.approx(0.4)
+    assert yaw[0, -1] == pytest.approx(math.pi)
+
+
+def test_config_rejects_non_positive_limits() -> None:
+    with pytest.raises(ConfigError, match="max_linear_mps"):
+        DwaConfig(max_linear_mps=0.0)

@@ -1,0 +1,64 @@
+"""Recovery state machine fed with synthetic odometry."""
+
+from __future__ import annotations
+
+from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode
+from finder.types import OdometryReading, Pose2D
+
+
+def _odom(t: float, x: float = 0.0, yaw: float = 0.0, bump: bool = False) -> OdometryReading:
+    return OdometryReading(t, Pose2D(x, 0.0, yaw), 0.0, 0.0, bump)
+
+
+def test_progress_keeps_the_controller_in_charge() -> None:
+    m = RecoveryMachine(RecoveryConfig(stuck_timeout_s=2.0))
+    for k in range(100):  # 10 s, remaining length falling 0.02 m per tick
+        out = m.update(_odom(0.1 * k), 5.0 - 0.02 * k, 0.1 * k)
+        assert out.mode is RecoveryMode.NONE and out.command is None
+
+
+def test_no_progress_runs_clear_then_rotate_then_back_up_then_gives_up() -> None:
+    cfg = RecoveryConfig(stuck_timeout_s=2.0, max_recoveries=3, rotate_rad=1.0, back_up_m=0.2)
+    m = RecoveryMachine(cfg)
+    t, yaw, x = 0.0, 0.0, 0.0
+    modes: list[RecoveryMode] = []
+    gave_up_at = None
+    while t < 60.0:
+        out = m.update(_odom(t, x, yaw), 5.0, t)
+        if out.gave_up:
+            gave_up_at = t
+            break
+        if out.mode is not RecoveryMode.NONE and (not modes or modes[-1] is not out.mode):
+            modes.append(out.mode)
+        if out.command is not None:  # integrate what the machine commands
+            yaw += out.command.angular_radps * 0.1
+            x += out.command.linear_mps * 0.1
+        t += 0.1
+    assert modes == [RecoveryMode.CLEAR, RecoveryMode.ROTATE, RecoveryMode.BACK_UP]
+    assert x < -0.19  # it really backed up
+    # Stuck 2 s before each behaviour, the rotate takes 1.25 s, back-up 2 s: gave up after ~11 s.
+    assert gave_up_at is not None and 9.0 < gave_up_at < 13.0
+
+
+def test_clear_requests_the_mapper_and_a_replan() -> None:
+    m = RecoveryMachine(RecoveryConfig(stuck_timeout_s=1.0))
+    m.update(_odom(0.0), 3.0, 0.0)
+    out = m.update(_odom(1.5), 3.0, 1.5)
+    assert out.mode is RecoveryMode.CLEAR and out.request_clear and out.request_replan
+
+
+def test_bumper_backs_up_at_once() -> None:
+    m = RecoveryMachine()
+    out = m.update(_odom(0.0, bump=True), 3.0, 0.0)
+    assert out.mode is RecoveryMode.BACK_UP
+    assert out.command is not None and out.command.linear_mps < 0.0
+
+
+def test_progress_after_a_recovery_resets_the_count() -> None:
+    m = RecoveryMachine(RecoveryConfig(stuck_timeout_s=1.0, max_recoveries=1))
+    m.update(_odom(0.0), 3.0, 0.0)
+    assert m.update(_odom(1.5), 3.0, 1.5).mode is RecoveryMode.CLEAR
+    assert m.attempts == 1
+    m.update(_odom(1.6), 2.5, 1.6)
+    m.update(_odom(1.7), 2.3, 1.7)
+    assert m.attempts == 0
