@@ -20,6 +20,7 @@ from worlds.assets.catalog import AssetCatalog, load_catalog
 from worlds.assets.convert import AssetConversionError
 from worlds.assets.primitives import primitive_parts
 from worlds.assets.spec import AssetSpec
+from worlds.geometry2d import rectilinear_rectangles
 from worlds.model import PlacedObject, Room, World
 from worlds.walls import wall_pieces
 
@@ -151,47 +152,30 @@ def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[li
 
 
 def _spawn_floor(sp: _Spawner, room: Room) -> int:
-    """One box per room over its bounding box (L rooms: per rectangle of the L would be tighter)."""
-    x0, y0, x1, y1 = room.bounds
+    """One static body per room: a box per rectangle of its (rectilinear) polygon.
+
+    Boxes, not an inline mesh: the EGL renderer plugin cannot draw vertex-array meshes.
+    """
     rgba = FLOOR_RGBA.get(room.room_type, (0.6, 0.6, 0.6, 1.0))
-    if len(room.polygon) == 4:
-        return sp.static_box(((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS_M / 2),
-                             ((x1 - x0) / 2, (y1 - y0) / 2, FLOOR_THICKNESS_M / 2), 0.0, rgba)
-    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-    verts = [(x - cx, y - cy, FLOOR_THICKNESS_M / 2) for x, y in room.polygon]
-    vis = pb.createVisualShape(pb.GEOM_MESH, vertices=verts, indices=_prism_indices(len(room.polygon), room.polygon),
-                               rgbaColor=rgba, physicsClientId=sp.cid)
-    half = ((x1 - x0) / 2, (y1 - y0) / 2, FLOOR_THICKNESS_M / 2)
-    col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=sp.cid)
-    return int(pb.createMultiBody(0.0, col, vis, (cx, cy, -FLOOR_THICKNESS_M / 2), physicsClientId=sp.cid))
-
-
-def _prism_indices(n: int, polygon: tuple[tuple[float, float], ...]) -> list[int]:
-    """Top-face triangles of a rectilinear polygon by ear clipping (fan is wrong for L shapes)."""
-    idx = list(range(n))
-    tris: list[int] = []
-    while len(idx) > 3:
-        for k in range(len(idx)):
-            a, b, c = idx[k - 1], idx[k], idx[(k + 1) % len(idx)]
-            (ax, ay), (bx, by), (cx, cy) = polygon[a], polygon[b], polygon[c]
-            if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) <= 1e-12:
-                continue
-            if any(_in_tri(polygon[m], polygon[a], polygon[b], polygon[c]) for m in idx if m not in (a, b, c)):
-                continue
-            tris += [a, b, c]
-            idx.pop(k)
-            break
-        else:
-            break
-    return tris + idx[:3]
-
-
-def _in_tri(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float], c: tuple[float, float]) -> bool:
-    def s(p1: tuple[float, float], p2: tuple[float, float], p3: tuple[float, float]) -> float:
-        return (p1[0] - p3[0]) * (p2[1] - p3[1]) - (p2[0] - p3[0]) * (p1[1] - p3[1])
-
-    d1, d2, d3 = s(p, a, b), s(p, b, c), s(p, c, a)
-    return not ((d1 < 0 or d2 < 0 or d3 < 0) and (d1 > 0 or d2 > 0 or d3 > 0))
+    rects = rectilinear_rectangles(room.polygon)
+    ox, oy = (rects[0][0] + rects[0][2]) / 2, (rects[0][1] + rects[0][3]) / 2
+    z = -FLOOR_THICKNESS_M / 2
+    shapes = []
+    for x0, y0, x1, y1 in rects:
+        half = ((x1 - x0) / 2, (y1 - y0) / 2, FLOOR_THICKNESS_M / 2)
+        offset = ((x0 + x1) / 2 - ox, (y0 + y1) / 2 - oy, 0.0)
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, collisionFramePosition=offset,
+                                      physicsClientId=sp.cid)
+        shapes.append((col, sp._box_visual(half, rgba, offset)))
+    n = len(shapes) - 1
+    return int(pb.createMultiBody(
+        baseMass=0.0, baseCollisionShapeIndex=shapes[0][0], baseVisualShapeIndex=shapes[0][1],
+        basePosition=(ox, oy, z), linkMasses=[0.0] * n, linkCollisionShapeIndices=[c for c, _ in shapes[1:]],
+        linkVisualShapeIndices=[v for _, v in shapes[1:]], linkPositions=[(0.0, 0.0, 0.0)] * n,
+        linkOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n,
+        linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkParentIndices=[0] * n,
+        linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n, physicsClientId=sp.cid,
+    ))
 
 
 def spawn_world(world: World, client_id: int, config: BuilderConfig | None = None,

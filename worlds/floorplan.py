@@ -46,6 +46,7 @@ class FloorPlanConfig:
     max_aspect: float = 3.2
     door_width_m: tuple[float, float] = (0.8, 1.2)
     door_end_margin_m: float = 0.3
+    size_factor: tuple[float, float] = (0.9, 1.5)  # one draw per house scales every room's area
     l_house_probability: float = 0.35
     l_room_probability: float = 0.35
     extra_door_probability: float = 0.3
@@ -114,7 +115,8 @@ def generate_floor_plan(
 
 
 def _try_plan(types: list[str], rng: np.random.Generator, cfg: FloorPlanConfig) -> FloorPlan | None:
-    specs = [_Spec(t, float(rng.uniform(*ROOM_AREA_M2[t]))) for t in types]
+    factor = float(rng.uniform(*cfg.size_factor))
+    specs = [_Spec(t, factor * float(rng.uniform(*ROOM_AREA_M2[t]))) for t in types]
     total = sum(s.area_m2 for s in specs)
     scale = min(max(total, cfg.min_area_m2 + 0.5), cfg.max_area_m2 - 0.5) / total  # margin for rounding
     for s in specs:

@@ -183,7 +183,9 @@ class RoomFurnisher:
                 break
             spec = self.catalog.choose(item.category, self.rng)
             if item.relation == "on_top":
-                obj = self._on_top(room, spec, ref, members)
+                obj = None
+                for _ in range(6):  # a few spots on the top before giving up
+                    obj = obj or self._on_top(room, spec, ref, members)
             else:
                 pose = self._relative_pose(item, ref, spec, slot)
                 if pose is None:

@@ -9,7 +9,7 @@ import numpy as np
 
 from finder.errors import ConfigError
 from worlds.assets.catalog import AssetCatalog, primitive_catalog
-from worlds.floorplan import FloorPlanConfig, generate_floor_plan
+from worlds.floorplan import FloorPlanConfig, generate_floor_plan, sample_room_types
 from worlds.furnish import FurnishConfig, RoomFurnisher
 from worlds.model import World, WorldMetadata
 from worlds.shuffle import shuffle_layout
@@ -41,8 +41,12 @@ def generate_world(seed: int, config: GeneratorConfig | None = None, catalog: As
     cat = catalog or primitive_catalog()
     layout_seq, shuffle_seq = np.random.SeedSequence(seed).spawn(2)
     rng = np.random.default_rng(layout_seq)
+    fp = cfg.floor_plan
+    # The room list is drawn once, so that big houses are not replaced by small ones on retries.
+    room_types = list(cfg.room_types) if cfg.room_types else sample_room_types(
+        int(rng.integers(fp.min_rooms, fp.max_rooms + 1)), rng)
     for _ in range(cfg.max_attempts):
-        plan = generate_floor_plan(rng, cfg.floor_plan, list(cfg.room_types) if cfg.room_types else None)
+        plan = generate_floor_plan(rng, fp, room_types)
         skeleton = World(plan.rooms, plan.walls, plan.doors, (),
                          WorldMetadata(seed, GENERATOR_VERSION, "semantic"))
         furnisher = RoomFurnisher(skeleton, cat, rng, cfg.furnish)

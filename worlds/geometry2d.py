@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -84,3 +85,22 @@ def segment_intersects_rect(p0: Point, p1: Point, corners: Corners) -> bool:
     yaw = math.atan2(p1[1] - p0[1], p1[0] - p0[0])
     seg = rect_corners((p0[0] + p1[0]) / 2, (p0[1] + p1[1]) / 2, math.dist(p0, p1), 1e-4, yaw)
     return rects_overlap(seg, corners, 0.0)
+
+
+def rectilinear_rectangles(polygon: tuple[Point, ...]) -> list[tuple[float, float, float, float]]:
+    """Split an axis-aligned polygon into (x0, y0, x1, y1) rectangles: one per x slab and y run."""
+    xs = sorted({p[0] for p in polygon})
+    ys = sorted({p[1] for p in polygon})
+    out: list[tuple[float, float, float, float]] = []
+    for xa, xb in itertools.pairwise(xs):
+        run_start: float | None = None
+        for ya, yb in itertools.pairwise(ys):
+            inside = point_in_polygon((xa + xb) / 2, (ya + yb) / 2, polygon)
+            if inside and run_start is None:
+                run_start = ya
+            if not inside and run_start is not None:
+                out.append((xa, run_start, xb, ya))
+                run_start = None
+        if run_start is not None:
+            out.append((xa, run_start, xb, ys[-1]))
+    return out

@@ -72,7 +72,7 @@ DESK_GROUP = Group(("desk",), "wall", (
     Item("chair", "front", gap_m=(0.05, 0.15), faces=True, required=True),
     Item("laptop", "on_top", probability=0.8),
     Item("lamp", "on_top", probability=0.6),
-    Item("keyboard", "on_top", probability=0.3),
+    Item("keyboard", "on_top", probability=0.5),
 ))
 BED_GROUP = Group(("bed",), "wall", (
     Item("nightstand", "beside", count=(1, 2), gap_m=(0.03, 0.1), probability=0.9),
@@ -102,7 +102,7 @@ ROOM_RULES: dict[str, tuple[Group, ...]] = {
         _floor("plant", placement="corner", p=0.8, count=(1, 2)),
         _floor("cabinet", p=0.3),
         _floor("garbage bin", p=0.3),
-        _on("book", "vase", "cup", "clock", p=0.7, count=(1, 3)),
+        _on("book", "vase", "cup", "clock", "laptop", p=0.7, count=(1, 3)),
         _on("teddy bear", where=("sofa", "armchair"), p=0.15),
         _floor("backpack", p=0.2),
     ),
@@ -124,7 +124,7 @@ ROOM_RULES: dict[str, tuple[Group, ...]] = {
         _on("bowl", "cup", "bottle", where=("counter", "table"), p=0.8, count=(1, 3)),
         KITCHEN_TABLE,
         _floor("garbage bin", p=0.8),
-        _floor("stool", p=0.2),
+        _floor("stool", p=0.35),
         _floor("washing machine", p=0.25),
         _floor("sink", p=0.2),
     ),
@@ -142,7 +142,7 @@ ROOM_RULES: dict[str, tuple[Group, ...]] = {
         Group(("desk",), "wall", (Item("chair", "front", gap_m=(0.05, 0.15), faces=True),), probability=0.2),
         _floor("plant", placement="corner", p=0.3),
         _floor("backpack", "suitcase", "shoes", p=0.6),
-        _on("book", "clock", "handbag", "cup", where=("nightstand", "chest of drawers", "desk"), p=0.6),
+        _on("book", "clock", "handbag", "cup", "laptop", where=("nightstand", "chest of drawers", "desk"), p=0.6),
         _on("tv", where=("chest of drawers",), p=0.15),
     ),
     "bathroom": (
@@ -161,7 +161,7 @@ ROOM_RULES: dict[str, tuple[Group, ...]] = {
         _floor("plant", placement="corner", p=0.4),
         _floor("cabinet", p=0.3),
         _floor("armchair", placement="corner", p=0.25),
-        _on("book", "cup", where=("desk", "cabinet"), p=0.6),
+        _on("book", "cup", "keyboard", where=("desk", "cabinet"), p=0.7),
     ),
     "hallway": (
         _floor("shoes"),

@@ -4,7 +4,13 @@ import math
 
 import numpy as np
 
-from worlds.geometry2d import corners_in_polygon, overlap_depth, point_in_polygon, rect_corners
+from worlds.geometry2d import (
+    corners_in_polygon,
+    overlap_depth,
+    point_in_polygon,
+    rect_corners,
+    rectilinear_rectangles,
+)
 
 L_SHAPE = ((0.0, 0.0), (4.0, 0.0), (4.0, 2.0), (2.0, 2.0), (2.0, 4.0), (0.0, 4.0))
 
@@ -33,3 +39,9 @@ def test_point_in_l_shape() -> None:
 def test_rect_across_the_notch_is_not_inside() -> None:
     assert corners_in_polygon(rect_corners(1.0, 1.0, 1.0, 1.0, 0.0), L_SHAPE)
     assert not corners_in_polygon(rect_corners(2.5, 2.5, 1.5, 1.5, 0.0), L_SHAPE)
+
+
+def test_rectilinear_rectangles_tile_an_l() -> None:
+    rects = rectilinear_rectangles(L_SHAPE)
+    assert rects == [(0.0, 0.0, 2.0, 4.0), (2.0, 0.0, 4.0, 2.0)]
+    assert sum((x1 - x0) * (y1 - y0) for x0, y0, x1, y1 in rects) == 12.0
