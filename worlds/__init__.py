@@ -1,1 +1,7 @@
-"""Worlds as data: floor plans, furnishing rules, asset library, presets. No pybullet."""
+"""Worlds as data: floor plans, furnishing rules, asset library, presets. No pybullet.
+
+``generator.generate_world(seed, GeneratorConfig(...), catalog)`` -> ``model.World``;
+``io.save_world`` / ``io.load_world`` (versioned JSON, validated); ``occupancy.ground_truth_grid``;
+``presets.lab.lab_world``; ``plan.save_plan_png``. The furnishing tables in ``rules`` are the
+worlds' ground truth and are never read by the method (``finder/``).
+"""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from finder.errors import FinderError
 from finder.vocabulary import canonical_name
 from worlds.geometry2d import point_in_polygon
-from worlds.model import ROOM_TYPES, World
+from worlds.model import ROOM_TYPES, Wall, World
 from worlds.placement import collides
 
 
@@ -37,6 +37,7 @@ def validate_world(world: World) -> None:
         if len(room.polygon) < 3 or room.area_m2 <= 0.0:
             raise WorldFileError(f"rooms[{i}].polygon: needs at least 3 vertices and a positive area")
     wall_ids = {w.wall_id for w in world.walls}
+    walls_by_id = {w.wall_id: w for w in world.walls}
     for i, wall in enumerate(world.walls):
         if wall.thickness_m <= 0.0 or wall.height_m <= 0.0 or wall.length_m <= 0.0:
             raise WorldFileError(f"walls[{i}]: thickness, height and length must be positive")
@@ -48,6 +49,10 @@ def validate_world(world: World) -> None:
             raise WorldFileError(f"doors[{i}].rooms: unknown room(s) {bad}")
         if door.width_m <= 0.0:
             raise WorldFileError(f"doors[{i}].width_m: must be positive, got {door.width_m}")
+        wall = walls_by_id[door.wall_id]
+        if not _on_wall(door.center_x_m, door.center_y_m, door.width_m, wall):
+            raise WorldFileError(f"doors[{i}].center: ({door.center_x_m:.2f}, {door.center_y_m:.2f}) with width "
+                                 f"{door.width_m} m does not fit on wall {wall.wall_id!r}")
     _validate_objects(world, room_ids)
 
 
@@ -67,6 +72,9 @@ def _validate_objects(world: World, room_ids: set[str]) -> None:
         if not inside:
             raise WorldFileError(f"objects[{i}].pose: object {obj.instance_id!r} at ({obj.pose.x_m:.2f}, "
                                  f"{obj.pose.y_m:.2f}) lies outside every room")
+        if obj.room_id not in inside:
+            raise WorldFileError(f"objects[{i}].room: {obj.instance_id!r} is said to be in {obj.room_id!r} "
+                                 f"but its centre lies in {inside[0]!r}")
     objects = list(world.objects)
     for i, obj in enumerate(objects):
         for j in range(i + 1, len(objects)):
@@ -76,3 +84,13 @@ def _validate_objects(world: World, room_ids: set[str]) -> None:
                     continue
                 raise WorldFileError(f"objects[{i}] ({obj.instance_id!r}) overlaps objects[{j}] "
                                      f"({other.instance_id!r})")
+
+
+def _on_wall(x: float, y: float, width_m: float, wall: Wall) -> bool:
+    """The opening's centre lies on the wall's centre line and the opening fits within it."""
+    (x0, y0), (x1, y1) = wall.start, wall.end
+    length = wall.length_m
+    ux, uy = (x1 - x0) / length, (y1 - y0) / length
+    along = (x - x0) * ux + (y - y0) * uy
+    across = abs(-(x - x0) * uy + (y - y0) * ux)
+    return across <= wall.thickness_m / 2 + 1e-6 and width_m / 2 - 1e-6 <= along <= length - width_m / 2 + 1e-6

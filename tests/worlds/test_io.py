@@ -94,3 +94,15 @@ def test_unknown_door_wall_and_missing_file(semantic_worlds: dict[int, World], t
         world_from_dict(doc)
     with pytest.raises(WorldFileError, match="cannot read world file"):
         load_world(tmp_path / "nope.json")
+
+
+def test_object_in_the_wrong_room_and_door_off_its_wall(semantic_worlds: dict[int, World]) -> None:
+    doc = _doc(semantic_worlds)
+    index = next(i for i, o in enumerate(doc["objects"]) if o["room"] != doc["rooms"][1]["id"])
+    doc["objects"][index]["room"] = doc["rooms"][1]["id"]
+    with pytest.raises(WorldFileError, match=rf"objects\[{index}\]\.room: .* but its centre lies in"):
+        world_from_dict(doc)
+    doc = _doc(semantic_worlds)
+    doc["doors"][0]["center"] = [doc["doors"][0]["center"][0] + 0.5, doc["doors"][0]["center"][1] + 0.5]
+    with pytest.raises(WorldFileError, match=r"doors\[0\]\.center: .* does not fit on wall"):
+        world_from_dict(doc)
