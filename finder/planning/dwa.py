@@ -34,7 +34,7 @@ class DwaConfig:
     rollout_dt_s: float = 0.1
     linear_samples: int = 7
     angular_samples: int = 15
-    robot_radius_m: float = 0.18
+    robot_radius_m: float = 0.21  # Kobuki body 0.176 m + half a cell diagonal (cell-centre clearance)
     lookahead_m: float = 0.6
     rotate_in_place_rad: float = 0.9  # heading error above which the robot turns on the spot
     path_weight: float = 2.0
@@ -73,18 +73,29 @@ class DwaOutput:
     cross_track_m: float
 
 
-def path_progress(path_xy_m: FloatArray, x_m: float, y_m: float) -> tuple[int, float, float, FloatArray]:
-    """(closest vertex index, cross-track distance, remaining length, cumulative arc length)."""
-    seg = np.diff(path_xy_m, axis=0)
-    arc = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
-    d = np.hypot(path_xy_m[:, 0] - x_m, path_xy_m[:, 1] - y_m)
+def path_progress(path_xy_m: FloatArray, x_m: float, y_m: float) -> tuple[float, float, float, FloatArray]:
+    """Projection of (x, y) on the polyline: (arc position s, cross-track distance, remaining
+    length, cumulative arc length at the vertices)."""
+    a, b = path_xy_m[:-1], path_xy_m[1:]
+    seg = b - a
+    seg_len = np.hypot(seg[:, 0], seg[:, 1])
+    arc = np.concatenate(([0.0], np.cumsum(seg_len)))
+    if len(seg) == 0:
+        d0 = math.hypot(path_xy_m[0, 0] - x_m, path_xy_m[0, 1] - y_m)
+        return 0.0, d0, 0.0, arc
+    u = ((x_m - a[:, 0]) * seg[:, 0] + (y_m - a[:, 1]) * seg[:, 1]) / np.maximum(seg_len**2, 1e-12)
+    u = np.clip(u, 0.0, 1.0)
+    px, py = a[:, 0] + u * seg[:, 0], a[:, 1] + u * seg[:, 1]
+    d = np.hypot(px - x_m, py - y_m)
     i = int(np.argmin(d))
-    return i, float(d[i]), float(arc[-1] - arc[i]), arc
+    s = float(arc[i] + u[i] * seg_len[i])
+    return s, float(d[i]), float(arc[-1] - s), arc
 
 
-def lookahead_point(path_xy_m: FloatArray, arc: FloatArray, index: int, distance_m: float) -> FloatArray:
-    s = min(arc[index] + distance_m, arc[-1])
-    return np.array([np.interp(s, arc, path_xy_m[:, 0]), np.interp(s, arc, path_xy_m[:, 1])])
+def point_at(path_xy_m: FloatArray, arc: FloatArray, s_m: FloatArray | float) -> FloatArray:
+    """Points at arc positions ``s_m`` (clamped to the path), shape (..., 2)."""
+    s = np.clip(s_m, 0.0, arc[-1])
+    return np.stack((np.interp(s, arc, path_xy_m[:, 0]), np.interp(s, arc, path_xy_m[:, 1])), axis=-1)
 
 
 class DynamicWindowController:
@@ -117,8 +128,8 @@ class DynamicWindowController:
 
     def compute(self, pose: Pose2D, v_mps: float, w_radps: float, path_xy_m: FloatArray, costmap: Costmap) -> DwaOutput:
         c = self.config
-        index, cross, remaining, arc = path_progress(path_xy_m, pose.x_m, pose.y_m)
-        target = lookahead_point(path_xy_m, arc, index, c.lookahead_m)
+        s_now, cross, remaining, arc = path_progress(path_xy_m, pose.x_m, pose.y_m)
+        target = point_at(path_xy_m, arc, s_now + c.lookahead_m)
         heading_error = wrap_angle(math.atan2(target[1] - pose.y_m, target[0] - pose.x_m) - pose.yaw_rad)
         end_dist = math.hypot(path_xy_m[-1, 0] - pose.x_m, path_xy_m[-1, 1] - pose.y_m)
         if end_dist < 1e-3:
@@ -137,7 +148,8 @@ class DynamicWindowController:
             return DwaOutput(
                 self._brake(v_mps, w_radps), False, rotate, (float(target[0]), float(target[1])), remaining, cross
             )
-        cost = self._score(x, y, yaw, v, clearance, path_xy_m, arc, index, target, rotate, heading_error, w)
+        local = point_at(path_xy_m, arc, s_now + np.linspace(0.0, 2.0 * c.lookahead_m, 25))
+        cost = self._score(x, y, yaw, v, clearance, local, target, rotate, heading_error, w)
         cost = np.where(ok, cost, np.inf) + np.where(v > v_cap + 1e-9, 10.0 * (v - v_cap), 0.0)
         best = int(np.argmin(cost))
         cmd = VelocityCommand(float(v[best]), float(w[best]))
@@ -150,9 +162,7 @@ class DynamicWindowController:
         yaw: FloatArray,
         v: FloatArray,
         clearance: FloatArray,
-        path: FloatArray,
-        arc: FloatArray,
-        index: int,
+        local_path: FloatArray,
         target: FloatArray,
         rotate: bool,
         heading_error: float,
@@ -162,7 +172,7 @@ class DynamicWindowController:
         if rotate:  # pick the turn rate that best matches a proportional turn toward the target
             desired = float(np.clip(2.0 * heading_error, -c.max_angular_radps, c.max_angular_radps))
             return np.abs(w - desired)
-        window = path[index : index + max(2, int(np.searchsorted(arc, arc[index] + 2.0 * c.lookahead_m)) - index + 1)]
+        window = local_path
         ex, ey = x[:, -1], y[:, -1]
         to_path = np.hypot(ex[:, None] - window[None, :, 0], ey[:, None] - window[None, :, 1]).min(axis=1)
         to_target = np.hypot(ex - target[0], ey - target[1])

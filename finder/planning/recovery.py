@@ -72,6 +72,11 @@ class RecoveryMachine:
         self._last_yaw: float | None = None
         self._start_xy = (0.0, 0.0)
 
+    def rebase(self) -> None:
+        """The path changed: measure progress against the new remaining length from now on,
+        keeping the stuck timer and the recovery count."""
+        self._best_remaining_m = math.inf
+
     @property
     def attempts(self) -> int:
         return self._attempts
@@ -81,7 +86,6 @@ class RecoveryMachine:
             return self._continue(odom, now_s)
         if math.isinf(self._best_remaining_m):  # fresh baseline (new path): not progress by itself
             self._best_remaining_m = remaining_m
-            self._last_progress_s = now_s
         elif remaining_m < self._best_remaining_m - self.config.min_progress_m:
             self._best_remaining_m = remaining_m
             self._last_progress_s = now_s

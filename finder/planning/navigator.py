@@ -1,0 +1,171 @@
+"""Point-goal navigation: global planner + dynamic-window controller + recoveries.
+
+``step`` is called once per control tick. It replans when there is no path, when the goal
+moved, when the map changed under the remaining path, or when a recovery asks for it. A
+planning failure is retried ``max_plan_failures`` times (with a request to clear stale
+obstacles) before the goal fails with the planner's reason.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import zlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from finder.mapping.grid import OccupancyGrid
+from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
+from finder.planning.dwa import DwaConfig, DynamicWindowController, path_progress
+from finder.planning.lines import first_blocked_segment
+from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode
+from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, as_xy
+from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
+
+
+class NavState(enum.Enum):
+    IDLE = "idle"
+    ACTIVE = "active"
+    REACHED = "reached"
+    FAILED = "failed"
+
+
+class NavFailure(enum.Enum):
+    PLAN_FAILED = "plan_failed"
+    GAVE_UP = "gave_up"  # recoveries exhausted without progress
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    costmap: CostmapConfig = field(default_factory=CostmapConfig)
+    dwa: DwaConfig = field(default_factory=DwaConfig)
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    goal_tolerance_m: float = 0.25
+    goal_moved_m: float = 0.3  # a set_goal closer than this to the current goal keeps the path
+    max_plan_failures: int = 3
+    plan_retry_s: float = 1.0
+
+
+@dataclass(frozen=True)
+class NavStatus:
+    command: VelocityCommand
+    state: NavState
+    failure: NavFailure | None = None
+    plan_failure: PlanFailureReason | None = None
+    recovery: RecoveryMode = RecoveryMode.NONE
+    replans: int = 0
+    path_xy_m: FloatArray | None = None
+
+
+ClearCallback = Callable[[Pose2D, float], None]
+
+
+class Navigator:
+    def __init__(
+        self,
+        planner: GlobalPlanner,
+        config: NavigatorConfig | None = None,
+        on_clear_obstacles: ClearCallback | None = None,
+    ) -> None:
+        self.config = config or NavigatorConfig()
+        self.planner = planner
+        self.controller = DynamicWindowController(self.config.dwa)
+        self.recovery = RecoveryMachine(self.config.recovery)
+        self._on_clear = on_clear_obstacles
+        self._goal: XY | None = None
+        self._target: XY | None = None  # the goal the path ends at (projected if needed)
+        self._path: FloatArray | None = None
+        self._need_plan = False
+        self._plan_failures = 0
+        self._next_plan_s = -math.inf
+        self._replans = 0
+        self._final: NavStatus | None = None
+        self._map_key: tuple[int, int] | None = None
+        self._costmap: Costmap | None = None
+
+    def set_goal(self, goal: XY, now_s: float = 0.0) -> None:
+        g = as_xy(goal, "goal")
+        if self._goal is not None and self._final is None and math.dist(g, self._goal) < self.config.goal_moved_m:
+            return
+        self._goal, self._final = g, None
+        self._need_plan, self._plan_failures, self._next_plan_s = True, 0, -math.inf
+        self.recovery.reset(now_s)
+
+    def cancel(self) -> None:
+        self._goal, self._path, self._final = None, None, None
+
+    def step(self, odom: OdometryReading, grid: OccupancyGrid, now_s: float) -> NavStatus:
+        if self._final is not None:
+            return self._final
+        if self._goal is None:
+            return NavStatus(STOP, NavState.IDLE)
+        costmap, map_changed = self._costmap_for(grid)
+        pose = odom.pose
+        if self._reached(pose):
+            return self._finish(NavStatus(STOP, NavState.REACHED, replans=self._replans, path_xy_m=self._path))
+        if map_changed and self._path is not None and self._path_blocked(costmap, pose):
+            self._need_plan = True
+        if self._need_plan or self._path is None:
+            failed = self._replan(costmap, pose, now_s)
+            if failed is not None:
+                return failed
+        assert self._path is not None
+        out = self.controller.compute(pose, odom.linear_mps, odom.angular_radps, self._path, costmap)
+        rec = self.recovery.update(odom, out.remaining_m, now_s)
+        if rec.gave_up:
+            return self._finish(NavStatus(STOP, NavState.FAILED, NavFailure.GAVE_UP, replans=self._replans))
+        if rec.request_clear:
+            self._clear(pose)
+        if rec.request_replan:
+            self._need_plan = True
+        command = rec.command if rec.command is not None else out.command
+        return NavStatus(command, NavState.ACTIVE, recovery=rec.mode, replans=self._replans, path_xy_m=self._path)
+
+    def _replan(self, costmap: Costmap, pose: Pose2D, now_s: float) -> NavStatus | None:
+        """Plan now if allowed; a status to return this tick when there is no usable path."""
+        assert self._goal is not None
+        if now_s < self._next_plan_s:
+            return NavStatus(STOP, NavState.ACTIVE, replans=self._replans)
+        result = self.planner.plan(costmap, pose, self._goal)
+        if isinstance(result, PlanFailure):
+            self._plan_failures += 1
+            self._next_plan_s = now_s + self.config.plan_retry_s
+            if self._plan_failures > self.config.max_plan_failures:
+                status = NavStatus(STOP, NavState.FAILED, NavFailure.PLAN_FAILED, result.reason, replans=self._replans)
+                return self._finish(status)
+            self._clear(pose)
+            self._path = None
+            return NavStatus(STOP, NavState.ACTIVE, plan_failure=result.reason, replans=self._replans)
+        self._replans += 1
+        self._path, self._target = result.path_xy_m, result.goal_xy_m
+        self._need_plan, self._plan_failures = False, 0
+        self.recovery.rebase()
+        return None
+
+    def _reached(self, pose: Pose2D) -> bool:
+        if self._target is None or self._path is None or self._need_plan:
+            return False
+        return math.hypot(self._target[0] - pose.x_m, self._target[1] - pose.y_m) <= self.config.goal_tolerance_m
+
+    def _costmap_for(self, grid: OccupancyGrid) -> tuple[Costmap, bool]:
+        key = (id(grid.data), zlib.crc32(np.ascontiguousarray(grid.data).tobytes()))
+        if self._costmap is not None and key == self._map_key:
+            return self._costmap, False
+        self._map_key, self._costmap = key, build_costmap(grid, self.config.costmap)
+        return self._costmap, True
+
+    def _path_blocked(self, costmap: Costmap, pose: Pose2D) -> bool:
+        assert self._path is not None
+        s_now, _, _, arc = path_progress(self._path, pose.x_m, pose.y_m)
+        first = max(int(np.searchsorted(arc, s_now, side="right")) - 1, 0)
+        return first_blocked_segment(costmap, self._path, first) is not None
+
+    def _clear(self, pose: Pose2D) -> None:
+        if self._on_clear is not None:
+            self._on_clear(pose, self.config.recovery.clear_radius_m)
+
+    def _finish(self, status: NavStatus) -> NavStatus:
+        self._final = status
+        return status

@@ -1,0 +1,149 @@
+"""Navigator facade: closed-loop kinematic runs, replanning, typed failures, giving up."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from finder.mapping.grid import OCCUPIED, GridSpec, OccupancyGrid
+from finder.planning.astar import AStarPlanner
+from finder.planning.navigator import NavFailure, Navigator, NavigatorConfig, NavState
+from finder.planning.ompl_planner import OmplPlanner
+from finder.planning.recovery import RecoveryConfig
+from finder.planning.result import GlobalPlanner, PlanFailureReason
+from finder.types import OdometryReading, Pose2D, VelocityCommand
+
+SPEC = GridSpec.centered(10.0, 10.0, 0.05)
+BODY_RADIUS_M = 0.176
+DT = 0.1
+
+
+def _two_rooms(door: bool = True) -> OccupancyGrid:
+    """Outer walls plus a 0.15 m wall at x = 0 with a 0.9 m door centred at y = 1."""
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    data[:2, :] = data[-2:, :] = data[:, :2] = data[:, -2:] = OCCUPIED
+    data[:, 100:103] = OCCUPIED
+    if door:
+        r0 = int(SPEC.world_to_cell(0.0, 0.55)[0])
+        data[r0 : r0 + 18, 100:103] = 0
+    return OccupancyGrid(SPEC, data)
+
+
+def _integrate(pose: Pose2D, cmd: VelocityCommand) -> Pose2D:
+    """Exact unicycle motion over one control period."""
+    v, w = cmd.linear_mps, cmd.angular_radps
+    if abs(w) < 1e-9:
+        return Pose2D(
+            pose.x_m + v * DT * math.cos(pose.yaw_rad), pose.y_m + v * DT * math.sin(pose.yaw_rad), pose.yaw_rad
+        )
+    yaw = pose.yaw_rad + w * DT
+    x = pose.x_m + v / w * (math.sin(yaw) - math.sin(pose.yaw_rad))
+    y = pose.y_m - v / w * (math.cos(yaw) - math.cos(pose.yaw_rad))
+    return Pose2D(x, y, math.remainder(yaw, 2 * math.pi))
+
+
+def _run(nav: Navigator, grid: OccupancyGrid, pose: Pose2D, ticks: int) -> tuple[NavState, list[Pose2D], float]:
+    v = w = 0.0
+    poses = [pose]
+    for k in range(ticks):
+        t = k * DT
+        status = nav.step(OdometryReading(t, pose, v, w, False), grid, t)
+        if status.state in (NavState.REACHED, NavState.FAILED):
+            return status.state, poses, t
+        v, w = status.command.linear_mps, status.command.angular_radps
+        pose = _integrate(pose, status.command)
+        poses.append(pose)
+    return NavState.ACTIVE, poses, ticks * DT
+
+
+def _min_wall_distance_m(grid: OccupancyGrid, poses: list[Pose2D]) -> float:
+    rows, cols = np.nonzero(grid.occupied())
+    x, y = grid.spec.cell_to_world(rows, cols)
+    half = grid.spec.resolution_m / 2
+    best = math.inf
+    for p in poses:  # distance from the robot centre to the nearest occupied square
+        dx = np.maximum(np.abs(x - p.x_m) - half, 0.0)
+        dy = np.maximum(np.abs(y - p.y_m) - half, 0.0)
+        best = min(best, float(np.hypot(dx, dy).min()))
+    return best
+
+
+def _reach_through_door(planner: GlobalPlanner) -> None:
+    grid = _two_rooms()
+    nav = Navigator(planner)
+    nav.set_goal((3.0, -2.5))
+    state, poses, t = _run(nav, grid, Pose2D(-3.0, -2.0, math.pi / 2), ticks=900)
+    assert state is NavState.REACHED, (state, poses[-1])
+    assert math.hypot(poses[-1].x_m - 3.0, poses[-1].y_m + 2.5) <= nav.config.goal_tolerance_m + 0.05
+    assert _min_wall_distance_m(grid, poses) > BODY_RADIUS_M  # no wall contact
+    # 0.3 m/s over a ~8.5 m route: at least ~28 s, and not absurdly slow.
+    assert 25.0 < t < 80.0
+
+
+def test_kinematic_closed_loop_reaches_a_goal_through_a_door_with_astar() -> None:
+    _reach_through_door(AStarPlanner())
+
+
+def test_kinematic_closed_loop_reaches_a_goal_through_a_door_with_ompl() -> None:
+    _reach_through_door(OmplPlanner(rng=np.random.default_rng(4)))
+
+
+def test_obstacle_appearing_on_the_path_triggers_a_replan() -> None:
+    grid = _two_rooms()
+    nav = Navigator(AStarPlanner())
+    nav.set_goal((-3.0, 3.0))
+    pose = Pose2D(-3.0, -3.0, math.pi / 2)
+    first = nav.step(OdometryReading(0.0, pose, 0.0, 0.0, False), grid, 0.0)
+    assert first.state is NavState.ACTIVE and first.replans == 1
+    data = grid.data.copy()
+    r, c = SPEC.world_to_cell(-3.0, 0.0)
+    data[int(r) - 2 : int(r) + 2, int(c) - 10 : int(c) + 10] = OCCUPIED  # a 1 m box across the path
+    blocked = OccupancyGrid(SPEC, data)
+    second = nav.step(OdometryReading(0.1, pose, 0.0, 0.0, False), blocked, 0.1)
+    assert second.replans == 2 and second.path_xy_m is not None
+    assert max(abs(x + 3.0) for x, _ in second.path_xy_m) > 0.5  # goes around the box
+    third = nav.step(OdometryReading(0.2, pose, 0.0, 0.0, False), blocked, 0.2)
+    assert third.replans == 2  # unchanged map: no further replan
+
+
+def test_unreachable_goal_fails_with_the_planner_reason_after_bounded_retries() -> None:
+    cleared: list[Pose2D] = []
+    nav = Navigator(
+        AStarPlanner(), NavigatorConfig(max_plan_failures=2), on_clear_obstacles=lambda p, r: cleared.append(p)
+    )
+    nav.set_goal((3.0, 0.0))
+    state, _, t = _run(nav, _two_rooms(door=False), Pose2D(-3.0, 0.0, 0.0), ticks=100)
+    assert state is NavState.FAILED
+    status = nav.step(OdometryReading(t, Pose2D(-3.0, 0.0, 0.0), 0.0, 0.0, False), _two_rooms(False), t)
+    assert status.failure is NavFailure.PLAN_FAILED
+    assert status.plan_failure is PlanFailureReason.GOAL_UNREACHABLE
+    assert len(cleared) == 2 and 1.9 < t < 2.5  # three attempts one retry period apart
+
+
+def test_a_robot_that_never_moves_gives_up() -> None:
+    cleared: list[float] = []
+    config = NavigatorConfig(recovery=RecoveryConfig(stuck_timeout_s=2.0, max_recoveries=2, behaviour_timeout_s=1.0))
+    nav = Navigator(AStarPlanner(), config, on_clear_obstacles=lambda p, r: cleared.append(r))
+    nav.set_goal((-3.0, 3.0))
+    pose = Pose2D(-3.0, -3.0, math.pi / 2)
+    grid = _two_rooms()
+    status = None
+    for k in range(200):  # odometry frozen: wheels spin, robot does not move
+        status = nav.step(OdometryReading(k * DT, pose, 0.0, 0.0, False), grid, k * DT)
+        if status.state is NavState.FAILED:
+            break
+    assert status is not None and status.state is NavState.FAILED and status.failure is NavFailure.GAVE_UP
+    assert cleared == [config.recovery.clear_radius_m]
+
+
+def test_goal_moving_a_little_keeps_the_path_and_far_replans() -> None:
+    nav = Navigator(AStarPlanner())
+    grid = _two_rooms()
+    odom = OdometryReading(0.0, Pose2D(-3.0, -3.0, 0.0), 0.0, 0.0, False)
+    nav.set_goal((-3.0, 3.0))
+    assert nav.step(odom, grid, 0.0).replans == 1
+    nav.set_goal((-3.1, 3.0))
+    assert nav.step(odom, grid, 0.1).replans == 1
+    nav.set_goal((-2.0, 3.0))
+    assert nav.step(odom, grid, 0.2).replans == 2
