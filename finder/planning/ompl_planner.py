@@ -40,12 +40,12 @@ from finder.planning.result import (
 )
 from finder.types import Pose2D
 
-OmplPlannerName = Literal["rrtconnect", "rrtstar", "informed_rrtstar", "aorrtc", "bitstar", "prmstar"]
+# AORRTC is left out: in ompl 2.0.1 it segfaulted on 20 m house queries with this setup.
+OmplPlannerName = Literal["rrtconnect", "rrtstar", "informed_rrtstar", "bitstar", "prmstar"]
 _PLANNERS: dict[str, str] = {
     "rrtconnect": "RRTConnect",
     "rrtstar": "RRTstar",
     "informed_rrtstar": "InformedRRTstar",
-    "aorrtc": "AORRTC",
     "bitstar": "BITstar",
     "prmstar": "PRMstar",
 }
