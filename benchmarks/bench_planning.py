@@ -25,10 +25,12 @@ from finder.planning.result import GlobalPlanner, PlanSuccess
 from finder.types import Pose2D
 from tests.planning.synthetic_houses import make_house, random_free_point
 
+Query = tuple[Costmap, tuple[float, float], tuple[float, float], float]
 
-def _queries(n: int) -> list[tuple[Costmap, tuple[float, float], tuple[float, float], float]]:
+
+def _queries(n: int) -> list[Query]:
     rng = np.random.default_rng(7)
-    out = []
+    out: list[Query] = []
     house = 0
     while len(out) < n:
         costmap = build_costmap(make_house(np.random.default_rng(500 + house), size_m=20.0, furniture=12))
@@ -84,7 +86,7 @@ def main() -> None:
     queries = _queries(args.queries)
     _bench("A* (shortcut)", AStarPlanner(), queries)
     for name in ("rrtconnect", "prmstar"):
-        cfg = OmplConfig(planner=name, time_budget_s=1.0)  # type: ignore[arg-type]
+        cfg = OmplConfig(planner=name, time_budget_s=1.0)
         _bench(f"OMPL {name} (1 s budget)", OmplPlanner(cfg, np.random.default_rng(0)), queries)
     _bench_controller(queries)
 
