@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from finder.agent_frontiers import FrontierSelector
 from finder.agent_nav import GoalNavigator, NavPhase
@@ -29,7 +30,7 @@ from finder.perception.scene_scorer import SceneScorer
 from finder.perception.tracking import TargetTracker, TrackedTarget
 from finder.perception.waypoints import TargetWaypoint, WaypointConfig, closest_point_waypoint
 from finder.robot import Robot
-from finder.types import STOP, Detection, Pose2D, VelocityCommand
+from finder.types import STOP, Detection, OdometryReading, Pose2D, VelocityCommand
 
 XY = tuple[float, float]
 
@@ -49,6 +50,7 @@ class AgentConfig:
     backup_ticks: int = 8  # control ticks of reversing after a bumper contact
     backup_mps: float = 0.1
     max_goal_retries: int = 5  # goals given up at decision time before the agent reports no frontier
+    sequential: bool = False  # one target at a time, in list order (CoW/VLFM/L3MVN adapted to MOS)
     waypoint: WaypointConfig = field(default_factory=WaypointConfig)
 
     def __post_init__(self) -> None:
@@ -74,6 +76,7 @@ class AgentPhase(enum.Enum):
     LOOK_AROUND = "look_around"
     TO_TARGET = "to_target"
     TO_FRONTIER = "to_frontier"
+    POLICY = "policy"  # an injected MotionPolicy drives (the random-walk baseline)
     DONE = "done"
 
 
@@ -113,6 +116,19 @@ class FoundTarget:
     robot_pose: Pose2D  # odometry pose when it was declared found
 
 
+class MotionPolicy(Protocol):
+    """Replaces goal planning: one velocity command per control tick (the random-walk baseline)."""
+
+    def command(self, odom: OdometryReading, dt_s: float) -> VelocityCommand: ...
+
+    def interrupt(self) -> None:
+        """The current action is abandoned (the bumper was hit; the agent backs off first)."""
+        ...
+
+
+TargetSwitchHook = Callable[[str], None]  # called with the new current target in sequential mode
+
+
 def choose_target(tracks: Sequence[TrackedTarget], robot: Pose2D) -> TrackedTarget | None:
     """The confirmed track nearest the robot (ties: lower track id)."""
     confirmed = [t for t in tracks if t.confirmed]
@@ -137,6 +153,8 @@ class FinderAgent:
         targets: Sequence[str],
         config: AgentConfig | None = None,
         tracker: TargetTracker | None = None,
+        motion: MotionPolicy | None = None,
+        on_target_switch: TargetSwitchHook | None = None,
     ) -> None:
         self.robot = robot
         self.detector = detector
@@ -146,8 +164,10 @@ class FinderAgent:
         self.selector = selector
         self.config = config or AgentConfig()
         self.tracker = tracker or TargetTracker()
+        self.motion = motion
+        self.on_target_switch = on_target_switch
         self.remaining: list[str] = list(dict.fromkeys(targets))
-        self.maps.set_targets(self.remaining)
+        self.maps.set_targets(self.active_targets)
         self.found: list[FoundTarget] = []
         self.frontiers: list[Frontier] = []
         self._ticks = self.config.ticks_per_decision(robot.control_period_s)
@@ -171,6 +191,11 @@ class FinderAgent:
     def goal(self) -> Goal | None:
         return self._goal
 
+    @property
+    def active_targets(self) -> list[str]:
+        """The targets searched for now: all remaining ones, or only the first in sequential mode."""
+        return self.remaining[:1] if self.config.sequential else list(self.remaining)
+
     # -- one decision step --------------------------------------------------------------------
     def step(self) -> AgentStatus:
         if self._phase is AgentPhase.DONE:
@@ -184,6 +209,10 @@ class FinderAgent:
         if self._phase is AgentPhase.LOOK_AROUND:
             self._look_around()
             return self._status(found_now)
+        if self.motion is not None:
+            self._phase = AgentPhase.POLICY
+            self._drive_motion(self.motion)
+            return self._status(found_now)
         for _ in range(self.config.max_goal_retries):
             self._decide(pose)
             if self._goal is not None:
@@ -196,11 +225,12 @@ class FinderAgent:
     def _perceive(self) -> tuple[list[Detection], list[TargetWaypoint]]:
         frame = self.robot.capture()
         detections = self.detector.detect(frame)
-        scores = self.scene_scorer.score(frame, detections, self.remaining)
+        active = self.active_targets
+        scores = self.scene_scorer.score(frame, detections, active)
         self.maps.update(frame, detections, scores)
         waypoints = []
         for det in detections:
-            if det.label in self.remaining and det.score >= self.config.min_target_score:
+            if det.label in active and det.score >= self.config.min_target_score:
                 wp = closest_point_waypoint(frame, det, self.config.waypoint)
                 if wp is not None:
                     waypoints.append(wp)
@@ -221,7 +251,7 @@ class FinderAgent:
         for label in close_now:
             self._near_hits[label] = self._near_hits.get(label, 0) + 1
         found: list[str] = []
-        for label in list(self.remaining):
+        for label in self.active_targets:
             track = self.tracker.nearest(label, pose.x_m, pose.y_m, confirmed_only=True)
             by_track = track is not None and _dist(track.goal_world, pose) <= eps
             by_sight = self._near_hits.get(label, 0) >= self.config.near_confirmations
@@ -238,6 +268,10 @@ class FinderAgent:
         self.found.append(FoundTarget(label, self.robot.now_s(), pose))
         if self._goal is not None and self._goal.label == label:
             self._clear_goal()
+        if self.config.sequential and self.remaining:
+            self.maps.set_targets(self.active_targets)  # the target prompt is reset to the next target
+            if self.on_target_switch is not None:
+                self.on_target_switch(self.remaining[0])
 
     def _look_around(self) -> None:
         start_yaw = self.robot.odometry().pose.yaw_rad
@@ -253,7 +287,7 @@ class FinderAgent:
             self._phase = AgentPhase.TO_FRONTIER
 
     def _decide(self, pose: Pose2D) -> None:
-        tracks = [t for r in self.remaining for t in self.tracker.tracks(r) if not self._track_rejected(t)]
+        tracks = [t for r in self.active_targets for t in self.tracker.tracks(r) if not self._track_rejected(t)]
         track = choose_target(tracks, pose)
         self.frontiers = self.maps.frontiers(pose)
         if track is not None:
@@ -305,6 +339,20 @@ class FinderAgent:
                     self._give_up(nav.reason)
                 elif nav.phase is NavPhase.REACHED:
                     self._reached()
+            self.robot.tick()
+
+    def _drive_motion(self, motion: MotionPolicy) -> None:
+        """The control ticks of one decision under a MotionPolicy; a bumper contact backs off first."""
+        for _ in range(self._ticks):
+            odom = self.robot.odometry()
+            if odom.bumper_pressed and self._backup_ticks == 0:
+                self._backup_ticks = self.config.backup_ticks
+                motion.interrupt()
+            if self._backup_ticks > 0:
+                self._backup_ticks -= 1
+                self.robot.command_velocity(VelocityCommand(-self.config.backup_mps, 0.0))
+            else:
+                self.robot.command_velocity(motion.command(odom, self.robot.control_period_s))
             self.robot.tick()
 
     def _reached(self) -> None:
