@@ -1,0 +1,64 @@
+"""The method registry: names, suites, immutability, errors, and which parts each method gets."""
+
+from __future__ import annotations
+
+import pytest
+
+from finder.agent import FinderAgent
+from finder.agent_frontiers import NearestFrontierScorer, UnifiedValueScorer
+from finder.baselines.oracle import OracleAgent
+from finder.baselines.random_walk import RandomWalkPolicy
+from finder.baselines.scorers import LabelSimilarityScorer, NullSceneScorer, SceneMapReset
+from finder.errors import FinderError
+from finder.methods import METHODS, method_spec, methods_in
+from tests.baselines.helpers import make
+
+NAMES = (
+    "random_walk", "nearest_frontier", "cow", "vlfm", "l3mvn", "finder_no_sto", "finder_no_oto", "finder", "oracle",
+)  # fmt: skip
+
+
+def test_registry_lists_exactly_the_methods() -> None:
+    assert set(METHODS) == set(NAMES)
+    assert all(spec.name == name and spec.label for name, spec in METHODS.items())
+    assert methods_in("ablation") == ("finder_no_sto", "finder_no_oto", "finder")
+    assert set(methods_in("table1")) == {"random_walk", "cow", "l3mvn", "vlfm", "finder", "oracle"}
+
+
+def test_registry_is_immutable() -> None:
+    with pytest.raises(TypeError):
+        METHODS["mine"] = METHODS["finder"]  # type: ignore[index]
+
+
+def test_unknown_method_lists_the_known_ones() -> None:
+    with pytest.raises(FinderError, match=r"known methods: .*finder_no_oto.*oracle"):
+        method_spec("multion")
+    with pytest.raises(FinderError, match="unknown method 'clip'"):
+        make("clip")
+
+
+def test_oracle_needs_waypoints() -> None:
+    with pytest.raises(FinderError, match="oracle_waypoints"):
+        make("oracle")
+
+
+@pytest.mark.parametrize("name", NAMES[:-1])
+def test_parts_follow_the_spec(name: str) -> None:
+    spec = METHODS[name]
+    agent, _, _ = make(name)
+    assert isinstance(agent, FinderAgent)
+    fusion = agent.maps.config.fusion
+    assert (fusion.use_scene_to_object, fusion.use_object_to_object) == (
+        spec.use_scene_to_object, spec.use_object_to_object)  # fmt: skip
+    assert agent.config.sequential is spec.sequential
+    assert isinstance(agent.scene_scorer, NullSceneScorer) is (not spec.use_scene_to_object)
+    assert isinstance(agent.motion, RandomWalkPolicy) is (name == "random_walk")
+    assert isinstance(agent.on_target_switch, SceneMapReset) is (name == "vlfm")
+    scorer = {"nearest": NearestFrontierScorer, "unified": UnifiedValueScorer,
+              "label_similarity": LabelSimilarityScorer}[spec.frontier_scoring]  # fmt: skip
+    assert isinstance(agent.selector.scorer, scorer)
+
+
+def test_oracle_is_its_own_agent() -> None:
+    agent, _, _ = make("oracle", oracle_waypoints=[("tv", (1.0, 0.0))])
+    assert isinstance(agent, OracleAgent) and agent.remaining == ["tv"] and agent.frontiers == []
