@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -11,7 +12,7 @@ from finder.mapping.grid import GridSpec
 from finder.methods import AgentLike, build_agent
 from finder.perception.embedding import TextEmbedder
 from finder.perception.text_embedders import HashingEmbedder
-from finder.types import Detection, RgbdFrame, VelocityCommand
+from finder.types import Detection, OdometryReading, RgbdFrame, VelocityCommand
 from tests.agent.fakes import KinematicRobot, RecordingNavigator, ScriptedDetector, ZeroScorer
 
 SPEC = GridSpec.centered(12.0, 12.0, 0.1)
@@ -52,9 +53,7 @@ class CommandLog(KinematicRobot):
         self.commands.append(command)
         super().command_velocity(command)
 
-    def odometry(self):  # type: ignore[no-untyped-def]
-        from dataclasses import replace
-
+    def odometry(self) -> OdometryReading:
         return replace(super().odometry(), bumper_pressed=self.ticks in self.bumper_ticks)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from finder.agent import FinderAgent
+from finder.baselines.scorers import SceneMapReset
 from tests.baselines.helpers import RecordingScorer, make
 
 
@@ -51,4 +52,4 @@ def test_vlfm_scores_one_prompt_and_resets_sto_on_switch() -> None:
     assert agent.maps.scene.values.max() > 0.0  # the new prompt's map fills again
     assert set(scorer.calls) == {("tv",), ("sofa",)}
     assert scorer.calls.index(("sofa",)) == status.decision_index + 1
-    assert agent.on_target_switch.resets == 1  # type: ignore[attr-defined]
+    assert isinstance(agent.on_target_switch, SceneMapReset) and agent.on_target_switch.resets == 1
