@@ -242,3 +242,25 @@ def test_recording_does_not_need_pybullet() -> None:
 
     code = "import sys, twin.recording; assert 'pybullet' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_a_killed_recording_is_recovered_up_to_the_last_flushed_chunk(tmp_path: Path) -> None:
+    import shutil
+
+    from twin.recording.mcap_reader import recover_recording
+
+    live, cut, fixed = tmp_path / "live.mcap", tmp_path / "cut.mcap", tmp_path / "fixed.mcap"
+    rec = McapRecorder(live, RecorderConfig(chunk_size_bytes=4096))
+    for k in range(4):
+        stamp, frame, dets, odom = _step_inputs(k)
+        rec.record_step(stamp, frame, odom, dets)
+    shutil.copy(live, cut)  # what a SIGKILL would leave: no summary, no footer
+    rec.close()
+    with pytest.raises(ValueError, match="summary"):
+        channel_summaries(cut)
+    saved = recover_recording(cut, fixed)
+    summary = channel_summaries(fixed)
+    assert saved == sum(c.message_count for c in summary.values()) > 0
+    assert summary["/camera/depth"].schema_name == "foxglove.RawImage"
+    assert summary["/tf"].message_count >= 3  # a 4 kB chunk holds less than one step
+    assert sum(1 for _ in read_messages(fixed)) == saved

@@ -1,4 +1,5 @@
-"""Reading a recording back: protobuf channels decoded to messages, JSON channels to Python values."""
+"""Reading a recording back: protobuf channels decoded to messages, JSON channels to Python values;
+recovering the part of a recording whose writer was killed before ``close``."""
 
 from __future__ import annotations
 
@@ -8,7 +9,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from mcap.exceptions import EndOfFile, McapError
 from mcap.reader import make_reader
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import Writer
 from mcap_protobuf.decoder import DecoderFactory
 
 
@@ -31,7 +36,10 @@ class ChannelSummary:
 def channel_summaries(path: str | Path) -> dict[str, ChannelSummary]:
     """Topic -> schema and message count, from the file's summary section (needs a finished file)."""
     with Path(path).open("rb") as f:
-        summary = make_reader(f).get_summary()
+        try:
+            summary = make_reader(f).get_summary()
+        except McapError as exc:  # a cut file: the footer bytes are message data
+            raise ValueError(f"{path} has no readable summary section (see recover_recording)") from exc
         if summary is None or summary.statistics is None:
             raise ValueError(f"{path} has no summary section (was the recording closed?)")
         counts = summary.statistics.channel_message_counts
@@ -65,3 +73,37 @@ def _decoder(factory: DecoderFactory, encoding: str, schema: Any) -> Callable[[b
     if decode is None:
         raise ValueError(f"no decoder for message encoding {encoding!r}")
     return decode
+
+
+def recover_recording(src: str | Path, dst: str | Path) -> int:
+    """Copy the complete records of a recording cut short (a killed process: no summary, no footer)
+    into a finished file at ``dst``; returns the number of messages saved.
+
+    Only the chunks that reached the disk survive: a recorder flushes after every ``record_step``,
+    so what is lost is at most the chunk that was still open.
+    """
+    schemas: dict[int, int] = {}
+    channels: dict[int, int] = {}
+    count = 0
+    with Path(src).open("rb") as f, Path(dst).open("wb") as out:
+        writer = Writer(out)
+        writer.start(profile="", library="finder-twin recover_recording")
+        try:
+            for record in StreamReader(f, skip_magic=False).records:
+                if isinstance(record, Schema) and record.id not in schemas:
+                    schemas[record.id] = writer.register_schema(record.name, record.encoding, record.data)
+                elif isinstance(record, Channel) and record.id not in channels:
+                    schema_id = schemas.get(record.schema_id, 0)
+                    channels[record.id] = writer.register_channel(
+                        record.topic, record.message_encoding, schema_id, dict(record.metadata)
+                    )
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    writer.add_message(
+                        channels[record.channel_id], record.log_time, record.data, record.publish_time, record.sequence
+                    )
+                    count += 1
+        except (EndOfFile, McapError):
+            pass  # the cut: everything before it is kept
+        finally:
+            writer.finish()
+    return count

@@ -29,7 +29,9 @@ from ``ground_truth/base_footprint``.
 
 The file is written in compressed chunks; ``close()`` (also run by ``__exit__``, so an exception
 mid-episode still ends in a readable file) writes the summary and footer. Nothing is written after
-it: further calls raise ``RecordingClosedError``.
+it: further calls raise ``RecordingClosedError``. ``record_step`` flushes the completed chunks to
+disk, so even a killed process leaves a prefix that ``mcap_reader.recover_recording`` turns into a
+finished file.
 """
 
 from __future__ import annotations
