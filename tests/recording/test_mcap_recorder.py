@@ -69,7 +69,7 @@ def test_every_channel_has_its_topic_schema_and_count(recording: tuple[Path, Fin
         "/camera/rgb/compressed": ("foxglove.CompressedImage", STEPS),
         "/camera/depth": ("foxglove.RawImage", STEPS),
         "/camera/calibration": ("foxglove.CameraCalibration", STEPS),
-        "/camera/detections": ("foxglove.ImageAnnotations", STEPS),
+        "/detections": ("foxglove.ImageAnnotations", STEPS),
         "/tf": ("foxglove.FrameTransforms", STEPS),
         "/map/occupancy": ("foxglove.Grid", STEPS),
         "/map/unified": ("foxglove.Grid", STEPS),
@@ -136,7 +136,7 @@ def test_score_and_unified_grids_hold_the_final_maps(recording: tuple[Path, Find
 def test_images_decode_to_what_was_recorded(recording: tuple[Path, FinderMaps]) -> None:
     path, _ = recording
     _, frame, dets, _ = _step_inputs(STEPS - 1)
-    msgs = list(read_messages(path, ["/camera/rgb/compressed", "/camera/depth", "/camera/detections"]))
+    msgs = list(read_messages(path, ["/camera/rgb/compressed", "/camera/depth", "/detections"]))
     jpeg = [m for m in msgs if m.topic == "/camera/rgb/compressed"][-1]
     assert jpeg.value.format == "jpeg" and jpeg.log_time_ns == round(frame.stamp_s * 1e9)
     bgr = cv2.imdecode(np.frombuffer(jpeg.value.data, np.uint8), cv2.IMREAD_COLOR)
@@ -147,7 +147,7 @@ def test_images_decode_to_what_was_recorded(recording: tuple[Path, FinderMaps]) 
     assert (depth.encoding, depth.width, depth.height) == ("16UC1", KINECT_160.width_px, KINECT_160.height_px)
     mm = np.frombuffer(depth.data, "<u2").reshape(depth.height, depth.width)
     np.testing.assert_array_equal(mm, np.rint(frame.depth_m * 1000.0).astype(np.uint16))
-    annotations = [m for m in msgs if m.topic == "/camera/detections"][-1].value
+    annotations = [m for m in msgs if m.topic == "/detections"][-1].value
     assert len(annotations.points) == len(dets) == len(annotations.texts)
     if dets:
         u0, v0, u1, v1 = dets[0].box_xyxy_px

@@ -8,7 +8,7 @@ topic                           schema                       content
 /camera/rgb/compressed          foxglove.CompressedImage     JPEG of the RGB image
 /camera/depth                   foxglove.RawImage            16UC1 millimetres (0 = invalid) or 32FC1 m
 /camera/calibration             foxglove.CameraCalibration   K, R = I, P = [K | 0], no distortion
-/camera/detections              foxglove.ImageAnnotations    boxes and "label score" in image pixels
+/detections                     foxglove.ImageAnnotations    boxes and "label score" in image pixels
 /tf                             foxglove.FrameTransforms     map->odom, odom->base_footprint,
                                                              base_footprint->camera_rgb_optical_frame,
                                                              map->ground_truth/base_footprint
@@ -72,7 +72,7 @@ class Topics:
     rgb: str = "/camera/rgb/compressed"
     depth: str = "/camera/depth"
     calibration: str = "/camera/calibration"
-    detections: str = "/camera/detections"
+    detections: str = "/detections"
     tf: str = "/tf"
     occupancy: str = "/map/occupancy"
     unified: str = "/map/unified"
