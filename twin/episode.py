@@ -15,27 +15,31 @@ from typing import Literal
 
 import numpy as np
 
-from finder.agent import AgentConfig, FinderAgent
-from finder.agent_frontiers import FrontierScorer, FrontierSelector, NearestFrontierScorer, UnifiedValueScorer
-from finder.agent_nav import PursuitNavigator
+from finder.agent import AgentConfig
+from finder.agent_nav import PlannedNavigator, PlannerName, make_planner
 from finder.errors import ConfigError
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps, FinderMapsConfig
+from finder.methods import AgentLike, build_agent, method_spec
 from finder.perception.scene_scorer import CaptionSceneScorer
-from finder.perception.text_embedders import HashingEmbedder
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
+from finder.planning.geodesic import geodesic_distance_field_m
 from finder.types import Detection, Pose2D, RgbdFrame
-from twin.episode_metrics import footprint_distance_m, goal_region, optimal_length_m
+from twin.episode_metrics import footprint_distance_m, goal_region
 from twin.kinect import KinectConfig
+from twin.oracle import oracle_route
 from twin.rendering import RendererChoice
+from twin.resources import EmbedderName, text_embedder
 from twin.robot import TurtleBot2, TurtleBot2Config
 from twin.semantic_camera import SemanticCamera, SemanticCameraConfig
 from twin.sim import SimConfig, Simulation
+from twin.world_builder import BuilderConfig, spawn_world
+from worlds.assets.catalog import AssetSource, load_catalog
 from worlds.generator import GeneratorConfig, generate_world
 from worlds.model import World
 from worlds.occupancy import ground_truth_grid
 
-ScorerName = Literal["unified", "nearest"]
+ORACLE_APPROACH_MARGIN_M = 0.4  # navigator goal tolerance (0.25 m) + cell rounding + margin
 
 
 @dataclass(frozen=True)
@@ -47,12 +51,16 @@ class EpisodeConfig:
     max_decision_steps: int = 500
     success_distance_m: float = 1.0
     detector: Literal["perfect", "moderate"] = "perfect"
-    frontier_scorer: ScorerName = "unified"
+    method: str = "finder"  # a name of finder.methods.METHODS
+    planner: PlannerName = "astar"
+    text_embedder: EmbedderName = "minilm"
+    start: Pose2D | None = None  # None: drawn from the free space of the world (seeded)
     kinect: KinectConfig = field(default_factory=lambda: KinectConfig(width_px=320, height_px=240))
     renderer: RendererChoice = "tiny"
     generator: GeneratorConfig = field(default_factory=GeneratorConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
     maps: FinderMapsConfig = field(default_factory=FinderMapsConfig)
+    assets: AssetSource = "primitive"  # "auto": real Sweet Home 3D furniture where installed (other world sizes)
     robot_radius_m: float = 0.22  # ground-truth inflation for start sampling and l
     start_clearance_m: float = 0.35
     compute_optimal: bool = True
@@ -60,6 +68,7 @@ class EpisodeConfig:
     def __post_init__(self) -> None:
         if self.n_targets < 1 or self.max_decision_steps < 1:
             raise ConfigError("EpisodeConfig.n_targets and max_decision_steps must be >= 1")
+        method_spec(self.method)  # an unknown method fails here, naming the known ones
 
 
 @dataclass(frozen=True)
@@ -90,8 +99,8 @@ class EpisodeTrace:
     start: Pose2D
     true_path: tuple[Pose2D, ...]
     found_at: tuple[tuple[str, Pose2D], ...]
-    maps: FinderMaps
-    agent: FinderAgent
+    maps: FinderMaps | None  # None for an oracle planning on the ground-truth grid
+    agent: AgentLike
 
 
 class _EvaluatedRobot:
@@ -99,8 +108,8 @@ class _EvaluatedRobot:
 
     def __init__(self, robot: TurtleBot2) -> None:
         self._robot = robot
-        self.true_path: list[Pose2D] = [robot.ground_truth_pose()]
-        self.capture_pose = self.true_path[0]
+        self._t0_s = robot.now_s()
+        self.true_path: list[Pose2D] = [robot.ground_truth_pose()]  # one pose per control tick
         self.last_frame: RgbdFrame | None = None
         self.last_body_ids: np.ndarray | None = None
 
@@ -114,12 +123,16 @@ class _EvaluatedRobot:
     def capture(self) -> RgbdFrame:
         capture = self._robot.capture_with_truth()
         self.last_frame, self.last_body_ids = capture.frame, capture.body_ids
-        self.capture_pose = self._robot.ground_truth_pose()
         return capture.frame
 
     def tick(self) -> None:
         self._robot.tick()
         self.true_path.append(self._robot.ground_truth_pose())
+
+    def true_pose_at(self, stamp_s: float) -> Pose2D:
+        """The true pose at robot time ``stamp_s`` (the tick boundary at or before it)."""
+        k = int((stamp_s - self._t0_s) / self._robot.control_period_s + 1e-6)
+        return self.true_path[min(max(k, 0), len(self.true_path) - 1)]
 
 
 class _GroundTruthDetector:
@@ -135,10 +148,6 @@ class _GroundTruthDetector:
         return self._camera.detect(frame, self._robot.last_body_ids)
 
 
-def _scorer(name: ScorerName) -> FrontierScorer:
-    return UnifiedValueScorer() if name == "unified" else NearestFrontierScorer()
-
-
 def _free_start(costmap: Costmap, clearance_m: float, rng: np.random.Generator) -> tuple[int, int]:
     from scipy import ndimage
 
@@ -152,7 +161,7 @@ def _free_start(costmap: Costmap, clearance_m: float, rng: np.random.Generator) 
     return int(rows[k]), int(cols[k])
 
 
-def _draw_targets(world: World, config: EpisodeConfig, reachable: dict[str, list[int]],
+def _draw_targets(config: EpisodeConfig, reachable: dict[str, list[int]],
                   rng: np.random.Generator) -> tuple[str, ...]:  # fmt: skip
     if config.targets is not None:
         missing = [t for t in config.targets if not reachable.get(t)]
@@ -171,71 +180,91 @@ def run_episode(config: EpisodeConfig) -> EpisodeResult:
 
 
 def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTrace]:
-    from twin.episode_spawn import spawn_world_boxes
-
     wall_start = time.perf_counter()
-    world = generate_world(config.world_seed, config.generator)
-    start_seq, target_seq, robot_seq, camera_seq = np.random.SeedSequence([config.world_seed, config.seed]).spawn(4)
+    catalog = load_catalog(config.assets)
+    world = generate_world(config.world_seed, config.generator, catalog)
+    seeds = np.random.SeedSequence([config.world_seed, config.seed]).spawn(6)
+    start_seq, target_seq, robot_seq, camera_seq, planner_seq, method_seq = seeds
     truth = ground_truth_grid(world)
     costmap = build_costmap(truth, CostmapConfig(inflation_radius_m=config.robot_radius_m))
-    start_rng = np.random.default_rng(start_seq)
-    start_rc = _free_start(costmap, config.start_clearance_m, start_rng)
-    sx, sy = truth.spec.cell_to_world(*start_rc)
-    start = Pose2D(float(sx), float(sy), float(start_rng.uniform(-math.pi, math.pi)))
-    from finder.planning.geodesic import geodesic_distance_field_m
-
-    reach = geodesic_distance_field_m(costmap, start_rc)
-    regions = {i: goal_region(costmap, o, config.success_distance_m) for i, o in enumerate(world.objects)}
+    start = config.start or _draw_start(costmap, config.start_clearance_m, np.random.default_rng(start_seq))
+    start_rc = tuple(int(v) for v in truth.spec.world_to_cell(start.x_m, start.y_m))
+    reach = geodesic_distance_field_m(costmap, start_rc)  # type: ignore[arg-type]
     reachable: dict[str, list[int]] = {}
     for i, obj in enumerate(world.objects):
-        if np.isfinite(reach[regions[i]]).any():
+        if np.isfinite(reach[goal_region(costmap, obj, config.success_distance_m)]).any():
             reachable.setdefault(obj.category, []).append(i)
-    targets = _draw_targets(world, config, reachable, np.random.default_rng(target_seq))
-    optimal = None
+    targets = _draw_targets(config, reachable, np.random.default_rng(target_seq))
+    start_xy = (start.x_m, start.y_m)
+    route = None
     if config.compute_optimal:
-        optimal = optimal_length_m(costmap, start_rc, [[regions[i] for i in reachable[t]] for t in targets])
+        route = oracle_route(world, costmap, start_xy, targets, config.success_distance_m)
+    waypoints = None
+    if method_spec(config.method).needs_oracle_waypoints:
+        # Approach points well inside the success region: the navigator stops within its tolerance.
+        inner_m = config.success_distance_m - ORACLE_APPROACH_MARGIN_M
+        waypoints = oracle_route(world, costmap, start_xy, targets, inner_m).waypoints
 
-    sim_config = SimConfig(renderer=config.renderer)
-    with Simulation(sim_config) as sim:
-        spawned = spawn_world_boxes(sim, world)
-        robot_rng = np.random.default_rng(robot_seq)
-        tb = TurtleBot2(sim, robot_rng, start, TurtleBot2Config(kinect=config.kinect), frozenset({spawned.floor_id}))
+    with Simulation(SimConfig(renderer=config.renderer)) as sim:
+        spawned = spawn_world(world, sim.client_id, BuilderConfig(asset_source=config.assets), catalog)
+        tb = TurtleBot2(sim, np.random.default_rng(robot_seq), start, TurtleBot2Config(kinect=config.kinect),
+                        frozenset(spawned.floor_body_ids))  # fmt: skip
         robot = _EvaluatedRobot(tb)
         cam_cfg = SemanticCameraConfig.perfect() if config.detector == "perfect" else SemanticCameraConfig.moderate()
-        camera = SemanticCamera(spawned.body_to_object, np.random.default_rng(camera_seq), cam_cfg)
-        embedder = HashingEmbedder()
+        camera = SemanticCamera(spawned.objects_by_body, np.random.default_rng(camera_seq), cam_cfg)
+        embedder = text_embedder(config.text_embedder)
         x0, y0, x1, y1 = world.bounds
         spec = GridSpec.from_bounds(x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0, 0.05)  # the map size is configured
-        maps = FinderMaps(spec, embedder, targets, config.maps)
-        agent = FinderAgent(
-            robot, _GroundTruthDetector(robot, camera), CaptionSceneScorer(embedder), maps, PursuitNavigator(),  # type: ignore[arg-type]
-            FrontierSelector(_scorer(config.frontier_scorer)), targets, config.agent,
+        navigator = PlannedNavigator.build(make_planner(config.planner, np.random.default_rng(planner_seq)))
+        agent = build_agent(
+            config.method, robot=robot, detector=_GroundTruthDetector(robot, camera),  # type: ignore[arg-type]
+            scene_scorer=CaptionSceneScorer(embedder), embedder=embedder, spec=spec, navigator=navigator,
+            targets=targets, rng=np.random.default_rng(method_seq), agent_config=config.agent,
+            maps_config=config.maps, oracle_waypoints=waypoints, oracle_grid=truth,
         )  # fmt: skip
-        found: list[str] = []
-        false_claims: list[str] = []
-        found_at: list[tuple[str, Pose2D]] = []
-        stop_reason, steps = "budget", 0
-        while steps < config.max_decision_steps:
-            status = agent.step()
-            steps += 1
-            for label in status.found_now:
-                pose = robot.capture_pose
-                d = min(float(footprint_distance_m(world.objects[i], pose.x_m, pose.y_m)) for i in reachable[label])
-                (found if d <= config.success_distance_m else false_claims).append(label)
-                found_at.append((label, pose))
-            if status.done:
-                stop_reason = status.stop_reason.value if status.stop_reason else "done"
-                break
+        if agent.maps is not None:
+            navigator.navigator.on_clear_obstacles = agent.maps.occupancy.clear_disc
+        found, false_claims, found_at, stop_reason, steps = _run_agent(agent, robot, world, reachable, config)
         sim_time = sim.time_s
     path = robot.true_path
     length = float(sum(a.distance_to(b) for a, b in itertools.pairwise(path)))
     success = len(found) == len(targets)
     progress = len(found) / len(targets)
+    optimal = route.length_m if route is not None else None
     ratio = None if optimal is None or not math.isfinite(optimal) else optimal / max(length, optimal, 1e-9)
     result = EpisodeResult(
-        config.world_seed, config.seed, config.frontier_scorer, targets, tuple(found), tuple(false_claims),
+        config.world_seed, config.seed, config.method, targets, tuple(found), tuple(false_claims),
         success, progress, length, optimal, None if ratio is None else float(success) * ratio,
         None if ratio is None else progress * ratio, steps, stop_reason, sim_time, time.perf_counter() - wall_start,
     )  # fmt: skip
-    trace = EpisodeTrace(world, start, tuple(path), tuple(found_at), maps, agent)
+    trace = EpisodeTrace(world, start, tuple(path), tuple(found_at), agent.maps, agent)
     return result, trace
+
+
+def _draw_start(costmap: Costmap, clearance_m: float, rng: np.random.Generator) -> Pose2D:
+    row, col = _free_start(costmap, clearance_m, rng)
+    x, y = costmap.spec.cell_to_world(row, col)
+    return Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
+
+
+def _run_agent(
+    agent: AgentLike, robot: _EvaluatedRobot, world: World, reachable: dict[str, list[int]], config: EpisodeConfig
+) -> tuple[list[str], list[str], list[tuple[str, Pose2D]], str, int]:
+    """Step the agent to the budget; the evaluator judges every target it declares found."""
+    found: list[str] = []
+    false_claims: list[str] = []
+    found_at: list[tuple[str, Pose2D]] = []
+    stop_reason, steps = "budget", 0
+    while steps < config.max_decision_steps:
+        status = agent.step()
+        steps += 1
+        declared = {f.label: f for f in agent.found}
+        for label in status.found_now:
+            pose = robot.true_pose_at(declared[label].stamp_s)
+            d = min(float(footprint_distance_m(world.objects[i], pose.x_m, pose.y_m)) for i in reachable[label])
+            (found if d <= config.success_distance_m else false_claims).append(label)
+            found_at.append((label, pose))
+        if status.done:
+            stop_reason = status.stop_reason.value if status.stop_reason else "done"
+            break
+    return found, false_claims, found_at, stop_reason, steps

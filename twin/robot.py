@@ -23,6 +23,9 @@ from twin.sim import Simulation
 WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
 CASTER_LINKS = ("caster_front_link", "caster_back_link")
 OPTICAL_LINK = "camera_rgb_optical_frame"
+# Spawned this far above the floor and settled: starting in exact zero-distance contact with every
+# wheel and caster can leave Bullet's multibody jammed (seen for some start poses).
+SPAWN_HEIGHT_M = 0.002
 
 
 @dataclass(frozen=True)
@@ -82,7 +85,7 @@ class TurtleBot2:
         self._client = sim.client_id
         self.body_id = pb.loadURDF(
             str(turtlebot2_urdf()),
-            basePosition=(start.x_m, start.y_m, 0.0),
+            basePosition=(start.x_m, start.y_m, SPAWN_HEIGHT_M),
             baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, start.yaw_rad)),
             flags=pb.URDF_USE_INERTIA_FROM_FILE,
             physicsClientId=self._client,
@@ -198,7 +201,7 @@ class TurtleBot2:
         """Place the robot at rest at ``pose``; odometry restarts there with fresh systematic errors."""
         pb.resetBasePositionAndOrientation(
             self.body_id,
-            (pose.x_m, pose.y_m, 0.0),
+            (pose.x_m, pose.y_m, SPAWN_HEIGHT_M),
             pb.getQuaternionFromEuler((0.0, 0.0, pose.yaw_rad)),
             physicsClientId=self._client,
         )

@@ -19,6 +19,7 @@ from finder.errors import ConfigError
 from finder.mapping.grid import GridSpec, IntArray, OccupancyGrid
 from finder.mapping.projection import ProjectedDepth
 from finder.mapping.visibility import Visibility, Window
+from finder.types import Pose2D
 
 BoolArray = NDArray[np.bool_]
 
@@ -74,6 +75,21 @@ class OccupancyMap:
         counts = np.bincount(flat[candidate], minlength=self.spec.height_cells * self.spec.width_cells)
         confirmed = candidate & (counts[flat] >= cfg.min_points_per_cell)
         return confirmed, np.flatnonzero(counts >= cfg.min_points_per_cell)
+
+    def clear_disc(self, center: Pose2D, radius_m: float) -> None:
+        """Forget obstacles within ``radius_m`` of ``center`` (a navigation recovery for stale hits)."""
+        spec = self.spec
+        lo = spec.world_to_cell(center.x_m - radius_m, center.y_m - radius_m)
+        hi = spec.world_to_cell(center.x_m + radius_m, center.y_m + radius_m)
+        r0, c0 = max(int(lo[0]), 0), max(int(lo[1]), 0)
+        r1, c1 = min(int(hi[0]) + 1, spec.height_cells), min(int(hi[1]) + 1, spec.width_cells)
+        if r0 >= r1 or c0 >= c1:
+            return
+        rows, cols = np.mgrid[r0:r1, c0:c1]
+        x, y = spec.cell_to_world(rows, cols)
+        near = np.hypot(x - center.x_m, y - center.y_m) <= radius_m
+        window = self.log_odds[r0:r1, c0:c1]
+        window[near & (window > 0.0)] = 0.0
 
     def integrate(self, vis: Visibility) -> None:
         """Apply one frame's misses (seen cells) and hits (hits win where both)."""

@@ -73,7 +73,7 @@ class Navigator:
         self.planner = planner
         self.controller = DynamicWindowController(self.config.dwa)
         self.recovery = RecoveryMachine(self.config.recovery)
-        self._on_clear = on_clear_obstacles
+        self.on_clear_obstacles = on_clear_obstacles  # settable: the map owner may exist after the navigator
         self._goal: XY | None = None
         self._target: XY | None = None  # the goal the path ends at (projected if needed)
         self._path: FloatArray | None = None
@@ -163,8 +163,8 @@ class Navigator:
         return first_blocked_segment(costmap, self._path, first) is not None
 
     def _clear(self, pose: Pose2D) -> None:
-        if self._on_clear is not None:
-            self._on_clear(pose, self.config.recovery.clear_radius_m)
+        if self.on_clear_obstacles is not None:
+            self.on_clear_obstacles(pose, self.config.recovery.clear_radius_m)
 
     def _finish(self, status: NavStatus) -> NavStatus:
         self._final = status

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from finder.errors import ConfigError
@@ -77,3 +78,15 @@ def test_bumper_reports_wall_contact(sim: Simulation) -> None:
     assert robot.odometry().bumper_pressed
     assert robot.contact_ticks > 0
     assert robot.ground_truth_pose().x_m < 1.0 - 0.17
+
+
+def test_robot_moves_from_any_start_pose(sim: Simulation) -> None:
+    """Regression: spawned in exact zero-distance contact, some poses left Bullet's multibody jammed."""
+    robot = make_robot(sim, room_m=30.0)
+    rng = np.random.default_rng(5)
+    poses = [Pose2D(6.775, 1.3250000000000002, -2.220139222609621)]  # the pose that jammed
+    poses += [Pose2D(float(x), float(y), float(a)) for x, y, a in rng.uniform((-8, -8, -3.14), (8, 8, 3.14), (20, 3))]
+    for pose in poses:
+        robot.reset(pose)
+        run(robot, VelocityCommand(0.2, 0.0), 2.0)
+        assert robot.ground_truth_pose().distance_to(pose) > 0.25, f"robot did not move from {pose}"

@@ -80,10 +80,12 @@ def _plot(path: Path, result: object, trace: object) -> None:
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"Finder, world {result.world_seed}: found {len(result.found)}/{len(result.targets)}, "
                  f"path {result.path_length_m:.1f} m (optimal {result.optimal_length_m:.1f} m)")  # fmt: skip
-    spec = trace.maps.spec
+    maps = trace.maps
+    assert maps is not None, "the demo runs a map-building method"
+    spec = maps.spec
     extent = (spec.origin_x_m, spec.max_x_m, spec.origin_y_m, spec.max_y_m)
-    grid = trace.maps.occupancy_grid().data
-    unified = np.ma.masked_where(grid != 0, trace.maps.unified())
+    grid = maps.occupancy_grid().data
+    unified = np.ma.masked_where(grid != 0, maps.unified())
     axes[1].imshow(np.where(grid < 0, 0.5, np.where(grid >= 50, 0.0, 1.0)), cmap="gray", origin="lower",
                    extent=extent, vmin=0, vmax=1)  # fmt: skip
     shown = axes[1].imshow(unified, cmap="inferno", origin="lower", extent=extent, alpha=0.8)

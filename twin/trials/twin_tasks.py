@@ -2,7 +2,7 @@
 
 ``twin.episode`` (and so pybullet) is imported only inside ``run_twin_episode``, i.e. in the worker
 that runs the episode; each call builds its own simulator. The method of a task names the frontier
-scorer (``unified`` = Finder, ``nearest`` = the nearest-frontier baseline); the twin draws the start
+method (a name of ``finder.methods.METHODS``); the twin draws the start
 and targets itself from ``(world_seed, seed)``.
 """
 
@@ -73,7 +73,7 @@ def twin_tasks(
         for n in range(episodes_per_world):
             for method in methods:
                 config = dataclasses.replace(base, world_seed=world_seed, seed=n, n_targets=n_targets,
-                                             frontier_scorer=method)
+                                             method=method)
                 tasks.append(TrialTask(f"w{world_seed}-e{n:03d}-k{n_targets}", method, seed=n,
                                        num_targets=n_targets, payload=config))
     return tasks
