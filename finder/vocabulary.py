@@ -144,3 +144,15 @@ def from_coco_id(coco_id: int) -> str | None:
         if c.coco_id == coco_id:
             return c.name
     return None
+
+
+def categories_from(source: str) -> tuple[str, ...]:
+    """The categories a benchmark vocabulary lists (``hm3d``, ``mp3d``, ``paper`` or ``coco``), in order."""
+    names = tuple(c.name for c in VOCABULARY if source in c.sources)
+    if not names:
+        raise UnknownCategoryError(f"no category lists the source {source!r}")
+    return names
+
+
+HM3D_TARGETS: tuple[str, ...] = categories_from("hm3d")  # the ObjectNav six
+PAPER_TARGETS: tuple[str, ...] = categories_from("paper")  # the paper's seven real-world targets

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from finder.errors import FinderError
 
 # Each module defines ``register(subparsers)`` that adds its parser and sets ``func``.
-COMMAND_MODULES: tuple[str, ...] = ("twin.commands.demo", "twin.commands.world")
+COMMAND_MODULES: tuple[str, ...] = ("twin.commands.demo", "twin.commands.world", "twin.commands.bench")
 
 
 def build_parser() -> argparse.ArgumentParser:

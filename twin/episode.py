@@ -25,6 +25,7 @@ from finder.perception.scene_scorer import CaptionSceneScorer
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.planning.geodesic import geodesic_distance_field_m
 from finder.types import Detection, Pose2D, RgbdFrame
+from finder.vocabulary import HM3D_TARGETS
 from twin.episode_metrics import footprint_distance_m, goal_region
 from twin.kinect import KinectConfig
 from twin.oracle import oracle_route
@@ -47,7 +48,8 @@ class EpisodeConfig:
     world_seed: int = 0
     seed: int = 0  # start pose, target draw, sensor and detector noise
     n_targets: int = 3
-    targets: tuple[str, ...] | None = None  # None: drawn from the world's categories
+    targets: tuple[str, ...] | None = None  # None: drawn from target_pool
+    target_pool: tuple[str, ...] | None = HM3D_TARGETS  # None: any category present in the world
     max_decision_steps: int = 500
     success_distance_m: float = 1.0
     detector: Literal["perfect", "moderate"] = "perfect"
@@ -161,16 +163,19 @@ def _free_start(costmap: Costmap, clearance_m: float, rng: np.random.Generator) 
     return int(rows[k]), int(cols[k])
 
 
-def _draw_targets(config: EpisodeConfig, reachable: dict[str, list[int]],
-                  rng: np.random.Generator) -> tuple[str, ...]:  # fmt: skip
+def _draw_targets(config: EpisodeConfig, reachable: dict[str, list[int]], rng: np.random.Generator) -> tuple[str, ...]:
     if config.targets is not None:
         missing = [t for t in config.targets if not reachable.get(t)]
         if missing:
             raise ConfigError(f"targets {missing} have no reachable instance in world {config.world_seed}")
         return config.targets
-    names = sorted(c for c, idx in reachable.items() if idx)
+    pool = config.target_pool
+    names = sorted(c for c, idx in reachable.items() if idx and (pool is None or c in pool))
     if len(names) < config.n_targets:
-        raise ConfigError(f"world {config.world_seed} has only {len(names)} reachable categories")
+        raise ConfigError(
+            f"world {config.world_seed} has only {len(names)} reachable target categories {names}, "
+            f"{config.n_targets} asked"
+        )
     picks = rng.choice(len(names), size=config.n_targets, replace=False)
     return tuple(names[int(i)] for i in picks)
 

@@ -81,6 +81,11 @@ def twin_tasks(
 
 def run_twin_episode(task: TrialTask) -> EpisodeMetrics:
     """``run_fn`` for the runner: one simulated episode per call (picklable: a module-level function)."""
+    from threadpoolctl import threadpool_limits
+
     from twin.episode import run_episode
 
-    return metrics_from_result(run_episode(task.payload), task.episode_id, task.method)
+    # One BLAS thread per episode: workers already fill the cores, and small products stall when
+    # OpenBLAS spreads them over threads (measured in the mapping benchmark).
+    with threadpool_limits(limits=1):
+        return metrics_from_result(run_episode(task.payload), task.episode_id, task.method)

@@ -1,0 +1,107 @@
+"""``finder bench``: the paper's comparisons measured in the twin.
+
+Suites: ``table1`` (Table I methods), ``ablation`` (Table II), ``scale`` (Fig. 5a: Finder with 1-8
+targets), ``smoke`` (every method, a couple of short episodes: the CI check). Each episode is one
+generated house (world seed = ``--seed`` + i) with a seeded start and targets drawn from the HM3D
+ObjectNav categories (the scale suite adds the paper's real-world targets to reach 8); every method
+runs the same episodes, so rows pair by episode id. Results are appended to JSON lines (a rerun
+resumes), then the tables, statistics and figures are written next to them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from finder.errors import ConfigError
+
+SUITES = ("table1", "ablation", "scale", "smoke")
+LAYOUTS = ("semantic", "shuffled")
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser("bench", help="run a benchmark suite and write tables, statistics and figures")
+    parser.add_argument("--suite", choices=SUITES, default="table1", help="which comparison to run")
+    parser.add_argument("--episodes", type=int, default=30, help="episodes (houses) per method (per K for scale)")
+    parser.add_argument("--workers", type=int, default=2, help="parallel worker processes (1 = in-process)")
+    parser.add_argument("--out", type=Path, default=Path("out/bench"), help="output directory")
+    parser.add_argument("--layout", choices=(*LAYOUTS, "both"), default="semantic",
+                        help="furnishing layout; 'both' reports semantic and shuffled side by side")
+    parser.add_argument("--steps", type=int, default=500, help="decision-step budget per episode")
+    parser.add_argument("--seed", type=int, default=0, help="first world seed")
+    parser.add_argument("--methods", nargs="*", help="override the suite's methods")
+    parser.add_argument("--kinect", default="320x240", metavar="WxH", help="Kinect resolution the agent sees")
+    parser.add_argument("--timeout", type=float, default=900.0, help="per-episode time limit (s)")
+    parser.set_defaults(func=run)
+
+
+def suite_methods(suite: str) -> tuple[str, ...]:
+    from finder.methods import METHODS, methods_in
+
+    if suite == "table1":
+        return methods_in("table1")
+    if suite == "ablation":
+        return methods_in("ablation")
+    if suite == "scale":
+        return ("finder",)
+    return tuple(METHODS)
+
+
+def parse_resolution(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ConfigError(f"--kinect must look like 320x240, got {text!r}") from None
+    return width, height
+
+
+def suite_tasks(suite: str, episodes: int, layout: str, steps: int, first_seed: int, methods: Sequence[str],
+                kinect_px: tuple[int, int] = (320, 240)) -> list[Any]:  # fmt: skip
+    """The suite's ``TrialTask`` list: one house per episode, the same episodes for every method."""
+    from finder.vocabulary import HM3D_TARGETS, PAPER_TARGETS
+    from twin.episode import EpisodeConfig
+    from twin.kinect import KinectConfig
+    from twin.trials.twin_tasks import twin_tasks
+    from worlds.generator import GeneratorConfig
+
+    kinect = KinectConfig(width_px=kinect_px[0], height_px=kinect_px[1])
+    base = EpisodeConfig(max_decision_steps=steps, generator=GeneratorConfig(layout=layout),  # type: ignore[arg-type]
+                         kinect=kinect)  # fmt: skip
+    worlds = range(first_seed, first_seed + episodes)
+    if suite == "smoke":
+        base = dataclasses.replace(base, max_decision_steps=min(steps, 40))
+        return twin_tasks(worlds, 1, methods, n_targets=1, base_config=base)
+    if suite == "scale":
+        base = dataclasses.replace(base, target_pool=HM3D_TARGETS + PAPER_TARGETS)
+        return [t for k in range(1, 9) for t in twin_tasks(worlds, 1, methods, n_targets=k, base_config=base)]
+    return twin_tasks(worlds, 1, methods, n_targets=3, base_config=base)
+
+
+def run(args: argparse.Namespace) -> int:
+    from twin.trials.report import write_report
+    from twin.trials.runner import RunnerConfig, run_trials
+    from twin.trials.twin_tasks import run_twin_episode
+
+    if args.episodes < 1 or args.workers < 1 or args.steps < 1:
+        raise ConfigError("--episodes, --workers and --steps must be positive")
+    kinect_px = parse_resolution(args.kinect)
+    methods = tuple(args.methods) if args.methods else suite_methods(args.suite)
+    layouts = LAYOUTS if args.layout == "both" else (args.layout,)
+    args.out.mkdir(parents=True, exist_ok=True)
+    runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers,
+                          timeout_s=args.timeout)  # fmt: skip
+    datasets = {}
+    for layout in layouts:
+        tasks = suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
+                            kinect_px)  # fmt: skip
+        results = args.out / f"{args.suite}_{layout}.jsonl"
+        report = run_trials(tasks, run_twin_episode, results, runner)
+        print(f"{layout}: ran {report.ran}, skipped {report.skipped} already done, {report.failed} failed -> {results}")
+        datasets[layout] = [r for r in report.rows if r.method in methods]
+    reference = "finder" if "finder" in methods else methods[0]
+    for path in write_report(datasets, args.out, methods=list(methods), reference=reference, seed=args.seed):
+        print(f"wrote {path}")
+    return 0
