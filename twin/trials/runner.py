@@ -182,7 +182,7 @@ def _requeue(
 
 def _run_ray(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink) -> None:
     try:
-        import ray  # type: ignore[import-not-found]
+        import ray
     except ImportError as exc:
         raise BackendUnavailableError(
             "the 'ray' backend needs the ray package (pip install ray); use backend 'process' instead"
