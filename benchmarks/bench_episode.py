@@ -1,0 +1,113 @@
+"""Decision steps per second of whole Finder episodes, by stage, and the process-pool speed-up.
+
+Run: .venv/bin/python benchmarks/bench_episode.py [--episodes 4] [--kinect 320x240] [--pool]
+
+Stages are timed by wrapping the methods each stage runs (in this script only): render (Kinect
+capture), perception (GT semantic camera), scene scoring, maps (update), frontiers (unified map
++ extraction), navigation (global planning + DWA, per control tick), physics (control ticks).
+``--pool`` also runs the same episodes serially and with 2 worker processes and prints the ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from threadpoolctl import threadpool_limits
+
+from finder.agent_nav import PlannedNavigator
+from finder.mapping.maps import FinderMaps
+from finder.perception.scene_scorer import CaptionSceneScorer
+from twin.episode import EpisodeConfig, run_episode
+from twin.kinect import KinectConfig
+from twin.robot import TurtleBot2
+from twin.semantic_camera import SemanticCamera
+
+STAGES: dict[str, tuple[type, str]] = {
+    "render": (TurtleBot2, "capture_with_truth"),
+    "perception": (SemanticCamera, "detect"),
+    "scene scoring": (CaptionSceneScorer, "score"),
+    "maps": (FinderMaps, "update"),
+    "frontiers": (FinderMaps, "frontiers"),
+    "navigation": (PlannedNavigator, "step"),
+    "physics": (TurtleBot2, "tick"),
+}
+
+
+def instrument(totals: dict[str, float]) -> None:
+    for stage, (cls, name) in STAGES.items():
+        original: Callable[..., Any] = getattr(cls, name)
+
+        def timed(*args: Any, _f: Callable[..., Any] = original, _s: str = stage, **kwargs: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return _f(*args, **kwargs)
+            finally:
+                totals[_s] += time.perf_counter() - t0
+
+        setattr(cls, name, timed)
+
+
+def configs(episodes: int, kinect: tuple[int, int]) -> list[EpisodeConfig]:
+    camera = KinectConfig(width_px=kinect[0], height_px=kinect[1])
+    return [EpisodeConfig(world_seed=w, seed=0, kinect=camera) for w in range(episodes)]
+
+
+def by_stage(episodes: int, kinect: tuple[int, int]) -> None:
+    totals: dict[str, float] = defaultdict(float)
+    instrument(totals)
+    run_episode(configs(1, (160, 120))[0])  # warm-up: model load, asset cache, imports
+    totals.clear()
+    steps, wall = 0, 0.0
+    with threadpool_limits(limits=1):
+        for config in configs(episodes, kinect):
+            result = run_episode(config)
+            steps += result.decision_steps
+            wall += result.wall_time_s
+    print(f"Finder, {episodes} episodes, Kinect {kinect[0]}x{kinect[1]}, GT semantic camera:")
+    print(f"  {steps} decision steps in {wall:.1f} s wall: {steps / wall:.1f} decision steps/s")
+    print("  per decision step, by stage (ms):")
+    for stage in STAGES:
+        print(f"    {stage:14s} {1000.0 * totals[stage] / steps:7.2f}")
+    other = wall - sum(totals.values())
+    print(f"    {'other':14s} {1000.0 * other / steps:7.2f}  (world generation, spawning, agent logic)")
+
+
+def pool_speedup(episodes: int, kinect: tuple[int, int]) -> None:
+    from twin.trials.execution import TrialTask
+    from twin.trials.runner import RunnerConfig, run_trials
+    from twin.trials.twin_tasks import run_twin_episode
+
+    tasks = [TrialTask(f"w{c.world_seed}", "finder", payload=c) for c in configs(episodes, kinect)]
+    seconds = {}
+    for backend, workers in (("serial", 1), ("process", 2)):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            run_trials(tasks, run_twin_episode, Path(tmp) / "r.jsonl",
+                       RunnerConfig(backend=backend, workers=workers, show_progress=False))  # type: ignore[arg-type]
+            seconds[backend] = time.perf_counter() - t0
+    print(f"process pool, {episodes} episodes: serial {seconds['serial']:.1f} s, 2 workers {seconds['process']:.1f} s, "
+          f"speed-up x{seconds['serial'] / seconds['process']:.2f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--episodes", type=int, default=4)
+    parser.add_argument("--kinect", default="320x240")
+    parser.add_argument("--pool", action="store_true", help="also measure the 2-worker pool speed-up")
+    args = parser.parse_args()
+    width, height = (int(v) for v in args.kinect.split("x"))
+    if args.pool:
+        pool_speedup(args.episodes, (width, height))  # before instrumenting: workers import afresh anyway
+    by_stage(args.episodes, (width, height))
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
