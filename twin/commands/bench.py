@@ -4,8 +4,9 @@ Suites: ``table1`` (Table I methods), ``ablation`` (Table II), ``scale`` (Fig. 5
 targets), ``smoke`` (every method, a couple of short episodes: the CI check). Each episode is one
 generated house (world seed = ``--seed`` + i) with a seeded start and targets drawn from the HM3D
 ObjectNav categories (the scale suite adds the paper's real-world targets to reach 8); every method
-runs the same episodes, so rows pair by episode id. Results are appended to JSON lines (a rerun
-resumes), then the tables, statistics and figures are written next to them.
+runs the same episodes, so rows pair by episode id. Results are appended to ``OUT/results_<layout>.jsonl``
+(shared by the suites, so Table I and Table II reuse each other's Finder rows; a rerun resumes), then
+the tables, statistics and figures of the suite are written to ``OUT/<suite>/``.
 """
 
 from __future__ import annotations
@@ -97,11 +98,13 @@ def run(args: argparse.Namespace) -> int:
     for layout in layouts:
         tasks = suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
                             kinect_px)  # fmt: skip
-        results = args.out / f"{args.suite}_{layout}.jsonl"
+        results = args.out / f"results_{layout}.jsonl"  # shared by the suites: rows are keyed by (episode, method)
         report = run_trials(tasks, run_twin_episode, results, runner)
         print(f"{layout}: ran {report.ran}, skipped {report.skipped} already done, {report.failed} failed -> {results}")
-        datasets[layout] = [r for r in report.rows if r.method in methods]
+        wanted = {(t.episode_id, t.method) for t in tasks}
+        datasets[layout] = [r for r in report.rows if (r.episode_id, r.method) in wanted]
     reference = "finder" if "finder" in methods else methods[0]
-    for path in write_report(datasets, args.out, methods=list(methods), reference=reference, seed=args.seed):
+    out = args.out / args.suite
+    for path in write_report(datasets, out, methods=list(methods), reference=reference, seed=args.seed):
         print(f"wrote {path}")
     return 0
