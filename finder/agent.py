@@ -55,6 +55,7 @@ class AgentConfig:
     backup_ticks: int = 8  # control ticks of reversing after a bumper contact
     backup_mps: float = 0.1
     max_goal_retries: int = 5  # goals given up at decision time before the agent reports no frontier
+    max_bumps_per_goal: int = 3  # bumper contacts (each backed off and replanned) before a goal is given up
     sequential: bool = False  # one target at a time, in list order (CoW/VLFM/L3MVN adapted to MOS)
     waypoint: WaypointConfig = field(default_factory=WaypointConfig)
 
@@ -64,8 +65,12 @@ class AgentConfig:
                 raise ConfigError(f"AgentConfig.{name} must be positive")
         if self.look_around_rad < 0.0 or self.min_waypoint_range_m < 0.0:
             raise ConfigError("AgentConfig.look_around_rad and min_waypoint_range_m must be >= 0")
-        if min(self.near_confirmations, self.max_decisions_per_goal, self.max_goal_retries) < 1:
-            raise ConfigError("AgentConfig.near_confirmations, max_decisions_per_goal, max_goal_retries must be >= 1")
+        if min(self.near_confirmations, self.max_decisions_per_goal, self.max_goal_retries,
+               self.max_bumps_per_goal) < 1:  # fmt: skip
+            raise ConfigError(
+                "AgentConfig.near_confirmations, max_decisions_per_goal, max_goal_retries, max_bumps_per_goal "
+                "must be >= 1"
+            )
 
     def ticks_per_decision(self, control_period_s: float) -> int:
         """Control ticks between decisions; the decision period must be a whole number of them."""
@@ -187,6 +192,7 @@ class FinderAgent:
         self._stop: StopReason | None = None
         self.last_detections: list[Detection] = []
         self._backup_ticks = 0
+        self._bumps = 0  # bumper contacts while pursuing the current goal
 
     @property
     def phase(self) -> AgentPhase:
@@ -222,6 +228,8 @@ class FinderAgent:
             self._decide(pose)
             if self._goal is not None:
                 break
+            if self.frontiers and not self.selector.candidates(self.frontiers, pose) and not self.selector.release():
+                break  # every remaining frontier failed max_strikes times
         if self._goal is None:
             return self._finish(StopReason.NO_FRONTIER, found_now)
         self._drive()
@@ -321,6 +329,7 @@ class FinderAgent:
         else:
             self._goal = goal
             self._goal_decisions = 0
+            self._bumps = 0
             self.navigator.set_goal(goal.xy_m)
         if self._goal_decisions >= self.config.max_decisions_per_goal:
             self._give_up("took too long")
@@ -331,10 +340,12 @@ class FinderAgent:
             odom = self.robot.odometry()
             if odom.bumper_pressed and self._backup_ticks == 0:
                 self._backup_ticks = self.config.backup_ticks
-                self._give_up("bumper")
+                self._bumped()
             if self._backup_ticks > 0:
                 self._backup_ticks -= 1
                 self.robot.command_velocity(VelocityCommand(-self.config.backup_mps, 0.0))
+                if self._backup_ticks == 0 and self._goal is not None:
+                    self.navigator.set_goal(self._goal.xy_m)  # replan from where the back-off ended
             elif self._goal is None:
                 self.robot.command_velocity(STOP)
             else:
@@ -345,6 +356,15 @@ class FinderAgent:
                 elif nav.phase is NavPhase.REACHED:
                     self._reached()
             self.robot.tick()
+
+    def _bumped(self) -> None:
+        """A contact: back off and replan; only repeated contacts on one goal give it up (the map
+        now holds the obstacle, so the next plan usually avoids it)."""
+        self._bumps += 1
+        if self._bumps >= self.config.max_bumps_per_goal:
+            self._give_up("bumper")
+        elif self._goal is not None:
+            self.navigator.clear_goal()
 
     def _drive_motion(self, motion: MotionPolicy) -> None:
         """The control ticks of one decision under a MotionPolicy; a bumper contact backs off first."""
@@ -390,6 +410,7 @@ class FinderAgent:
     def _clear_goal(self) -> None:
         self._goal = None
         self._goal_decisions = 0
+        self._bumps = 0
         self.navigator.clear_goal()
 
     def _finish(self, reason: StopReason, found_now: tuple[str, ...]) -> AgentStatus:

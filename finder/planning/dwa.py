@@ -34,7 +34,10 @@ class DwaConfig:
     rollout_dt_s: float = 0.1
     linear_samples: int = 7
     angular_samples: int = 15
-    robot_radius_m: float = 0.21  # Kobuki body 0.176 m + half a cell diagonal (cell-centre clearance)
+    # Hard collision radius: Kobuki body 0.176 m + 1.4 cm. It must stay below the global planner's
+    # clearance (CostmapConfig inflation 0.22 m centre distance = 0.195 m clearance at 5 cm cells), or
+    # planned paths through doorways are inadmissible here; clearance_preferred_m keeps the margin.
+    robot_radius_m: float = 0.19
     lookahead_m: float = 0.6
     rotate_in_place_rad: float = 0.9  # heading error above which the robot turns on the spot
     path_weight: float = 2.0
@@ -143,7 +146,7 @@ class DynamicWindowController:
         v_cap = math.sqrt(2.0 * c.max_linear_accel_mps2 * max(end_dist - 0.5 * c.goal_tolerance_m, 0.0))
         x, y, yaw = self.rollout(pose, v, w)
         clearance = costmap.clearance_at_xy(x, y).min(axis=1)
-        ok = clearance > c.robot_radius_m
+        ok = clearance > self._hard_clearance(costmap, pose)
         if not ok.any():
             return DwaOutput(
                 self._brake(v_mps, w_radps), False, rotate, (float(target[0]), float(target[1])), remaining, cross
@@ -186,6 +189,13 @@ class DynamicWindowController:
             + c.clearance_weight * clear
             + c.speed_weight * (1.0 - v / c.max_linear_mps)
         )
+
+    def _hard_clearance(self, costmap: Costmap, pose: Pose2D) -> float:
+        """The clearance a rollout must keep: ``robot_radius_m``, or, when the robot already stands
+        closer than that to a mapped obstacle (map update, drift), slightly less than its current
+        clearance, so turning in place and moving away stay admissible instead of freezing."""
+        here = float(costmap.clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0])
+        return min(self.config.robot_radius_m, here - 1e-3)
 
     def _brake(self, v_mps: float, w_radps: float) -> VelocityCommand:
         c = self.config

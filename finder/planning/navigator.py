@@ -35,6 +35,7 @@ class NavState(enum.Enum):
 class NavFailure(enum.Enum):
     PLAN_FAILED = "plan_failed"
     GAVE_UP = "gave_up"  # recoveries exhausted without progress
+    GOAL_AT_START = "goal_projected_to_start"  # the goal is blocked/unknown and its nearest free cell is where we stand
 
 
 @dataclass(frozen=True)
@@ -138,11 +139,21 @@ class Navigator:
             self._clear(pose)
             self._path = None
             return NavStatus(STOP, NavState.ACTIVE, plan_failure=result.reason, replans=self._replans)
+        if self._projected_onto(result.goal_projected, result.goal_xy_m, pose):
+            # Driving "to" it would report REACHED at once although the goal itself was never approached.
+            return self._finish(NavStatus(STOP, NavState.FAILED, NavFailure.GOAL_AT_START, replans=self._replans))
         self._replans += 1
         self._path, self._target = result.path_xy_m, result.goal_xy_m
         self._need_plan, self._plan_failures = False, 0
         self.recovery.rebase()
         return None
+
+    def _projected_onto(self, projected: bool, target: XY, pose: Pose2D) -> bool:
+        """A projected goal whose reachable stand-in lies within the goal tolerance of the robot."""
+        assert self._goal is not None
+        near = math.hypot(target[0] - pose.x_m, target[1] - pose.y_m) <= self.config.goal_tolerance_m
+        goal_near = math.hypot(self._goal[0] - pose.x_m, self._goal[1] - pose.y_m) <= self.config.goal_tolerance_m
+        return projected and near and not goal_near
 
     def _reached(self, pose: Pose2D) -> bool:
         if self._target is None or self._path is None or self._need_plan:

@@ -32,6 +32,7 @@ class KinematicRobot:
         self._t = 0.0
         self._cmd = STOP
         self.ticks = 0
+        self.bump_next = False  # the next odometry reading reports a bumper contact
 
     @property
     def control_period_s(self) -> float:
@@ -49,7 +50,8 @@ class KinematicRobot:
         return self._t
 
     def odometry(self) -> OdometryReading:
-        return OdometryReading(self._t, self.pose, self._cmd.linear_mps, self._cmd.angular_radps, False)
+        bumped, self.bump_next = self.bump_next, False
+        return OdometryReading(self._t, self.pose, self._cmd.linear_mps, self._cmd.angular_radps, bumped)
 
     def capture(self) -> RgbdFrame:
         T = make_transform(rot_z(self.pose.yaw_rad) @ R_BODY_OPTICAL, (self.pose.x_m, self.pose.y_m, 0.3))

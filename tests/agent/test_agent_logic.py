@@ -16,10 +16,10 @@ from finder.types import Pose2D
 from tests.agent.fakes import KinematicRobot, RecordingNavigator, ScriptedDetector, StubMaps, ZeroScorer, frontier
 
 
-def make_agent(
+def make_agent(  # type: ignore[no-untyped-def]
     frontiers: list, script=lambda i: (), wall_m: float = 3.0, look_rad: float = 0.0, unreachable=(), scorer=None,
     targets=("tv",),
-) -> tuple[FinderAgent, KinematicRobot, StubMaps, RecordingNavigator]:  # type: ignore[no-untyped-def]
+) -> tuple[FinderAgent, KinematicRobot, StubMaps, RecordingNavigator]:
     robot = KinematicRobot(wall_depth_m=wall_m)
     maps = StubMaps(frontiers)
     nav = RecordingNavigator(unreachable)
@@ -134,3 +134,29 @@ def test_a_goal_given_up_at_decision_time_falls_back_to_the_next_frontier() -> N
     statuses = [agent.step() for _ in range(4)]
     assert not any(s.done for s in statuses)
     assert nav.goals[:2] == [(-3.0, 1.0), (4.0, 0.0)]
+
+
+def test_when_every_frontier_is_banned_the_bans_are_lifted_instead_of_stopping() -> None:
+    agent, _, _, nav = make_agent([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.0, 0.3)])
+    agent.selector.blacklist_point((-3.0, 1.0))
+    agent.selector.blacklist_point((4.0, 0.0))
+    status = agent.step()
+    assert not status.done and nav.goals == [(-3.0, 1.0)]  # best first again
+
+
+def test_frontiers_that_failed_max_strikes_times_end_the_search() -> None:
+    agent, _, _, _ = make_agent([frontier(-3.0, 1.0, 0.7)])
+    for _ in range(agent.selector.config.max_strikes):
+        agent.selector.blacklist_point((-3.0, 1.0))
+    status = agent.step()
+    assert status.done and status.stop_reason is StopReason.NO_FRONTIER
+
+
+def test_one_bumper_contact_backs_off_and_keeps_the_goal() -> None:
+    agent, robot, _, nav = make_agent([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.0, 0.3)])
+    agent.step()
+    robot.bump_next = True
+    agent.step()
+    assert agent.goal is not None and agent.goal.xy_m == (-3.0, 1.0)
+    assert agent.selector.blacklist == ()
+    assert nav.goals[-1] == (-3.0, 1.0)  # re-sent after the back-off: the navigator replans

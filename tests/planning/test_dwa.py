@@ -103,3 +103,28 @@ def test_rollout_of_a_pure_turn_is_a_circle() -> None:
 def test_config_rejects_non_positive_limits() -> None:
     with pytest.raises(ConfigError, match="max_linear_mps"):
         DwaConfig(max_linear_mps=0.0)
+
+
+def test_a_robot_already_inside_the_collision_radius_can_still_turn_and_back_away() -> None:
+    # Mapped 0.13 m from a wall (closer than robot_radius_m): the old rule rejected every rollout and froze.
+    ctrl = DynamicWindowController()
+    costmap = _costmap(wall_x_m=0.3)
+    pose = Pose2D(0.15, 0.0, 0.0)
+    assert costmap.clearance_at_xy(np.array([0.15]), np.array([0.0]))[0] < ctrl.config.robot_radius_m
+    away = np.array([[0.15, 0.0], [-4.0, 0.0]])
+    out = ctrl.compute(pose, 0.0, 0.0, away, costmap)
+    assert out.admissible and out.rotating_in_place and abs(out.command.angular_radps) > 0.0
+    # Driving further into the wall stays inadmissible.
+    into = np.array([[0.15, 0.0], [0.29, 0.0]])
+    fwd = ctrl.compute(pose, 0.0, 0.0, into, costmap)
+    x, y, _ = ctrl.rollout(pose, np.array([fwd.command.linear_mps]), np.array([fwd.command.angular_radps]))
+    here = costmap.clearance_at_xy(np.array([0.15]), np.array([0.0]))[0]
+    assert not fwd.admissible or costmap.clearance_at_xy(x, y).min() >= here - 1e-3
+
+
+def test_the_collision_radius_admits_what_the_global_planner_inflation_admits() -> None:
+    # A cell the planner treats as free (centre farther than the inflation radius) must be admissible here.
+    inflation = CostmapConfig().inflation_radius_m
+    clearance_of_free_cell = inflation + 0.005 - 0.5 * SPEC.resolution_m  # cell-centre distance - half a cell
+    assert DwaConfig().robot_radius_m < clearance_of_free_cell
+    assert DwaConfig().robot_radius_m > 0.176  # the Kobuki body

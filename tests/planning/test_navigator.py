@@ -147,3 +147,20 @@ def test_goal_moving_a_little_keeps_the_path_and_far_replans() -> None:
     assert nav.step(odom, grid, 0.1).replans == 1
     nav.set_goal((-2.0, 3.0))
     assert nav.step(odom, grid, 0.2).replans == 2
+
+
+def test_a_goal_projected_onto_the_robot_position_fails_instead_of_being_reached() -> None:
+    # The goal lies inside the wall; its nearest reachable free cell is where the robot stands.
+    nav = Navigator(AStarPlanner())
+    nav.set_goal((0.07, 3.0))
+    state, _, t = _run(nav, _two_rooms(), Pose2D(-0.42, 3.0, 0.0), ticks=5)
+    assert state is NavState.FAILED
+    status = nav.step(OdometryReading(t, Pose2D(-0.42, 3.0, 0.0), 0.0, 0.0, False), _two_rooms(), t)
+    assert status.failure is NavFailure.GOAL_AT_START
+
+
+def test_a_projected_goal_away_from_the_robot_is_still_driven_to() -> None:
+    nav = Navigator(AStarPlanner())
+    nav.set_goal((0.07, 3.0))
+    state, poses, _ = _run(nav, _two_rooms(), Pose2D(-2.0, 3.0, 0.0), ticks=200)
+    assert state is NavState.REACHED and poses[-1].x_m > -0.6
