@@ -10,6 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -22,23 +23,20 @@ from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps, FinderMapsConfig
 from finder.methods import AgentLike, build_agent, method_spec
 from finder.perception.scene_scorer import CaptionSceneScorer
-from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
-from finder.planning.geodesic import geodesic_distance_field_m
 from finder.types import Detection, Pose2D, RgbdFrame
 from finder.vocabulary import HM3D_TARGETS
-from twin.episode_metrics import footprint_distance_m, goal_region
+from twin.episode_metrics import footprint_distance_m
+from twin.episode_scene import build_scene, spawn_scene
 from twin.kinect import KinectConfig
 from twin.oracle import oracle_route
 from twin.rendering import RendererChoice
 from twin.resources import EmbedderName, text_embedder
-from twin.robot import TurtleBot2, TurtleBot2Config
-from twin.semantic_camera import SemanticCamera, SemanticCameraConfig
+from twin.robot import TurtleBot2
+from twin.semantic_camera import SemanticCamera
 from twin.sim import SimConfig, Simulation
-from twin.world_builder import BuilderConfig, spawn_world
-from worlds.assets.catalog import AssetSource, load_catalog
-from worlds.generator import GeneratorConfig, generate_world
+from worlds.assets.catalog import AssetSource
+from worlds.generator import GeneratorConfig
 from worlds.model import World
-from worlds.occupancy import ground_truth_grid
 
 ORACLE_APPROACH_MARGIN_M = 0.4  # navigator goal tolerance (0.25 m) + cell rounding + margin
 
@@ -150,81 +148,31 @@ class _GroundTruthDetector:
         return self._camera.detect(frame, self._robot.last_body_ids)
 
 
-def _free_start(costmap: Costmap, clearance_m: float, rng: np.random.Generator) -> tuple[int, int]:
-    from scipy import ndimage
-
-    ok = ~costmap.blocked & (costmap.clearance_m >= clearance_m)
-    labels, n = ndimage.label(ok)
-    if n == 0:
-        raise ConfigError("the world has no free start cell")
-    biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
-    rows, cols = np.nonzero(labels == biggest)
-    k = int(rng.integers(rows.size))
-    return int(rows[k]), int(cols[k])
-
-
-def _draw_targets(config: EpisodeConfig, reachable: dict[str, list[int]], rng: np.random.Generator) -> tuple[str, ...]:
-    if config.targets is not None:
-        missing = [t for t in config.targets if not reachable.get(t)]
-        if missing:
-            raise ConfigError(f"targets {missing} have no reachable instance in world {config.world_seed}")
-        return config.targets
-    pool = config.target_pool
-    names = sorted(c for c, idx in reachable.items() if idx and (pool is None or c in pool))
-    if len(names) < config.n_targets:
-        raise ConfigError(
-            f"world {config.world_seed} has only {len(names)} reachable target categories {names}, "
-            f"{config.n_targets} asked"
-        )
-    picks = rng.choice(len(names), size=config.n_targets, replace=False)
-    return tuple(names[int(i)] for i in picks)
-
-
 def run_episode(config: EpisodeConfig) -> EpisodeResult:
     return run_episode_traced(config)[0]
 
 
 def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTrace]:
     wall_start = time.perf_counter()
-    catalog = load_catalog(config.assets)
-    world = generate_world(config.world_seed, config.generator, catalog)
-    seeds = np.random.SeedSequence([config.world_seed, config.seed]).spawn(6)
-    start_seq, target_seq, robot_seq, camera_seq, planner_seq, method_seq = seeds
-    truth = ground_truth_grid(world)
-    costmap = build_costmap(truth, CostmapConfig(inflation_radius_m=config.robot_radius_m))
-    start = config.start or _draw_start(costmap, config.start_clearance_m, np.random.default_rng(start_seq))
-    start_rc = tuple(int(v) for v in truth.spec.world_to_cell(start.x_m, start.y_m))
-    reach = geodesic_distance_field_m(costmap, start_rc)  # type: ignore[arg-type]
-    reachable: dict[str, list[int]] = {}
-    for i, obj in enumerate(world.objects):
-        if np.isfinite(reach[goal_region(costmap, obj, config.success_distance_m)]).any():
-            reachable.setdefault(obj.category, []).append(i)
-    targets = _draw_targets(config, reachable, np.random.default_rng(target_seq))
-    start_xy = (start.x_m, start.y_m)
-    route = None
-    if config.compute_optimal:
-        route = oracle_route(world, costmap, start_xy, targets, config.success_distance_m)
+    scene = build_scene(config)
+    world, truth, targets, reachable, route = scene.world, scene.truth, scene.targets, scene.reachable, scene.route
     waypoints = None
     if method_spec(config.method).needs_oracle_waypoints:
         # Approach points well inside the success region: the navigator stops within its tolerance.
         inner_m = config.success_distance_m - ORACLE_APPROACH_MARGIN_M
-        waypoints = oracle_route(world, costmap, start_xy, targets, inner_m).waypoints
+        waypoints = oracle_route(world, scene.costmap, (scene.start.x_m, scene.start.y_m), targets, inner_m).waypoints
 
     with Simulation(SimConfig(renderer=config.renderer)) as sim:
-        spawned = spawn_world(world, sim.client_id, BuilderConfig(asset_source=config.assets), catalog)
-        tb = TurtleBot2(sim, np.random.default_rng(robot_seq), start, TurtleBot2Config(kinect=config.kinect),
-                        frozenset(spawned.floor_body_ids))  # fmt: skip
-        robot = _EvaluatedRobot(tb)
-        cam_cfg = SemanticCameraConfig.perfect() if config.detector == "perfect" else SemanticCameraConfig.moderate()
-        camera = SemanticCamera(spawned.objects_by_body, np.random.default_rng(camera_seq), cam_cfg)
+        spawned = spawn_scene(sim, scene, config)
+        robot, camera = _EvaluatedRobot(spawned.robot), spawned.camera
         embedder = text_embedder(config.text_embedder)
         x0, y0, x1, y1 = world.bounds
         spec = GridSpec.from_bounds(x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0, 0.05)  # the map size is configured
-        navigator = PlannedNavigator.build(make_planner(config.planner, np.random.default_rng(planner_seq)))
+        navigator = PlannedNavigator.build(make_planner(config.planner, np.random.default_rng(scene.planner_seed)))
         agent = build_agent(
             config.method, robot=robot, detector=_GroundTruthDetector(robot, camera),  # type: ignore[arg-type]
             scene_scorer=CaptionSceneScorer(embedder), embedder=embedder, spec=spec, navigator=navigator,
-            targets=targets, rng=np.random.default_rng(method_seq), agent_config=config.agent,
+            targets=targets, rng=np.random.default_rng(scene.method_seed), agent_config=config.agent,
             maps_config=config.maps, oracle_waypoints=waypoints, oracle_grid=truth,
         )  # fmt: skip
         if agent.maps is not None:
@@ -242,18 +190,16 @@ def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTra
         success, progress, length, optimal, None if ratio is None else float(success) * ratio,
         None if ratio is None else progress * ratio, steps, stop_reason, sim_time, time.perf_counter() - wall_start,
     )  # fmt: skip
-    trace = EpisodeTrace(world, start, tuple(path), tuple(found_at), agent.maps, agent)
+    trace = EpisodeTrace(world, scene.start, tuple(path), tuple(found_at), agent.maps, agent)
     return result, trace
 
 
-def _draw_start(costmap: Costmap, clearance_m: float, rng: np.random.Generator) -> Pose2D:
-    row, col = _free_start(costmap, clearance_m, rng)
-    x, y = costmap.spec.cell_to_world(row, col)
-    return Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
-
-
 def _run_agent(
-    agent: AgentLike, robot: _EvaluatedRobot, world: World, reachable: dict[str, list[int]], config: EpisodeConfig
+    agent: AgentLike,
+    robot: _EvaluatedRobot,
+    world: World,
+    reachable: Mapping[str, tuple[int, ...]],
+    config: EpisodeConfig,
 ) -> tuple[list[str], list[str], list[tuple[str, Pose2D]], str, int]:
     """Step the agent to the budget; the evaluator judges every target it declares found."""
     found: list[str] = []
