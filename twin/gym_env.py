@@ -20,11 +20,11 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from finder.errors import ConfigError
-from finder.robot import DriveLimits
 from finder.types import VelocityCommand
 from finder.vocabulary import VOCABULARY
 from twin.episode import EpisodeConfig
 from twin.gym_run import ObsDict, SearchRun
+from twin.robot import TurtleBot2Config
 
 ENV_ID = "twin/FinderSearch-v0"
 RESET_OPTIONS = ("world_seed", "n_targets")
@@ -48,7 +48,6 @@ class FinderSearchEnvConfig:
     budget_steps: int = 500
     reward: RewardWeights = field(default_factory=RewardWeights)
     min_visible_px: int = 1  # segmentation pixels of an instance for it to count as seen
-    limits: DriveLimits = field(default_factory=DriveLimits)  # must match the robot's (TurtleBot2Config default)
 
     def __post_init__(self) -> None:
         if self.ticks_per_step < 1 or self.budget_steps < 1 or self.min_visible_px < 1:
@@ -103,7 +102,7 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
         self.render_mode = render_mode
         control_hz = 10.0  # SimConfig default: the scene runs at the default control rate
         self.metadata = {"render_modes": ["rgb_array"], "render_fps": control_hz / self.config.ticks_per_step}
-        kinect, limits = self.config.episode.kinect, self.config.limits
+        kinect, limits = self.config.episode.kinect, TurtleBot2Config().limits  # the robot spawn_scene builds
         h, w = kinect.height_px, kinect.width_px
         self.observation_space = spaces.Dict(  # type: ignore[assignment]
             {
