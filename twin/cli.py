@@ -10,7 +10,12 @@ from collections.abc import Sequence
 from finder.errors import FinderError
 
 # Each module defines ``register(subparsers)`` that adds its parser and sets ``func``.
-COMMAND_MODULES: tuple[str, ...] = ("twin.commands.demo", "twin.commands.world", "twin.commands.bench")
+COMMAND_MODULES: tuple[str, ...] = (
+    "twin.commands.demo",
+    "twin.commands.world",
+    "twin.commands.bench",
+    "twin.commands.rehearse",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Literal
@@ -27,7 +28,8 @@ from finder.types import Detection, Pose2D, RgbdFrame
 from finder.vocabulary import HM3D_TARGETS
 from twin.episode_metrics import footprint_distance_m
 from twin.episode_scene import build_scene, spawn_scene
-from twin.kinect import KinectConfig
+from twin.kinect import KinectCapture, KinectConfig
+from twin.odometry import OdometryNoiseConfig
 from twin.oracle import oracle_route
 from twin.rendering import RendererChoice
 from twin.resources import EmbedderName, text_embedder
@@ -64,10 +66,15 @@ class EpisodeConfig:
     robot_radius_m: float = 0.22  # ground-truth inflation for start sampling and l
     start_clearance_m: float = 0.35
     compute_optimal: bool = True
+    preset: Literal["lab"] | None = None  # a hand-made world instead of the generated house of world_seed
+    perception_latency_s: float = 0.0  # frames reach the agent this late (e.g. 0.4 s from a remote GPU)
+    odometry_noise: OdometryNoiseConfig = field(default_factory=OdometryNoiseConfig)  # default: exact
 
     def __post_init__(self) -> None:
         if self.n_targets < 1 or self.max_decision_steps < 1:
             raise ConfigError("EpisodeConfig.n_targets and max_decision_steps must be >= 1")
+        if not 0.0 <= self.perception_latency_s < 10.0:
+            raise ConfigError(f"EpisodeConfig.perception_latency_s must be in [0, 10) s: {self.perception_latency_s}")
         method_spec(self.method)  # an unknown method fails here, naming the known ones
 
 
@@ -106,9 +113,11 @@ class EpisodeTrace:
 class _EvaluatedRobot:
     """The TurtleBot2 as the agent sees it (Robot Protocol), recording truth on the side."""
 
-    def __init__(self, robot: TurtleBot2) -> None:
+    def __init__(self, robot: TurtleBot2, perception_latency_s: float = 0.0) -> None:
         self._robot = robot
         self._t0_s = robot.now_s()
+        self._latency_s = perception_latency_s
+        self._in_flight: deque[KinectCapture] = deque()  # captured, not yet delivered (oldest first)
         self.true_path: list[Pose2D] = [robot.ground_truth_pose()]  # one pose per control tick
         self.last_frame: RgbdFrame | None = None
         self.last_body_ids: np.ndarray | None = None
@@ -121,7 +130,13 @@ class _EvaluatedRobot:
         return self._robot.control_period_s
 
     def capture(self) -> RgbdFrame:
-        capture = self._robot.capture_with_truth()
+        """A frame now, or with latency the newest frame taken at least that long ago (a remote GPU's
+        answer arrives late: the agent decides on stale frames posed where the robot was then)."""
+        self._in_flight.append(self._robot.capture_with_truth())
+        due = self._robot.now_s() - self._latency_s + 1e-9
+        while len(self._in_flight) > 1 and self._in_flight[1].frame.stamp_s <= due:
+            self._in_flight.popleft()
+        capture = self._in_flight[0]
         self.last_frame, self.last_body_ids = capture.frame, capture.body_ids
         return capture.frame
 
@@ -164,7 +179,7 @@ def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTra
 
     with Simulation(SimConfig(renderer=config.renderer)) as sim:
         spawned = spawn_scene(sim, scene, config)
-        robot, camera = _EvaluatedRobot(spawned.robot), spawned.camera
+        robot, camera = _EvaluatedRobot(spawned.robot, config.perception_latency_s), spawned.camera
         embedder = text_embedder(config.text_embedder)
         x0, y0, x1, y1 = world.bounds
         spec = GridSpec.from_bounds(x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0, 0.05)  # the map size is configured

@@ -32,6 +32,7 @@ from worlds.assets.catalog import AssetCatalog, load_catalog
 from worlds.generator import generate_world
 from worlds.model import World
 from worlds.occupancy import ground_truth_grid
+from worlds.presets.lab import lab_world
 
 if TYPE_CHECKING:
     from finder.mapping.grid import OccupancyGrid
@@ -67,7 +68,10 @@ class SpawnedScene:
 
 def build_scene(config: EpisodeConfig) -> EpisodeScene:
     catalog = load_catalog(config.assets)
-    world = generate_world(config.world_seed, config.generator, catalog)
+    if config.preset == "lab":
+        world = lab_world(catalog)
+    else:
+        world = generate_world(config.world_seed, config.generator, catalog)
     seeds = np.random.SeedSequence([config.world_seed, config.seed]).spawn(6)
     start_seq, target_seq, robot_seq, camera_seq, planner_seq, method_seq = seeds
     truth = ground_truth_grid(world)
@@ -91,7 +95,7 @@ def build_scene(config: EpisodeConfig) -> EpisodeScene:
 
 def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig) -> SpawnedScene:
     spawned = spawn_world(scene.world, sim.client_id, BuilderConfig(asset_source=config.assets), scene.catalog)
-    robot_config = TurtleBot2Config(kinect=config.kinect)
+    robot_config = TurtleBot2Config(kinect=config.kinect, odometry_noise=config.odometry_noise)
     robot_rng = np.random.default_rng(scene.robot_seed)
     robot = TurtleBot2(sim, robot_rng, scene.start, robot_config, frozenset(spawned.floor_body_ids))
     cam_cfg = SemanticCameraConfig.perfect() if config.detector == "perfect" else SemanticCameraConfig.moderate()

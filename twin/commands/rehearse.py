@@ -1,0 +1,87 @@
+"""``finder rehearse``: the twin configured like the paper's real deployment, against the ideal twin.
+
+The rehearsal profile (paper V-D): the ``lab`` preset (the 121.5 m2 lounge / study / fireplace
+building), 3, 4 and 5 targets drawn from the seven real-world targets, decisions at 2.5 Hz on frames
+that arrive 0.4 s late (perception served from a remote GPU over the network), Kinect noise on,
+Kobuki-like odometry drift on, the A* global planner with the dynamic-window controller. The
+ideal profile is the same episodes with no latency, exact odometry and the OMPL planner. Every
+trial reports success and path length; the tables compare the two profiles per number of targets.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+from finder.errors import ConfigError
+
+PROFILES = ("ideal", "rehearsal")
+TARGET_COUNTS = (3, 4, 5)
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser("rehearse", help="run the sim-to-real rehearsal profile against the ideal twin")
+    parser.add_argument("--trials", type=int, default=5, help="trials per number of targets and profile")
+    parser.add_argument("--workers", type=int, default=2, help="parallel worker processes (1 = in-process)")
+    parser.add_argument("--out", type=Path, default=Path("out/rehearse"), help="output directory")
+    parser.add_argument("--seed", type=int, default=0, help="first trial seed (start pose and targets)")
+    parser.add_argument("--latency", type=float, default=0.4, help="perception latency of the rehearsal (s)")
+    parser.add_argument("--steps", type=int, default=500, help="decision-step budget per trial")
+    parser.set_defaults(func=run)
+
+
+def profile_config(profile: str, base: Any, latency_s: float) -> Any:
+    """The episode config of a profile (``base`` carries the trial's seed and targets)."""
+    from twin.odometry import OdometryNoiseConfig
+
+    if profile == "ideal":
+        return dataclasses.replace(base, planner="ompl")
+    if profile == "rehearsal":
+        return dataclasses.replace(base, planner="astar", perception_latency_s=latency_s,
+                                   odometry_noise=OdometryNoiseConfig.kobuki_like())  # fmt: skip
+    raise ConfigError(f"unknown profile {profile!r}; profiles: {', '.join(PROFILES)}")
+
+
+def rehearsal_tasks(trials: int, first_seed: int, latency_s: float, steps: int) -> list[Any]:
+    from finder.vocabulary import PAPER_TARGETS
+    from twin.episode import EpisodeConfig
+    from twin.trials.execution import TrialTask
+
+    tasks = []
+    for k in TARGET_COUNTS:
+        for seed in range(first_seed, first_seed + trials):
+            base = EpisodeConfig(preset="lab", seed=seed, n_targets=k, target_pool=PAPER_TARGETS,
+                                 max_decision_steps=steps)  # fmt: skip
+            for profile in PROFILES:
+                tasks.append(TrialTask(f"lab-k{k}-s{seed:03d}", profile, seed=seed, num_targets=k,
+                                       payload=profile_config(profile, base, latency_s)))  # fmt: skip
+    return tasks
+
+
+def run(args: argparse.Namespace) -> int:
+    from twin.trials.report import write_report
+    from twin.trials.runner import RunnerConfig, run_trials
+    from twin.trials.twin_tasks import run_twin_episode
+
+    if args.trials < 1 or args.workers < 1 or args.steps < 1 or args.latency < 0.0:
+        raise ConfigError("--trials, --workers and --steps must be positive and --latency non-negative")
+    args.out.mkdir(parents=True, exist_ok=True)
+    results = args.out / "results.jsonl"
+    runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers)
+    report = run_trials(rehearsal_tasks(args.trials, args.seed, args.latency, args.steps), run_twin_episode,
+                        results, runner)  # fmt: skip
+    print(f"ran {report.ran}, skipped {report.skipped} already done, {report.failed} failed -> {results}")
+    by_k = {f"K={k}": [r for r in report.rows if r.num_targets == k] for k in TARGET_COUNTS}
+    trials_md = args.out / "trials.md"
+    lines = ["| trial | profile | success | progress | path (m) | optimal (m) | decisions | error |",
+             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for row in sorted(report.rows, key=lambda r: (r.episode_id, r.method)):
+        lines.append(f"| {row.episode_id} | {row.method} | {'yes' if row.success else 'no'} | {row.progress:.2f} | "
+                     f"{row.path_length_m:.1f} | {row.optimal_length_m:.1f} | {row.decision_steps} | "
+                     f"{row.error or ''} |")  # fmt: skip
+    trials_md.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    for path in [trials_md, *write_report(by_k, args.out, methods=list(PROFILES), reference="rehearsal")]:
+        print(f"wrote {path}")
+    return 0
