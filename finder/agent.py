@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from finder.agent_frontiers import FrontierSelector
-from finder.agent_nav import GoalNavigator, NavPhase
+from finder.agent_nav import BumperLayer, GoalNavigator, NavPhase
 from finder.errors import ConfigError
 from finder.geometry import FloatArray
 from finder.mapping.frontiers import Frontier
@@ -193,6 +193,7 @@ class FinderAgent:
         self.last_detections: list[Detection] = []
         self._backup_ticks = 0
         self._bumps = 0  # bumper contacts while pursuing the current goal
+        self.bumper_layer = BumperLayer()  # contacts become obstacles in the grid the navigator plans on
 
     @property
     def phase(self) -> AgentPhase:
@@ -216,7 +217,7 @@ class FinderAgent:
         found_now = self._mark_found(pose, waypoints)
         if not self.remaining:
             return self._finish(StopReason.ALL_FOUND, found_now)
-        self._grid = self.maps.occupancy_grid()
+        self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid())
         if self._phase is AgentPhase.LOOK_AROUND:
             self._look_around()
             return self._status(found_now)
@@ -340,6 +341,8 @@ class FinderAgent:
             odom = self.robot.odometry()
             if odom.bumper_pressed and self._backup_ticks == 0:
                 self._backup_ticks = self.config.backup_ticks
+                self.bumper_layer.record(odom.pose, odom.linear_mps)
+                self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid())
                 self._bumped()
             if self._backup_ticks > 0:
                 self._backup_ticks -= 1

@@ -5,24 +5,28 @@ with odometry and the current occupancy grid; each call returns a :class:`NavSte
 velocity to command and whether the goal is still being pursued, reached, or failed (a typed
 outcome, never an exception). :class:`PlannedNavigator` adapts
 :class:`finder.planning.navigator.Navigator` (a global planner + the dynamic-window controller +
-recoveries) to it; :func:`make_planner` builds the global planner of a profile.
+recoveries) to it; :func:`make_planner` builds the global planner of a profile. A
+:class:`BumperLayer` remembers where the bumper was pressed and marks those spots as obstacles
+in the grid the navigator plans on (the ROS bumper costmap layer): low or overhanging parts
+that the depth camera cannot see are then avoided instead of being hit again.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal, Protocol
 
 import numpy as np
 
 from finder.errors import ConfigError
-from finder.mapping.grid import OccupancyGrid
+from finder.mapping.grid import OCCUPIED, OccupancyGrid
 from finder.planning.astar import AStarPlanner
 from finder.planning.fallback import FallbackPlanner
 from finder.planning.navigator import ClearCallback, Navigator, NavigatorConfig, NavState
 from finder.planning.ompl_planner import OmplConfig, OmplPlanner
 from finder.planning.result import GlobalPlanner
-from finder.types import STOP, OdometryReading, VelocityCommand
+from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
 XY = tuple[float, float]
 NavPhase = NavState  # the agent reads the planning stack's states as they are
@@ -42,6 +46,54 @@ class GoalNavigator(Protocol):
     def clear_goal(self) -> None: ...
 
     def step(self, odom: OdometryReading, grid: OccupancyGrid, now_s: float) -> NavStep: ...
+
+
+@dataclass(frozen=True)
+class BumperLayerConfig:
+    contact_ahead_m: float = 0.22  # the contact point: this far from the centre along the motion (body 0.176 m)
+    mark_radius_m: float = 0.08
+    max_marks: int = 200  # oldest marks are forgotten first
+
+    def __post_init__(self) -> None:
+        if self.contact_ahead_m < 0.0 or not self.mark_radius_m > 0.0 or self.max_marks < 1:
+            raise ConfigError("BumperLayerConfig needs contact_ahead_m >= 0, mark_radius_m > 0, max_marks >= 1")
+
+
+class BumperLayer:
+    """Contact points felt by the bumper, overlaid on occupancy grids as obstacles."""
+
+    def __init__(self, config: BumperLayerConfig | None = None) -> None:
+        self.config = config or BumperLayerConfig()
+        self._marks: list[XY] = []
+
+    @property
+    def marks(self) -> tuple[XY, ...]:
+        return tuple(self._marks)
+
+    def record(self, pose: Pose2D, linear_mps: float) -> XY:
+        """A contact while moving with ``linear_mps`` (its sign tells front from back); returns the mark."""
+        ahead = self.config.contact_ahead_m * (-1.0 if linear_mps < 0.0 else 1.0)
+        mark = (pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad))
+        self._marks = [*self._marks, mark][-self.config.max_marks :]
+        return mark
+
+    def overlay(self, grid: OccupancyGrid) -> OccupancyGrid:
+        """``grid`` with every mark's disc set occupied (the input is not modified)."""
+        if not self._marks:
+            return grid
+        spec, r_m = grid.spec, self.config.mark_radius_m
+        data = np.array(grid.data, copy=True)
+        n = math.ceil(r_m / spec.resolution_m)
+        offsets = np.arange(-n, n + 1)
+        dr, dc = np.meshgrid(offsets, offsets, indexing="ij")
+        keep = np.hypot(dr, dc) * spec.resolution_m <= r_m
+        dr, dc = dr[keep], dc[keep]
+        for x, y in self._marks:
+            r0, c0 = (int(v) for v in spec.world_to_cell(x, y))
+            rows, cols = r0 + dr, c0 + dc
+            inside = (rows >= 0) & (rows < spec.height_cells) & (cols >= 0) & (cols < spec.width_cells)
+            data[rows[inside], cols[inside]] = OCCUPIED
+        return OccupancyGrid(spec, data)
 
 
 def make_planner(name: PlannerName, rng: np.random.Generator) -> GlobalPlanner:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from finder.agent import AgentConfig, AgentPhase, AgentStatus, FoundTarget, Goal, StopReason
-from finder.agent_nav import GoalNavigator, NavPhase
+from finder.agent_nav import BumperLayer, GoalNavigator, NavPhase
 from finder.errors import ConfigError
 from finder.mapping.frontiers import Frontier
 from finder.mapping.grid import OccupancyGrid
@@ -69,6 +69,7 @@ class OracleAgent:
         self._decisions = 0
         self._stop: StopReason | None = None
         self._backup_ticks = 0
+        self.bumper_layer = BumperLayer()  # contacts become obstacles in the grid the navigator plans on
 
     @property
     def goal(self) -> Goal | None:
@@ -89,10 +90,10 @@ class OracleAgent:
     def _current_grid(self) -> OccupancyGrid:
         if self.maps is None:
             assert self.grid is not None
-            return self.grid
+            return self.bumper_layer.overlay(self.grid)
         frame = self.robot.capture()
         self.maps.update(frame, [], np.zeros(len(self.maps.targets), dtype=np.float32))
-        return self.maps.occupancy_grid()
+        return self.bumper_layer.overlay(self.maps.occupancy_grid())
 
     def _next_goal(self) -> bool:
         if self._index >= len(self.waypoints):
@@ -108,6 +109,7 @@ class OracleAgent:
         found: list[str] = []
         if odom.bumper_pressed and self._backup_ticks == 0:
             self._backup_ticks = self.agent_config.backup_ticks
+            self.bumper_layer.record(odom.pose, odom.linear_mps)  # planned on from the next decision
         if self._backup_ticks > 0:
             self._backup_ticks -= 1
             self.robot.command_velocity(VelocityCommand(-self.agent_config.backup_mps, 0.0))
