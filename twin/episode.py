@@ -11,9 +11,11 @@ import itertools
 import math
 import time
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass, field
-from typing import Literal
+from pathlib import Path
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -24,13 +26,13 @@ from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps, FinderMapsConfig
 from finder.methods import AgentLike, build_agent, method_spec
 from finder.perception.scene_scorer import CaptionSceneScorer
-from finder.types import Detection, Pose2D, RgbdFrame
+from finder.types import Detection, OdometryReading, Pose2D, RgbdFrame
 from finder.vocabulary import HM3D_TARGETS
 from twin.episode_metrics import footprint_distance_m
 from twin.episode_scene import build_scene, spawn_scene
 from twin.kinect import KinectCapture, KinectConfig
 from twin.odometry import OdometryNoiseConfig
-from twin.oracle import oracle_route
+from twin.oracle import OracleRoute, oracle_route
 from twin.rendering import RendererChoice
 from twin.resources import EmbedderName, text_embedder
 from twin.robot import TurtleBot2
@@ -39,6 +41,9 @@ from twin.sim import SimConfig, Simulation
 from worlds.assets.catalog import AssetSource
 from worlds.generator import GeneratorConfig
 from worlds.model import World
+
+if TYPE_CHECKING:
+    from twin.recording.mcap_writer import McapRecorder
 
 ORACLE_APPROACH_MARGIN_M = 0.4  # navigator goal tolerance (0.25 m) + cell rounding + margin
 
@@ -129,11 +134,17 @@ class _EvaluatedRobot:
     def control_period_s(self) -> float:
         return self._robot.control_period_s
 
+    def now_s(self) -> float:
+        return self._robot.now_s()
+
+    def odometry(self) -> OdometryReading:
+        return self._robot.odometry()
+
     def capture(self) -> RgbdFrame:
         """A frame now, or with latency the newest frame taken at least that long ago (a remote GPU's
         answer arrives late: the agent decides on stale frames posed where the robot was then)."""
         self._in_flight.append(self._robot.capture_with_truth())
-        due = self._robot.now_s() - self._latency_s + 1e-9
+        due = self.now_s() - self._latency_s + 1e-9
         while len(self._in_flight) > 1 and self._in_flight[1].frame.stamp_s <= due:
             self._in_flight.popleft()
         capture = self._in_flight[0]
@@ -163,11 +174,12 @@ class _GroundTruthDetector:
         return self._camera.detect(frame, self._robot.last_body_ids)
 
 
-def run_episode(config: EpisodeConfig) -> EpisodeResult:
-    return run_episode_traced(config)[0]
+def run_episode(config: EpisodeConfig, recording: Path | None = None) -> EpisodeResult:
+    return run_episode_traced(config, recording)[0]
 
 
-def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTrace]:
+def run_episode_traced(config: EpisodeConfig, recording: Path | None = None) -> tuple[EpisodeResult, EpisodeTrace]:
+    """One episode; with ``recording``, also an MCAP file of every decision step (needs the ``record`` extra)."""
     wall_start = time.perf_counter()
     scene = build_scene(config)
     world, truth, targets, reachable, route = scene.world, scene.truth, scene.targets, scene.reachable, scene.route
@@ -192,21 +204,62 @@ def run_episode_traced(config: EpisodeConfig) -> tuple[EpisodeResult, EpisodeTra
         )  # fmt: skip
         if agent.maps is not None:
             navigator.navigator.on_clear_obstacles = agent.maps.occupancy.clear_disc
-        found, false_claims, found_at, stop_reason, steps = _run_agent(agent, robot, world, reachable, config)
-        sim_time = sim.time_s
-    path = robot.true_path
+        with ExitStack() as stack:
+            recorder = _open_recorder(stack, recording)
+            after_step = None if recorder is None else _recording_hook(recorder, agent, robot, navigator)
+            found, false_claims, found_at, stop_reason, steps = _run_agent(
+                agent, robot, world, reachable, config, after_step
+            )
+            result = _result(config, targets, found, false_claims, robot.true_path, route, steps, stop_reason,
+                             sim.time_s, time.perf_counter() - wall_start)  # fmt: skip
+            if recorder is not None:
+                recorder.record_metrics(result, robot.now_s())
+    trace = EpisodeTrace(world, scene.start, tuple(robot.true_path), tuple(found_at), agent.maps, agent)
+    return result, trace
+
+
+def _result(
+    config: EpisodeConfig, targets: tuple[str, ...], found: list[str], false_claims: list[str],
+    path: Sequence[Pose2D], route: OracleRoute | None, steps: int, stop_reason: str, sim_time_s: float,
+    wall_time_s: float,
+) -> EpisodeResult:
     length = float(sum(a.distance_to(b) for a, b in itertools.pairwise(path)))
     success = len(found) == len(targets)
     progress = len(found) / len(targets)
     optimal = route.length_m if route is not None else None
     ratio = None if optimal is None or not math.isfinite(optimal) else optimal / max(length, optimal, 1e-9)
-    result = EpisodeResult(
+    return EpisodeResult(
         config.world_seed, config.seed, config.method, targets, tuple(found), tuple(false_claims),
         success, progress, length, optimal, None if ratio is None else float(success) * ratio,
-        None if ratio is None else progress * ratio, steps, stop_reason, sim_time, time.perf_counter() - wall_start,
+        None if ratio is None else progress * ratio, steps, stop_reason, sim_time_s, wall_time_s,
     )  # fmt: skip
-    trace = EpisodeTrace(world, scene.start, tuple(path), tuple(found_at), agent.maps, agent)
-    return result, trace
+
+
+def _open_recorder(stack: ExitStack, path: Path | None) -> McapRecorder | None:
+    """An MCAP recorder closed with ``stack`` (so a crash mid-episode still leaves a readable file)."""
+    if path is None:
+        return None
+    from twin.recording.mcap_writer import McapRecorder
+
+    return stack.enter_context(McapRecorder(path))
+
+
+def _recording_hook(
+    recorder: McapRecorder, agent: AgentLike, robot: _EvaluatedRobot, navigator: PlannedNavigator
+) -> Callable[[], None]:
+    """A per-decision-step callback writing the step to the recording."""
+
+    def after_step() -> None:
+        frame = robot.last_frame
+        if frame is None:  # an agent that never looked (the oracle on the ground-truth grid)
+            return
+        recorder.record_step(
+            robot.now_s(), frame, robot.odometry().pose, detections=getattr(agent, "last_detections", ()),
+            maps=agent.maps, frontiers=agent.frontiers, path_xy_m=navigator.path_xy_m,
+            ground_truth_pose=robot.true_path[-1],
+        )  # fmt: skip
+
+    return after_step
 
 
 def _run_agent(
@@ -215,6 +268,7 @@ def _run_agent(
     world: World,
     reachable: Mapping[str, tuple[int, ...]],
     config: EpisodeConfig,
+    after_step: Callable[[], None] | None = None,
 ) -> tuple[list[str], list[str], list[tuple[str, Pose2D]], str, int]:
     """Step the agent to the budget; the evaluator judges every target it declares found."""
     found: list[str] = []
@@ -224,6 +278,8 @@ def _run_agent(
     while steps < config.max_decision_steps:
         status = agent.step()
         steps += 1
+        if after_step is not None:
+            after_step()
         declared = {f.label: f for f in agent.found}
         for label in status.found_now:
             pose = robot.true_pose_at(declared[label].stamp_s)

@@ -126,3 +126,9 @@ def test_topic_safe_names() -> None:
     assert topic_safe("potted plant") == "potted_plant"
     assert topic_safe(" tv/monitor ") == "tv_monitor"
     assert topic_safe("///") == "unnamed"
+
+
+def test_palette_of_no_labels_is_empty() -> None:
+    from twin.recording.foxglove_messages import label_palette
+
+    assert label_palette(0).shape == (0, 3)

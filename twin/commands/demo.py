@@ -19,6 +19,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--seed", type=int, default=0, help="seed of start, targets and sensor noise")
     parser.add_argument("--targets", type=int, default=3, help="number of targets")
     parser.add_argument("--steps", type=int, default=500, help="decision-step budget")
+    parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
+                        help="also write an MCAP recording of every decision step (opens in Foxglove)")
     parser.set_defaults(func=run)
 
 
@@ -27,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = EpisodeConfig(world_seed=args.world_seed, seed=args.seed, n_targets=args.targets,
                            max_decision_steps=args.steps)  # fmt: skip
-    result, trace = run_episode_traced(config)
+    result, trace = run_episode_traced(config, args.record)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "demo.png"
     _plot(path, result, trace)

@@ -215,6 +215,8 @@ def value_grid(t_ns: int, frame_id: str, spec: GridSpec, values: NDArray[np.floa
 
 def label_palette(n: int) -> NDArray[np.uint8]:
     """``n`` distinct opaque colours (golden-angle hues), one per label index; deterministic."""
+    if n == 0:  # nothing seen yet
+        return np.zeros((0, 3), dtype=np.uint8)
     hues = (np.arange(n) * 137.508) % 360.0 / 2.0  # OpenCV hue range is [0, 180)
     hsv = np.stack([hues, np.full(n, 200.0), np.full(n, 230.0)], axis=-1).astype(np.uint8).reshape(1, n, 3)
     return np.asarray(cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB).reshape(n, 3), dtype=np.uint8)

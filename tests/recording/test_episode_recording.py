@@ -1,0 +1,31 @@
+"""A recorded episode: every decision step of a real twin episode lands in the MCAP file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("mcap")
+
+from twin.episode import EpisodeConfig, run_episode
+from twin.kinect import KinectConfig
+from twin.recording.mcap_reader import channel_summaries, read_messages
+
+STEPS = 12
+
+
+@pytest.mark.slow
+def test_recorded_episode_has_every_channel_per_decision(tmp_path: Path) -> None:
+    path = tmp_path / "episode.mcap"
+    config = EpisodeConfig(world_seed=1, max_decision_steps=STEPS, kinect=KinectConfig(width_px=80, height_px=60),
+                           text_embedder="hashing")  # fmt: skip
+    result = run_episode(config, path)
+    counts = {topic: c.message_count for topic, c in channel_summaries(path).items()}
+    per_step = ["/tf", "/camera/rgb/compressed", "/camera/depth", "/camera/calibration", "/detections",
+                "/map/occupancy", "/map/unified", "/map/semantic", "/frontiers"]  # fmt: skip
+    assert all(counts[t] == result.decision_steps == STEPS for t in per_step), counts
+    assert counts["/metrics"] == 1
+    assert any(t.startswith("/map/score/") for t in counts)
+    (metrics,) = [m.value for m in read_messages(path, ["/metrics"])]
+    assert metrics["decision_steps"] == STEPS and metrics["targets"] == list(result.targets)
