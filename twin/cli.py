@@ -15,6 +15,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "twin.commands.world",
     "twin.commands.bench",
     "twin.commands.rehearse",
+    "twin.commands.config",
 )
 
 

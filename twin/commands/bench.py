@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from finder.errors import ConfigError
+from twin.config_files import add_config_argument, episode_config
 
 SUITES = ("table1", "ablation", "scale", "smoke")
 LAYOUTS = ("semantic", "shuffled")
@@ -36,6 +37,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--methods", nargs="*", help="override the suite's methods")
     parser.add_argument("--kinect", default="320x240", metavar="WxH", help="Kinect resolution the agent sees")
     parser.add_argument("--timeout", type=float, default=900.0, help="per-episode time limit (s)")
+    add_config_argument(parser)
     parser.set_defaults(func=run)
 
 
@@ -60,17 +62,16 @@ def parse_resolution(text: str) -> tuple[int, int]:
 
 
 def suite_tasks(suite: str, episodes: int, layout: str, steps: int, first_seed: int, methods: Sequence[str],
-                kinect_px: tuple[int, int] = (320, 240)) -> list[Any]:  # fmt: skip
+                kinect_px: tuple[int, int] = (320, 240), base: Any = None) -> list[Any]:  # fmt: skip
     """The suite's ``TrialTask`` list: one house per episode, the same episodes for every method."""
     from finder.vocabulary import HM3D_TARGETS, PAPER_TARGETS
     from twin.episode import EpisodeConfig
-    from twin.kinect import KinectConfig
     from twin.trials.twin_tasks import twin_tasks
-    from worlds.generator import GeneratorConfig
 
-    kinect = KinectConfig(width_px=kinect_px[0], height_px=kinect_px[1])
-    base = EpisodeConfig(max_decision_steps=steps, generator=GeneratorConfig(layout=layout),  # type: ignore[arg-type]
-                         kinect=kinect)  # fmt: skip
+    base = base if base is not None else EpisodeConfig()
+    kinect = dataclasses.replace(base.kinect, width_px=kinect_px[0], height_px=kinect_px[1])
+    generator = dataclasses.replace(base.generator, layout=layout)
+    base = dataclasses.replace(base, max_decision_steps=steps, generator=generator, kinect=kinect)
     worlds = range(first_seed, first_seed + episodes)
     if suite == "smoke":
         base = dataclasses.replace(base, max_decision_steps=min(steps, 40))
@@ -89,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
     if args.episodes < 1 or args.workers < 1 or args.steps < 1:
         raise ConfigError("--episodes, --workers and --steps must be positive")
     kinect_px = parse_resolution(args.kinect)
+    base = episode_config(args.config)
     methods = tuple(args.methods) if args.methods else suite_methods(args.suite)
     layouts = LAYOUTS if args.layout == "both" else (args.layout,)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -97,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     datasets = {}
     for layout in layouts:
         tasks = suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
-                            kinect_px)  # fmt: skip
+                            kinect_px, base)  # fmt: skip
         results = args.out / f"results_{layout}.jsonl"  # shared by the suites: rows are keyed by (episode, method)
         report = run_trials(tasks, run_twin_episode, results, runner)
         print(f"{layout}: ran {report.ran}, skipped {report.skipped} already done, {report.failed} failed -> {results}")

@@ -11,24 +11,28 @@ from pathlib import Path
 
 import numpy as np
 
+from twin.config_files import add_config_argument
+
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser("demo", help="run Finder for one episode on a generated house and draw it")
     parser.add_argument("--out", type=Path, default=Path("out/demo"), help="output directory")
     parser.add_argument("--world-seed", type=int, default=4, help="seed of the generated house")
-    parser.add_argument("--seed", type=int, default=0, help="seed of start, targets and sensor noise")
-    parser.add_argument("--targets", type=int, default=3, help="number of targets")
-    parser.add_argument("--steps", type=int, default=500, help="decision-step budget")
+    parser.add_argument("--seed", type=int, default=None, help="seed of start, targets and sensor noise")
+    parser.add_argument("--targets", type=int, default=None, help="number of targets (default 3)")
+    parser.add_argument("--steps", type=int, default=None, help="decision-step budget (default 500)")
+    add_config_argument(parser)
     parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
                         help="also write an MCAP recording of every decision step (opens in Foxglove)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from twin.episode import EpisodeConfig, run_episode_traced
+    from twin.config_files import episode_config
+    from twin.episode import run_episode_traced
 
-    config = EpisodeConfig(world_seed=args.world_seed, seed=args.seed, n_targets=args.targets,
-                           max_decision_steps=args.steps)  # fmt: skip
+    config = episode_config(args.config, world_seed=args.world_seed, seed=args.seed, n_targets=args.targets,
+                            max_decision_steps=args.steps)  # fmt: skip
     result, trace = run_episode_traced(config, args.record)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "demo.png"

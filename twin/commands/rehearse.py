@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from finder.errors import ConfigError
+from twin.config_files import add_config_argument, episode_config
 
 PROFILES = ("ideal", "rehearsal")
 TARGET_COUNTS = (3, 4, 5)
@@ -29,6 +30,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--seed", type=int, default=0, help="first trial seed (start pose and targets)")
     parser.add_argument("--latency", type=float, default=0.4, help="perception latency of the rehearsal (s)")
     parser.add_argument("--steps", type=int, default=500, help="decision-step budget per trial")
+    add_config_argument(parser)
     parser.set_defaults(func=run)
 
 
@@ -44,19 +46,20 @@ def profile_config(profile: str, base: Any, latency_s: float) -> Any:
     raise ConfigError(f"unknown profile {profile!r}; profiles: {', '.join(PROFILES)}")
 
 
-def rehearsal_tasks(trials: int, first_seed: int, latency_s: float, steps: int) -> list[Any]:
+def rehearsal_tasks(trials: int, first_seed: int, latency_s: float, steps: int, base: Any = None) -> list[Any]:
     from finder.vocabulary import PAPER_TARGETS
     from twin.episode import EpisodeConfig
     from twin.trials.execution import TrialTask
 
+    base_config = base if base is not None else EpisodeConfig()
     tasks = []
     for k in TARGET_COUNTS:
         for seed in range(first_seed, first_seed + trials):
-            base = EpisodeConfig(preset="lab", seed=seed, n_targets=k, target_pool=PAPER_TARGETS,
-                                 max_decision_steps=steps)  # fmt: skip
+            trial = dataclasses.replace(base_config, preset="lab", seed=seed, n_targets=k, target_pool=PAPER_TARGETS,
+                                        max_decision_steps=steps)  # fmt: skip
             for profile in PROFILES:
                 tasks.append(TrialTask(f"lab-k{k}-s{seed:03d}", profile, seed=seed, num_targets=k,
-                                       payload=profile_config(profile, base, latency_s)))  # fmt: skip
+                                       payload=profile_config(profile, trial, latency_s)))  # fmt: skip
     return tasks
 
 
@@ -70,8 +73,8 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     results = args.out / "results.jsonl"
     runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers)
-    report = run_trials(rehearsal_tasks(args.trials, args.seed, args.latency, args.steps), run_twin_episode,
-                        results, runner)  # fmt: skip
+    tasks = rehearsal_tasks(args.trials, args.seed, args.latency, args.steps, episode_config(args.config))
+    report = run_trials(tasks, run_twin_episode, results, runner)
     print(f"ran {report.ran}, skipped {report.skipped} already done, {report.failed} failed -> {results}")
     by_k = {f"K={k}": [r for r in report.rows if r.num_targets == k] for k in TARGET_COUNTS}
     trials_md = args.out / "trials.md"
