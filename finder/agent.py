@@ -217,7 +217,7 @@ class FinderAgent:
         found_now = self._mark_found(pose, waypoints)
         if not self.remaining:
             return self._finish(StopReason.ALL_FOUND, found_now)
-        self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid())
+        self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
         if self._phase is AgentPhase.LOOK_AROUND:
             self._look_around()
             return self._status(found_now)
@@ -341,8 +341,8 @@ class FinderAgent:
             odom = self.robot.odometry()
             if odom.bumper_pressed and self._backup_ticks == 0:
                 self._backup_ticks = self.config.backup_ticks
-                self.bumper_layer.record(odom.pose, odom.linear_mps)
-                self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid())
+                self.bumper_layer.record(odom.pose, odom.linear_mps, self.robot.now_s())
+                self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
                 self._bumped()
             if self._backup_ticks > 0:
                 self._backup_ticks -= 1

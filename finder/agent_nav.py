@@ -53,10 +53,13 @@ class BumperLayerConfig:
     contact_ahead_m: float = 0.22  # the contact point: this far from the centre along the motion (body 0.176 m)
     mark_radius_m: float = 0.08
     max_marks: int = 200  # oldest marks are forgotten first
+    memory_s: float = 30.0  # a mark expires (a guessed contact point must not close a doorway for good)
 
     def __post_init__(self) -> None:
         if self.contact_ahead_m < 0.0 or not self.mark_radius_m > 0.0 or self.max_marks < 1:
             raise ConfigError("BumperLayerConfig needs contact_ahead_m >= 0, mark_radius_m > 0, max_marks >= 1")
+        if not self.memory_s > 0.0:
+            raise ConfigError("BumperLayerConfig.memory_s must be positive")
 
 
 class BumperLayer:
@@ -64,21 +67,22 @@ class BumperLayer:
 
     def __init__(self, config: BumperLayerConfig | None = None) -> None:
         self.config = config or BumperLayerConfig()
-        self._marks: list[XY] = []
+        self._marks: list[tuple[XY, float]] = []  # (point, stamp)
 
     @property
     def marks(self) -> tuple[XY, ...]:
-        return tuple(self._marks)
+        return tuple(xy for xy, _ in self._marks)
 
-    def record(self, pose: Pose2D, linear_mps: float) -> XY:
+    def record(self, pose: Pose2D, linear_mps: float, now_s: float = 0.0) -> XY:
         """A contact while moving with ``linear_mps`` (its sign tells front from back); returns the mark."""
         ahead = self.config.contact_ahead_m * (-1.0 if linear_mps < 0.0 else 1.0)
         mark = (pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad))
-        self._marks = [*self._marks, mark][-self.config.max_marks :]
+        self._marks = [*self._marks, (mark, now_s)][-self.config.max_marks :]
         return mark
 
-    def overlay(self, grid: OccupancyGrid) -> OccupancyGrid:
-        """``grid`` with every mark's disc set occupied (the input is not modified)."""
+    def overlay(self, grid: OccupancyGrid, now_s: float = 0.0) -> OccupancyGrid:
+        """``grid`` with the disc of every mark younger than ``memory_s`` set occupied (input unchanged)."""
+        self._marks = [(xy, t) for xy, t in self._marks if now_s - t <= self.config.memory_s]
         if not self._marks:
             return grid
         spec, r_m = grid.spec, self.config.mark_radius_m
@@ -88,7 +92,7 @@ class BumperLayer:
         dr, dc = np.meshgrid(offsets, offsets, indexing="ij")
         keep = np.hypot(dr, dc) * spec.resolution_m <= r_m
         dr, dc = dr[keep], dc[keep]
-        for x, y in self._marks:
+        for (x, y), _ in self._marks:
             r0, c0 = (int(v) for v in spec.world_to_cell(x, y))
             rows, cols = r0 + dr, c0 + dc
             inside = (rows >= 0) & (rows < spec.height_cells) & (cols >= 0) & (cols < spec.width_cells)

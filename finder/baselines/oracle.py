@@ -90,10 +90,10 @@ class OracleAgent:
     def _current_grid(self) -> OccupancyGrid:
         if self.maps is None:
             assert self.grid is not None
-            return self.bumper_layer.overlay(self.grid)
+            return self.bumper_layer.overlay(self.grid, self.robot.now_s())
         frame = self.robot.capture()
         self.maps.update(frame, [], np.zeros(len(self.maps.targets), dtype=np.float32))
-        return self.bumper_layer.overlay(self.maps.occupancy_grid())
+        return self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
 
     def _next_goal(self) -> bool:
         if self._index >= len(self.waypoints):
@@ -109,7 +109,7 @@ class OracleAgent:
         found: list[str] = []
         if odom.bumper_pressed and self._backup_ticks == 0:
             self._backup_ticks = self.agent_config.backup_ticks
-            self.bumper_layer.record(odom.pose, odom.linear_mps)  # planned on from the next decision
+            self.bumper_layer.record(odom.pose, odom.linear_mps, self.robot.now_s())  # planned on next decision
         if self._backup_ticks > 0:
             self._backup_ticks -= 1
             self.robot.command_velocity(VelocityCommand(-self.agent_config.backup_mps, 0.0))

@@ -41,3 +41,11 @@ def test_old_marks_are_forgotten_beyond_the_cap() -> None:
     for x in (0.0, 0.5, 1.0):
         layer.record(Pose2D(x, 0.0, 0.0), 0.1)
     assert len(layer.marks) == 2 and layer.marks[0][0] > 0.5
+
+
+def test_marks_expire_after_the_memory() -> None:
+    layer = BumperLayer(BumperLayerConfig(memory_s=10.0))
+    layer.record(Pose2D(0.0, 0.0, 0.0), 0.2, now_s=5.0)
+    grid = _free()
+    assert int(layer.overlay(grid, now_s=15.0).data.max()) == OCCUPIED
+    assert layer.overlay(grid, now_s=15.1) is grid and layer.marks == ()
