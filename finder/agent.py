@@ -193,6 +193,7 @@ class FinderAgent:
         self.last_detections: list[Detection] = []
         self._backup_ticks = 0
         self._bumps = 0  # bumper contacts while pursuing the current goal
+        self._in_contact = False  # the bumper was pressed at the previous control tick
         self.bumper_layer = BumperLayer()  # contacts become obstacles in the grid the navigator plans on
 
     @property
@@ -341,9 +342,11 @@ class FinderAgent:
             odom = self.robot.odometry()
             if odom.bumper_pressed and self._backup_ticks == 0:
                 self._backup_ticks = self.config.backup_ticks
-                self.bumper_layer.record(odom.pose, odom.linear_mps, self.robot.now_s())
-                self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
-                self._bumped()
+                if not self._in_contact:  # a new contact, not the same one lasting through the back-off
+                    self.bumper_layer.record(odom.pose, odom.linear_mps, self.robot.now_s())
+                    self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
+                    self._bumped()
+            self._in_contact = odom.bumper_pressed
             if self._backup_ticks > 0:
                 self._backup_ticks -= 1
                 self.robot.command_velocity(VelocityCommand(-self.config.backup_mps, 0.0))

@@ -33,6 +33,7 @@ class KinematicRobot:
         self._cmd = STOP
         self.ticks = 0
         self.bump_next = False  # the next odometry reading reports a bumper contact
+        self.sticky_bump_ticks = 0  # the bumper reads pressed for this many more control ticks
 
     @property
     def control_period_s(self) -> float:
@@ -50,7 +51,7 @@ class KinematicRobot:
         return self._t
 
     def odometry(self) -> OdometryReading:
-        bumped, self.bump_next = self.bump_next, False
+        bumped, self.bump_next = self.bump_next or self.sticky_bump_ticks > 0, False
         return OdometryReading(self._t, self.pose, self._cmd.linear_mps, self._cmd.angular_radps, bumped)
 
     def capture(self) -> RgbdFrame:
@@ -63,6 +64,7 @@ class KinematicRobot:
         self._cmd = command
 
     def tick(self) -> None:
+        self.sticky_bump_ticks = max(self.sticky_bump_ticks - 1, 0)
         dt = self.control_period_s
         p = self.pose
         yaw = p.yaw_rad + self._cmd.angular_radps * dt

@@ -160,3 +160,13 @@ def test_one_bumper_contact_backs_off_and_keeps_the_goal() -> None:
     assert agent.goal is not None and agent.goal.xy_m == (-3.0, 1.0)
     assert agent.selector.blacklist == ()
     assert nav.goals[-1] == (-3.0, 1.0)  # re-sent after the back-off: the navigator replans
+
+
+def test_a_contact_lasting_through_the_back_off_counts_once() -> None:
+    agent, robot, _, _ = make_agent([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.0, 0.3)])
+    agent.step()
+    robot.sticky_bump_ticks = 3 * agent.config.backup_ticks  # pressed all along, as when scraping furniture
+    for _ in range(4):
+        agent.step()
+    assert agent.goal is not None and agent.goal.xy_m == (-3.0, 1.0)
+    assert len(agent.bumper_layer.marks) == 1 and agent.selector.blacklist == ()
