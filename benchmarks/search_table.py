@@ -1,0 +1,43 @@
+"""One row per world for a method: success, found/K, path vs optimal, decisions, stop reason, plus the
+odometry error (odometry vs true pose at the end and its maximum) and bumper-contact ticks.
+
+Run: .venv/bin/python benchmarks/search_table.py finder 0,1,2,3,4,5,6,7,8,9,10,11
+(seed 0, 3 targets, 500 decision steps, 320x240 Kinect: the search-loop acceptance setting)
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import twin.episode as episode
+from twin.episode import EpisodeConfig, run_episode
+from twin.kinect import KinectConfig
+
+
+def main(method: str, worlds: list[int]) -> None:
+    errors: list[float] = []
+    contacts: list[int] = [0]
+    wrapped = episode._EvaluatedRobot.tick
+
+    def tick(self: episode._EvaluatedRobot) -> None:  # measure only: odometry vs truth after each tick
+        wrapped(self)
+        errors.append(self.odometry().pose.distance_to(self.true_path[-1]))
+        contacts[0] = int(self._robot.contact_ticks)
+
+    episode._EvaluatedRobot.tick = tick  # type: ignore[method-assign]
+    print("world method success found/K path_m optimal_m decisions stop odom_err_end/max_m contact_ticks wall_s")
+    for ws in worlds:
+        errors.clear()
+        contacts[0] = 0
+        cfg = EpisodeConfig(world_seed=ws, seed=0, method=method, kinect=KinectConfig(width_px=320, height_px=240))
+        t0 = time.time()
+        r = run_episode(cfg)
+        opt = "-" if r.optimal_length_m is None else f"{r.optimal_length_m:.1f}"
+        err = f"{errors[-1]:.2f}/{max(errors):.2f}" if errors else "-"
+        print(ws, method, r.success, f"{len(r.found)}/{len(r.targets)}", f"{r.path_length_m:.1f}", opt,
+              r.decision_steps, r.stop_reason, err, contacts[0], f"{time.time() - t0:.0f}", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], [int(x) for x in sys.argv[2].split(",")])
