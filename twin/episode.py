@@ -178,8 +178,14 @@ def run_episode(config: EpisodeConfig, recording: Path | None = None) -> Episode
     return run_episode_traced(config, recording)[0]
 
 
-def run_episode_traced(config: EpisodeConfig, recording: Path | None = None) -> tuple[EpisodeResult, EpisodeTrace]:
-    """One episode; with ``recording``, also an MCAP file of every decision step (needs the ``record`` extra)."""
+StepObserver = Callable[["AgentLike", "RgbdFrame | None"], None]
+
+
+def run_episode_traced(
+    config: EpisodeConfig, recording: Path | None = None, observer: StepObserver | None = None
+) -> tuple[EpisodeResult, EpisodeTrace]:
+    """One episode; with ``recording``, also an MCAP file of every decision step (needs the ``record`` extra);
+    ``observer`` is called after every decision step with the agent and the frame it last saw."""
     wall_start = time.perf_counter()
     scene = build_scene(config)
     world, truth, targets, reachable, route = scene.world, scene.truth, scene.targets, scene.reachable, scene.route
@@ -206,7 +212,14 @@ def run_episode_traced(config: EpisodeConfig, recording: Path | None = None) -> 
             navigator.navigator.on_clear_obstacles = agent.maps.occupancy.clear_disc
         with ExitStack() as stack:
             recorder = _open_recorder(stack, recording)
-            after_step = None if recorder is None else _recording_hook(recorder, agent, robot, navigator)
+            hooks = [] if recorder is None else [_recording_hook(recorder, agent, robot, navigator)]
+            if observer is not None:
+                hooks.append(lambda: observer(agent, robot.last_frame))
+
+            def after_step() -> None:
+                for hook in hooks:
+                    hook()
+
             found, false_claims, found_at, stop_reason, steps = _run_agent(
                 agent, robot, world, reachable, config, after_step
             )

@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from finder.mapping.fusion import minmax_normalise
 from twin.config_files import add_config_argument
 
 
@@ -24,6 +26,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     add_config_argument(parser)
     parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
                         help="also write an MCAP recording of every decision step (opens in Foxglove)")
+    parser.add_argument("--gif", action="store_true", help="also write demo.gif: the Kinect view at every decision")
     parser.set_defaults(func=run)
 
 
@@ -33,10 +36,15 @@ def run(args: argparse.Namespace) -> int:
 
     config = episode_config(args.config, world_seed=args.world_seed, seed=args.seed, n_targets=args.targets,
                             max_decision_steps=args.steps)  # fmt: skip
-    result, trace = run_episode_traced(config, args.record)
+    watcher = _Watcher(keep_frames=args.gif)
+    result, trace = run_episode_traced(config, args.record, watcher)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "demo.png"
-    _plot(path, result, trace)
+    _plot(path, result, trace, watcher.per_target)
+    if args.gif:
+        gif = args.out / "demo.gif"
+        watcher.write_gif(gif)
+        print(f"wrote {gif}")
     print(
         f"targets {', '.join(result.targets)}; found {len(result.found)}/{len(result.targets)} "
         f"({', '.join(result.found) or 'none'}); success {result.success}; path {result.path_length_m:.1f} m, "
@@ -46,7 +54,33 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _plot(path: Path, result: object, trace: object) -> None:
+class _Watcher:
+    """Keeps the per-target score maps of the last decision that still had targets, and the frames."""
+
+    def __init__(self, keep_frames: bool) -> None:
+        self.keep_frames = keep_frames
+        self.frames: list[np.ndarray] = []
+        self.per_target: dict[str, np.ndarray] = {}  # target -> its StO + OtO channels while it was searched
+
+    def __call__(self, agent: Any, frame: Any) -> None:
+        maps = agent.maps
+        if maps is not None and maps.targets:
+            sums = np.zeros((len(maps.targets), *maps.spec.shape), dtype=np.float32)
+            for family in (maps.scene.values, maps.oto()):
+                if family.shape[0]:
+                    sums += minmax_normalise(family)[0]
+            self.per_target.update(zip(maps.targets, sums, strict=True))
+        if self.keep_frames and frame is not None:
+            self.frames.append(frame.rgb)
+
+    def write_gif(self, path: Path) -> None:
+        from PIL import Image
+
+        images = [Image.fromarray(f) for f in self.frames] or [Image.new("RGB", (8, 8))]
+        images[0].save(path, save_all=True, append_images=images[1:], duration=400, loop=0)
+
+
+def _plot(path: Path, result: object, trace: object, per_target: dict[str, np.ndarray]) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -59,7 +93,11 @@ def _plot(path: Path, result: object, trace: object) -> None:
 
     assert isinstance(result, EpisodeResult) and isinstance(trace, EpisodeTrace)
     world = trace.world
-    fig, axes = plt.subplots(1, 2, figsize=(15, 7))
+    n_targets = len(per_target)
+    fig = plt.figure(figsize=(15, 7 + 3.6 * (n_targets > 0)))
+    grid_spec = fig.add_gridspec(2 if n_targets else 1, max(n_targets, 2), height_ratios=[2, 1] if n_targets else [1])
+    half = max(n_targets, 2) // 2
+    axes = [fig.add_subplot(grid_spec[0, :half]), fig.add_subplot(grid_spec[0, half:])]
     ax = axes[0]
     for wall in world.walls:
         ax.add_patch(Polygon(wall_corners(wall), closed=True, color="0.35"))
@@ -91,13 +129,19 @@ def _plot(path: Path, result: object, trace: object) -> None:
     spec = maps.spec
     extent = (spec.origin_x_m, spec.max_x_m, spec.origin_y_m, spec.max_y_m)
     grid = maps.occupancy_grid().data
-    unified = np.ma.masked_where(grid != 0, maps.unified())
+    unified = np.ma.masked_where((grid < 0) | (grid >= 50), maps.unified())
     axes[1].imshow(np.where(grid < 0, 0.5, np.where(grid >= 50, 0.0, 1.0)), cmap="gray", origin="lower",
                    extent=extent, vmin=0, vmax=1)  # fmt: skip
     shown = axes[1].imshow(unified, cmap="inferno", origin="lower", extent=extent, alpha=0.8)
     axes[1].plot(xs, ys, "c-", lw=0.8)
     axes[1].set_title("agent's occupancy map and unified score map (remaining targets) at the end")
     fig.colorbar(shown, ax=axes[1], fraction=0.04)
+    for j, (target, channels) in enumerate(per_target.items()):
+        sub = fig.add_subplot(grid_spec[1, j])
+        sub.imshow(np.ma.masked_where(grid < 0, channels), cmap="viridis", origin="lower", extent=extent)
+        sub.set_title(f"{target}: normalised StO + OtO, last decision before it was found", fontsize=8)
+        sub.set_xticks([])
+        sub.set_yticks([])
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
