@@ -40,10 +40,8 @@ class NavFailure(enum.Enum):
 
 @dataclass(frozen=True)
 class NavigatorConfig:
-    # 0.25 m inflation (body 0.176 m + 7 cm) keeps the robot off furniture parts the depth camera
-    # maps late or not at all; the DWA collision radius stays below its 0.225 m cell clearance.
-    costmap: CostmapConfig = field(default_factory=lambda: CostmapConfig(inflation_radius_m=0.25))
-    dwa: DwaConfig = field(default_factory=lambda: DwaConfig(robot_radius_m=0.21))
+    costmap: CostmapConfig = field(default_factory=CostmapConfig)
+    dwa: DwaConfig = field(default_factory=DwaConfig)
     recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
     goal_tolerance_m: float = 0.25
     goal_moved_m: float = 0.3  # a set_goal closer than this to the current goal keeps the path
