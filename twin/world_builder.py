@@ -26,6 +26,7 @@ from worlds.walls import wall_pieces
 
 Rgba = tuple[float, float, float, float]
 FLOOR_THICKNESS_M = 0.05
+BASE_FLOOR_RGBA: Rgba = (0.5, 0.5, 0.5, 1.0)
 FLOOR_RGBA: dict[str, Rgba] = {
     "living room": (0.62, 0.47, 0.33, 1.0), "lounge": (0.58, 0.44, 0.32, 1.0), "study": (0.55, 0.45, 0.35, 1.0),
     "bedroom": (0.70, 0.60, 0.48, 1.0), "dining room": (0.60, 0.50, 0.38, 1.0),
@@ -136,7 +137,7 @@ class _Spawner:
 
 
 def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[list[int], list[int]]:
-    floors = [_spawn_floor(sp, room) for room in world.rooms]
+    floors = [_spawn_base_floor(sp, world), *(_spawn_floor(sp, room) for room in world.rooms)]
     walls = []
     for wall in world.walls:
         doors = [d for d in world.doors if d.wall_id == wall.wall_id]
@@ -149,6 +150,19 @@ def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[li
             center = (x0 + ux * mid, y0 + uy * mid, (z0 + z1) / 2)
             walls.append(sp.static_box(center, ((b - a) / 2, wall.thickness_m / 2, (z1 - z0) / 2), yaw, rgba))
     return floors, walls
+
+
+def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
+    """A slab under the whole house, top at z = 0: room floors stop at their walls, so without it a
+    door opening is a gap in the floor that a wheel drops into (the robot then rests on its casters
+    with unloaded wheels and cannot move). Drawn 2 mm low, in a neutral grey, under the room floors."""
+    x0, y0, x1, y1 = world.bounds
+    half = ((x1 - x0) / 2 + margin_m, (y1 - y0) / 2 + margin_m, FLOOR_THICKNESS_M / 2)
+    col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=sp.cid)
+    vis = sp._box_visual(half, BASE_FLOOR_RGBA, (0.0, 0.0, -0.002))
+    return int(pb.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                  basePosition=((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS_M / 2),
+                                  physicsClientId=sp.cid))  # fmt: skip
 
 
 def _spawn_floor(sp: _Spawner, room: Room) -> int:

@@ -90,3 +90,20 @@ def test_robot_moves_from_any_start_pose(sim: Simulation) -> None:
         robot.reset(pose)
         run(robot, VelocityCommand(0.2, 0.0), 2.0)
         assert robot.ground_truth_pose().distance_to(pose) > 0.25, f"robot did not move from {pose}"
+
+
+def test_robot_drives_through_a_doorway_of_a_generated_house() -> None:
+    """Regression: room floors stopped at their walls, so door openings were gaps that swallowed a wheel."""
+    from twin.world_builder import spawn_world
+    from worlds.assets.catalog import load_catalog
+    from worlds.generator import generate_world
+
+    catalog = load_catalog("primitive")
+    world = generate_world(11, None, catalog)
+    with Simulation(SimConfig(renderer="tiny")) as sim:
+        spawned = spawn_world(world, sim.client_id, catalog=catalog)
+        start = Pose2D(4.875, 8.975, 2.135426802495366)  # the start of episode (world 11, seed 0): in a doorway
+        robot = TurtleBot2(sim, np.random.default_rng(0), start, ground_body_ids=frozenset(spawned.floor_body_ids))
+        run(robot, VelocityCommand(0.0, 0.0), 0.5)
+        run(robot, VelocityCommand(0.0, 1.0), 1.0)
+        assert abs(robot.ground_truth_pose().yaw_rad - start.yaw_rad) > 0.5  # wheels loaded: it turns

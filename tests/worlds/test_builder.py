@@ -41,7 +41,7 @@ def test_spawn_maps_bodies_to_instances_and_places_them(tmp_path: Path) -> None:
         spawned = spawn_world(world, sim.client_id, _primitive_config(tmp_path))
         assert spawned.real_asset_count == 0
         assert len(spawned.objects_by_body) == len(world.objects)
-        assert len(spawned.floor_body_ids) == len(world.rooms)
+        assert len(spawned.floor_body_ids) == len(world.rooms) + 1  # a floor per room and the slab under the house
         assert set(spawned.objects_by_body.values()) == {(o.instance_id, o.category) for o in world.objects}
         obj = next(o for o in world.objects if abs(math.remainder(o.pose.yaw_rad, math.pi / 2)) < 1e-6
                    and o.support_id is None)
