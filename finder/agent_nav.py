@@ -22,6 +22,8 @@ import numpy as np
 from finder.errors import ConfigError
 from finder.mapping.grid import OCCUPIED, OccupancyGrid
 from finder.planning.astar import AStarPlanner
+from finder.planning.costmap import CostmapConfig
+from finder.planning.dwa import DwaConfig
 from finder.planning.fallback import FallbackPlanner
 from finder.planning.navigator import ClearCallback, Navigator, NavigatorConfig, NavState
 from finder.planning.ompl_planner import OmplConfig, OmplPlanner
@@ -98,6 +100,15 @@ class BumperLayer:
             inside = (rows >= 0) & (rows < spec.height_cells) & (cols >= 0) & (cols < spec.width_cells)
             data[rows[inside], cols[inside]] = OCCUPIED
         return OccupancyGrid(spec, data)
+
+
+def turtlebot2_navigation() -> NavigatorConfig:
+    """The TurtleBot2 with its Kinect: the body is a 0.176 m disc but the Kinect's rear corners sweep
+    0.207 m when it turns, so the controller keeps 0.21 m and the planner inflates by 0.25 m (the
+    TurtleBot navigation stack's robot_radius is 0.20 m for the same reason)."""
+    return NavigatorConfig(
+        costmap=CostmapConfig(inflation_radius_m=0.25), dwa=DwaConfig(robot_radius_m=0.21)
+    )
 
 
 def make_planner(name: PlannerName, rng: np.random.Generator) -> GlobalPlanner:

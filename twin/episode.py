@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from finder.agent import AgentConfig
-from finder.agent_nav import PlannedNavigator, PlannerName, make_planner
+from finder.agent_nav import PlannedNavigator, PlannerName, make_planner, turtlebot2_navigation
 from finder.errors import ConfigError
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps, FinderMapsConfig
@@ -201,7 +201,8 @@ def run_episode_traced(
         embedder = text_embedder(config.text_embedder)
         x0, y0, x1, y1 = world.bounds
         spec = GridSpec.from_bounds(x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0, 0.05)  # the map size is configured
-        navigator = PlannedNavigator.build(make_planner(config.planner, np.random.default_rng(scene.planner_seed)))
+        planner = make_planner(config.planner, np.random.default_rng(scene.planner_seed))
+        navigator = PlannedNavigator.build(planner, turtlebot2_navigation())
         agent = build_agent(
             config.method, robot=robot, detector=_GroundTruthDetector(robot, camera),  # type: ignore[arg-type]
             scene_scorer=CaptionSceneScorer(embedder), embedder=embedder, spec=spec, navigator=navigator,

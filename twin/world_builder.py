@@ -153,9 +153,9 @@ def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[li
 
 
 def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
-    """A slab under the whole house, top at z = 0: room floors stop at their walls, so without it a
-    door opening is a gap in the floor that a wheel drops into (the robot then rests on its casters
-    with unloaded wheels and cannot move). Drawn 2 mm low, in a neutral grey, under the room floors."""
+    """The one collision floor: a slab under the whole house, top at z = 0. Room floors stop at their
+    walls, so colliding with them made each door opening a gap that a wheel dropped into (the robot
+    then rested on its casters with unloaded wheels). Drawn 2 mm low, in grey, under the room floors."""
     x0, y0, x1, y1 = world.bounds
     half = ((x1 - x0) / 2 + margin_m, (y1 - y0) / 2 + margin_m, FLOOR_THICKNESS_M / 2)
     col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=sp.cid)
@@ -166,26 +166,24 @@ def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
 
 
 def _spawn_floor(sp: _Spawner, room: Room) -> int:
-    """One static body per room: a box per rectangle of its (rectilinear) polygon.
+    """One static, visual-only body per room: a box per rectangle of its (rectilinear) polygon.
 
-    Boxes, not an inline mesh: the EGL renderer plugin cannot draw vertex-array meshes.
+    The robot collides with the base slab alone: coplanar room boxes would put internal edges at
+    every room boundary, where Bullet's contacts kick a rolling wheel. Boxes, not an inline mesh:
+    the EGL renderer plugin cannot draw vertex-array meshes.
     """
     rgba = FLOOR_RGBA.get(room.room_type, (0.6, 0.6, 0.6, 1.0))
     rects = rectilinear_rectangles(room.polygon)
     ox, oy = (rects[0][0] + rects[0][2]) / 2, (rects[0][1] + rects[0][3]) / 2
-    z = -FLOOR_THICKNESS_M / 2
-    shapes = []
+    visuals = []
     for x0, y0, x1, y1 in rects:
         half = ((x1 - x0) / 2, (y1 - y0) / 2, FLOOR_THICKNESS_M / 2)
-        offset = ((x0 + x1) / 2 - ox, (y0 + y1) / 2 - oy, 0.0)
-        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, collisionFramePosition=offset,
-                                      physicsClientId=sp.cid)
-        shapes.append((col, sp._box_visual(half, rgba, offset)))
-    n = len(shapes) - 1
+        visuals.append(sp._box_visual(half, rgba, ((x0 + x1) / 2 - ox, (y0 + y1) / 2 - oy, 0.0)))
+    n = len(visuals) - 1
     return int(pb.createMultiBody(
-        baseMass=0.0, baseCollisionShapeIndex=shapes[0][0], baseVisualShapeIndex=shapes[0][1],
-        basePosition=(ox, oy, z), linkMasses=[0.0] * n, linkCollisionShapeIndices=[c for c, _ in shapes[1:]],
-        linkVisualShapeIndices=[v for _, v in shapes[1:]], linkPositions=[(0.0, 0.0, 0.0)] * n,
+        baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=visuals[0],
+        basePosition=(ox, oy, -FLOOR_THICKNESS_M / 2), linkMasses=[0.0] * n, linkCollisionShapeIndices=[-1] * n,
+        linkVisualShapeIndices=visuals[1:], linkPositions=[(0.0, 0.0, 0.0)] * n,
         linkOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n,
         linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkParentIndices=[0] * n,
         linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n, physicsClientId=sp.cid,

@@ -23,6 +23,9 @@ from finder.types import Pose2D, VelocityCommand
 FloatArray = NDArray[np.float64]
 
 
+REVERSE_WHEN_TOO_CLOSE_MPS = 0.1  # backing-up speed admitted when the robot stands inside its radius
+
+
 @dataclass(frozen=True)
 class DwaConfig:
     max_linear_mps: float = 0.3
@@ -105,10 +108,12 @@ class DynamicWindowController:
     def __init__(self, config: DwaConfig | None = None) -> None:
         self.config = config or DwaConfig()
 
-    def _window(self, v_mps: float, w_radps: float) -> tuple[FloatArray, FloatArray]:
+    def _window(self, v_mps: float, w_radps: float, reverse_mps: float = 0.0) -> tuple[FloatArray, FloatArray]:
+        """Reachable (v, omega) samples; ``reverse_mps`` > 0 admits backing up that fast."""
         c = self.config
         dv, dw = c.max_linear_accel_mps2 * c.control_period_s, c.max_angular_accel_radps2 * c.control_period_s
-        v = np.linspace(max(0.0, v_mps - dv), min(c.max_linear_mps, max(v_mps + dv, 0.0)), c.linear_samples)
+        v_lo = max(-reverse_mps, v_mps - dv)
+        v = np.linspace(v_lo, min(c.max_linear_mps, max(v_mps + dv, v_lo)), c.linear_samples)
         lo, hi = max(-c.max_angular_radps, w_radps - dw), min(c.max_angular_radps, w_radps + dw)
         w = np.unique(np.concatenate((np.linspace(lo, hi, c.angular_samples), np.clip([0.0], lo, hi))))
         vv, ww = np.meshgrid(v, w, indexing="ij")
@@ -137,7 +142,8 @@ class DynamicWindowController:
         end_dist = math.hypot(path_xy_m[-1, 0] - pose.x_m, path_xy_m[-1, 1] - pose.y_m)
         if end_dist < 1e-3:
             heading_error = 0.0
-        v, w = self._window(v_mps, w_radps)
+        too_close = self._clearance_here(costmap, pose) < c.robot_radius_m
+        v, w = self._window(v_mps, w_radps, REVERSE_WHEN_TOO_CLOSE_MPS if too_close else 0.0)
         rotate = abs(heading_error) > c.rotate_in_place_rad
         if rotate:  # slowest reachable forward speed only; turn toward the lookahead point
             keep = v <= v.min() + 1e-9
@@ -146,7 +152,7 @@ class DynamicWindowController:
         v_cap = math.sqrt(2.0 * c.max_linear_accel_mps2 * max(end_dist - 0.5 * c.goal_tolerance_m, 0.0))
         x, y, yaw = self.rollout(pose, v, w)
         clearance = costmap.clearance_at_xy(x, y).min(axis=1)
-        ok = clearance > self._hard_clearance(costmap, pose)
+        ok = self._admissible(costmap, pose, x, y, clearance)
         if not ok.any():
             return DwaOutput(
                 self._brake(v_mps, w_radps), False, rotate, (float(target[0]), float(target[1])), remaining, cross
@@ -190,12 +196,22 @@ class DynamicWindowController:
             + c.speed_weight * (1.0 - v / c.max_linear_mps)
         )
 
-    def _hard_clearance(self, costmap: Costmap, pose: Pose2D) -> float:
-        """The clearance a rollout must keep: ``robot_radius_m``, or, when the robot already stands
-        closer than that to a mapped obstacle (map update, drift), slightly less than its current
-        clearance, so turning in place and moving away stay admissible instead of freezing."""
-        here = float(costmap.clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0])
-        return min(self.config.robot_radius_m, here - 1e-3)
+    def _admissible(
+        self, costmap: Costmap, pose: Pose2D, x: FloatArray, y: FloatArray, clearance: FloatArray
+    ) -> NDArray[np.bool_]:
+        """Rollouts that keep ``robot_radius_m`` of clearance. When the robot already stands closer
+        than that (map update, drift), rollouts may not get closer and must end farther away: turning
+        in place there would sweep the Kinect's rear corners (0.207 m from the centre, beyond the
+        0.176 m body) into the obstacle, so the robot backs or steers away instead of freezing."""
+        here = self._clearance_here(costmap, pose)
+        if here >= self.config.robot_radius_m:
+            return clearance > self.config.robot_radius_m
+        end = costmap.clearance_at_xy(x[:, -1], y[:, -1])
+        return (clearance > here - 1e-3) & (end > here + 0.01)
+
+    @staticmethod
+    def _clearance_here(costmap: Costmap, pose: Pose2D) -> float:
+        return float(costmap.clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0])
 
     def _brake(self, v_mps: float, w_radps: float) -> VelocityCommand:
         c = self.config

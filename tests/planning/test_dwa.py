@@ -105,20 +105,24 @@ def test_config_rejects_non_positive_limits() -> None:
         DwaConfig(max_linear_mps=0.0)
 
 
-def test_a_robot_already_inside_the_collision_radius_can_still_turn_and_back_away() -> None:
-    # Mapped 0.13 m from a wall (closer than robot_radius_m): the old rule rejected every rollout and froze.
+def test_a_robot_already_inside_the_collision_radius_moves_away_without_spinning_in_place() -> None:
+    # Mapped 0.13 m from a wall (closer than robot_radius_m): the first rule rejected every rollout and
+    # froze; the second let it turn in place there, which swept the Kinect's rear corners into the wall.
     ctrl = DynamicWindowController()
     costmap = _costmap(wall_x_m=0.3)
     pose = Pose2D(0.15, 0.0, 0.0)
-    assert costmap.clearance_at_xy(np.array([0.15]), np.array([0.0]))[0] < ctrl.config.robot_radius_m
+    here = costmap.clearance_at_xy(np.array([0.15]), np.array([0.0]))[0]
+    assert here < ctrl.config.robot_radius_m
     away = np.array([[0.15, 0.0], [-4.0, 0.0]])
     out = ctrl.compute(pose, 0.0, 0.0, away, costmap)
-    assert out.admissible and out.rotating_in_place and abs(out.command.angular_radps) > 0.0
+    assert out.admissible
+    x, y, _ = ctrl.rollout(pose, np.array([out.command.linear_mps]), np.array([out.command.angular_radps]))
+    assert costmap.clearance_at_xy(x[:, -1], y[:, -1])[0] > here  # it ends farther from the wall
+    assert out.command.linear_mps < 0.0  # by backing up, not by a turn on the spot
     # Driving further into the wall stays inadmissible.
     into = np.array([[0.15, 0.0], [0.29, 0.0]])
     fwd = ctrl.compute(pose, 0.0, 0.0, into, costmap)
     x, y, _ = ctrl.rollout(pose, np.array([fwd.command.linear_mps]), np.array([fwd.command.angular_radps]))
-    here = costmap.clearance_at_xy(np.array([0.15]), np.array([0.0]))[0]
     assert not fwd.admissible or costmap.clearance_at_xy(x, y).min() >= here - 1e-3
 
 
