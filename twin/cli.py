@@ -16,6 +16,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "twin.commands.bench",
     "twin.commands.rehearse",
     "twin.commands.config",
+    "twin.commands.view",
 )
 
 

@@ -29,3 +29,16 @@ def test_recorded_episode_has_every_channel_per_decision(tmp_path: Path) -> None
     assert any(t.startswith("/map/score/") for t in counts)
     (metrics,) = [m.value for m in read_messages(path, ["/metrics"])]
     assert metrics["decision_steps"] == STEPS and metrics["targets"] == list(result.targets)
+
+
+def test_finder_view_summarises_a_recording(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from twin.cli import main
+
+    path = tmp_path / "e.mcap"
+    config = EpisodeConfig(world_seed=1, max_decision_steps=3, kinect=KinectConfig(width_px=80, height_px=60),
+                           text_embedder="hashing")  # fmt: skip
+    run_episode(config, path)
+    assert main(["view", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "/camera/rgb/compressed" in out and '"decision_steps": 3' in out
+    assert main(["view", str(tmp_path / "missing.mcap")]) == 2
