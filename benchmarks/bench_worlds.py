@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from finder.geometry import look_at_camera_pose
 from twin.kinect import Kinect, KinectConfig
 from twin.sim import SimConfig, Simulation
 from twin.world_builder import BuilderConfig, spawn_world
@@ -53,13 +54,7 @@ def _camera_in(world: World) -> np.ndarray:
     x0, y0, x1, y1 = room.bounds
     eye = np.array([x0 + 0.4, y0 + 0.4, 0.3])
     target = np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.3])
-    z = (target - eye) / np.linalg.norm(target - eye)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    T = np.eye(4)
-    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
-    T[:3, 3] = eye
-    return T
+    return look_at_camera_pose(eye, target)
 
 
 def bench_fps(world: World, config: BuilderConfig, catalog: AssetCatalog, frames: int) -> tuple[float, str]:

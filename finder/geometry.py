@@ -64,3 +64,17 @@ def wrap_angle(angle_rad: float) -> float:
 # Camera optical frame (z forward, x right, y down) relative to a REP-103 body frame
 # (x forward, y left, z up): the URDF rpy (-pi/2, 0, -pi/2).
 R_BODY_OPTICAL: FloatArray = rpy_to_matrix(-math.pi / 2.0, 0.0, -math.pi / 2.0)
+
+
+def level_camera_pose(x_m: float, y_m: float, z_m: float, yaw_rad: float) -> FloatArray:
+    """``T_world_camera`` of an optical frame at (x, y, z) looking horizontally along ``yaw_rad``."""
+    return make_transform(rot_z(yaw_rad) @ R_BODY_OPTICAL, (x_m, y_m, z_m))
+
+
+def look_at_camera_pose(eye_m: FloatArray, target_m: FloatArray) -> FloatArray:
+    """``T_world_camera`` of an optical frame at ``eye_m`` whose z axis points at ``target_m``
+    (image x to the right, y down; not defined for a vertical line of sight)."""
+    z = (target_m - eye_m) / np.linalg.norm(target_m - eye_m)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    return make_transform(np.stack([x, np.cross(z, x), z], axis=1), eye_m)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from finder.geometry import R_BODY_OPTICAL, make_transform, rot_z
+from finder.geometry import level_camera_pose
 from finder.types import CameraIntrinsics, Detection, RgbdFrame
 
 KINECT_320 = CameraIntrinsics.from_fov(320, 240, math.radians(57.0), math.radians(43.0))
@@ -27,7 +27,7 @@ class Box:
 
 def camera_pose(x_m: float, y_m: float, yaw_rad: float, height_m: float = 0.3) -> np.ndarray:
     """T_world_camera of a level camera at (x, y, height) looking along ``yaw_rad``."""
-    return make_transform(rot_z(yaw_rad) @ R_BODY_OPTICAL, (x_m, y_m, height_m))
+    return level_camera_pose(x_m, y_m, height_m, yaw_rad)
 
 
 def render(

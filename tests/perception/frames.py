@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from finder.geometry import R_BODY_OPTICAL, make_transform, rot_z
+from finder.geometry import level_camera_pose
 from finder.types import CameraIntrinsics, Detection, RgbdFrame
 
 INTR = CameraIntrinsics.from_fov(160, 120, math.radians(57.0), math.radians(43.0))
@@ -15,7 +15,7 @@ INTR = CameraIntrinsics.from_fov(160, 120, math.radians(57.0), math.radians(43.0
 
 def camera_pose(x_m: float = 0.0, y_m: float = 0.0, z_m: float = 0.3, yaw_rad: float = 0.0) -> np.ndarray:
     """T_world_camera of an optical frame on a body at (x, y, z) facing ``yaw_rad``."""
-    return make_transform(rot_z(yaw_rad) @ R_BODY_OPTICAL, (x_m, y_m, z_m))
+    return level_camera_pose(x_m, y_m, z_m, yaw_rad)
 
 
 def sphere_depth(

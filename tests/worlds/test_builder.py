@@ -10,6 +10,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
+from finder.geometry import look_at_camera_pose
 from twin.kinect import Kinect, KinectConfig
 from twin.sim import SimConfig, Simulation
 from twin.world_builder import BuilderConfig, spawn_world
@@ -53,16 +54,6 @@ def test_spawn_maps_bodies_to_instances_and_places_them(tmp_path: Path) -> None:
         assert np.allclose(hi, [obj.pose.x_m + w / 2, obj.pose.y_m + d / 2, h], atol=0.03)
 
 
-def _look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
-    z = (target - eye) / np.linalg.norm(target - eye)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    T = np.eye(4)
-    T[:3, :3] = np.stack([x, np.cross(z, x), z], axis=1)
-    T[:3, 3] = eye
-    return T
-
-
 def _living_room_only(world: World) -> World:
     room = next(r for r in world.rooms if r.room_type == "living room")
     return replace(world, objects=world.objects_in(room.room_id))
@@ -76,7 +67,7 @@ def _render_categories(world: World, config: BuilderConfig) -> tuple[set[str], f
         kinect = Kinect(sim, KinectConfig(width_px=160, height_px=120).noiseless(), np.random.default_rng(0))
         best: tuple[set[str], float] = (set(), 0.0)
         for eye in ([x0 + 0.3, y0 + 0.3], [x1 - 0.3, y1 - 0.3], [x0 + 0.3, y1 - 0.3], [x1 - 0.3, y0 + 0.3]):
-            T = _look_at(np.array([*eye, 1.2]), np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.4]))
+            T = look_at_camera_pose(np.array([*eye, 1.2]), np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.4]))
             capture = kinect.capture(T, 0.0)
             seen = {spawned.objects_by_body[int(b)][1] for b in np.unique(capture.body_ids)
                     if int(b) in spawned.objects_by_body}
