@@ -19,29 +19,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from finder.planning.costmap import Costmap
-from finder.planning.geodesic import _edges
+from finder.planning.geodesic import geodesic_distance_from_cells_m
 from finder.types import Pose2D
 from twin.episode_metrics import footprint_distance_m, goal_region
 from worlds.model import World
 
 FloatArray = NDArray[np.float64]
-
-
-def _multi_source_field_m(costmap: Costmap, sources: NDArray[np.bool_]) -> FloatArray:
-    """Geodesic distance (m) from every cell to the nearest ``sources`` cell; inf where unreachable."""
-    free = ~costmap.blocked
-    h, w = free.shape
-    src, dst, wgt = _edges(free)
-    graph = coo_matrix((wgt, (src, dst)), shape=(h * w, h * w)).tocsr()
-    starts = np.flatnonzero(sources & free)
-    if starts.size == 0:
-        return np.full((h, w), np.inf)
-    dist = dijkstra(graph, directed=False, indices=starts, min_only=True)
-    return np.asarray(dist, dtype=np.float64).reshape(h, w) * costmap.spec.resolution_m
 
 
 def _fill_blocked(costmap: Costmap, field: FloatArray) -> FloatArray:
@@ -72,7 +57,7 @@ class GoalDistances:
             region = np.zeros(costmap.blocked.shape, dtype=bool)
             for i in reachable.get(target, ()):
                 region |= goal_region(costmap, world.objects[i], success_distance_m)
-            fields[target] = _fill_blocked(costmap, _multi_source_field_m(costmap, region))
+            fields[target] = _fill_blocked(costmap, geodesic_distance_from_cells_m(costmap, region))
         return cls(costmap, fields)
 
     def distance_m(self, x_m: float, y_m: float, targets: Iterable[str]) -> float:

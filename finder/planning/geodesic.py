@@ -37,9 +37,24 @@ def _edges(free: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64
 
 def geodesic_distance_field_m(costmap: Costmap, start_rc: tuple[int, int]) -> FloatArray:
     """Shortest 8-connected distance in metres from ``start_rc`` to every cell (inf if unreachable)."""
+    sources = np.zeros(costmap.blocked.shape, dtype=bool)
+    sources[start_rc] = True
+    return geodesic_distance_from_cells_m(costmap, sources, only_free=False)
+
+
+def geodesic_distance_from_cells_m(
+    costmap: Costmap, sources: NDArray[np.bool_], only_free: bool = True
+) -> FloatArray:
+    """Shortest 8-connected distance in metres from the nearest ``sources`` cell to every cell.
+
+    With ``only_free`` the blocked source cells are dropped (inf everywhere if none is left).
+    """
     free = ~costmap.blocked
     h, w = free.shape
+    starts = np.flatnonzero(sources & free if only_free else sources)
+    if starts.size == 0:
+        return np.full((h, w), np.inf)
     src, dst, wgt = _edges(free)
     graph = coo_matrix((wgt, (src, dst)), shape=(h * w, h * w)).tocsr()
-    dist = dijkstra(graph, directed=False, indices=start_rc[0] * w + start_rc[1])
+    dist = dijkstra(graph, directed=False, indices=starts, min_only=True)
     return np.asarray(dist, dtype=np.float64).reshape(h, w) * costmap.spec.resolution_m
