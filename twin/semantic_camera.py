@@ -41,7 +41,7 @@ DEFAULT_CONFUSION: tuple[tuple[str, str, float], ...] = (
     ("backpack", "handbag", 0.08),
     ("garbage bin", "vase", 0.05),
 )
-InstanceKey = int | str  # the world builder names instances by string, the episode spawner by index
+InstanceKey = int | str  # any instance name; the world builder uses its string instance ids
 DEFAULT_FALSE_POSITIVE_LABELS: tuple[str, ...] = ("chair", "tv", "plant", "bottle", "cup", "book", "lamp")
 
 

@@ -10,6 +10,7 @@ its category scaled to the object's size.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -57,6 +58,27 @@ class SpawnedWorld:
 
 
 _Visual = list[int]  # visual shape ids, each with its offset in the object frame
+
+
+def static_parts_body(
+    client_id: int,
+    visuals: Sequence[int],
+    position: tuple[float, float, float],
+    yaw_rad: float = 0.0,
+    collision: int = -1,
+) -> int:
+    """A static multi-body drawn by several visual shapes (PyBullet draws a mesh in one colour): the
+    first on the base, one fixed link per other part; ``collision`` (a shape id or -1) on the base."""
+    n = len(visuals) - 1
+    return int(pb.createMultiBody(
+        baseMass=0.0, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visuals[0], basePosition=position,
+        baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw_rad)), linkMasses=[0.0] * n,
+        linkCollisionShapeIndices=[-1] * n, linkVisualShapeIndices=list(visuals[1:]),
+        linkPositions=[(0.0, 0.0, 0.0)] * n, linkOrientations=[(0.0, 0.0, 0.0, 1.0)] * n,
+        linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n, linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n,
+        linkParentIndices=[0] * n, linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n,
+        physicsClientId=client_id,
+    ))  # fmt: skip
 
 
 class _Spawner:
@@ -121,18 +143,8 @@ class _Spawner:
         w, d, h = obj.size_m
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=(w / 2, d / 2, h / 2),
                                       collisionFramePosition=(0.0, 0.0, h / 2), physicsClientId=self.cid)
-        n = len(visual) - 1  # the first part is the base's visual (a base without one shows its box)
-        body = pb.createMultiBody(
-            baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=visual[0],
-            basePosition=(obj.pose.x_m, obj.pose.y_m, obj.pose.z_m),
-            baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, obj.pose.yaw_rad)),
-            linkMasses=[0.0] * n, linkCollisionShapeIndices=[-1] * n,
-            linkVisualShapeIndices=visual[1:], linkPositions=[(0.0, 0.0, 0.0)] * n,
-            linkOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n,
-            linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkParentIndices=[0] * n,
-            linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n,
-            physicsClientId=self.cid,
-        )
+        # the first part is the base's visual (a base without one shows its box)
+        body = static_parts_body(self.cid, visual, (obj.pose.x_m, obj.pose.y_m, obj.pose.z_m), obj.pose.yaw_rad, col)
         return int(body), real
 
 
@@ -179,15 +191,7 @@ def _spawn_floor(sp: _Spawner, room: Room) -> int:
     for x0, y0, x1, y1 in rects:
         half = ((x1 - x0) / 2, (y1 - y0) / 2, FLOOR_THICKNESS_M / 2)
         visuals.append(sp._box_visual(half, rgba, ((x0 + x1) / 2 - ox, (y0 + y1) / 2 - oy, 0.0)))
-    n = len(visuals) - 1
-    return int(pb.createMultiBody(
-        baseMass=0.0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=visuals[0],
-        basePosition=(ox, oy, -FLOOR_THICKNESS_M / 2), linkMasses=[0.0] * n, linkCollisionShapeIndices=[-1] * n,
-        linkVisualShapeIndices=visuals[1:], linkPositions=[(0.0, 0.0, 0.0)] * n,
-        linkOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n,
-        linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n, linkParentIndices=[0] * n,
-        linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n, physicsClientId=sp.cid,
-    ))
+    return static_parts_body(sp.cid, visuals, (ox, oy, -FLOOR_THICKNESS_M / 2))
 
 
 def spawn_world(world: World, client_id: int, config: BuilderConfig | None = None,
