@@ -249,13 +249,16 @@ class FinderAgent:
                 wp = closest_point_waypoint(frame, det, self.config.waypoint)
                 if wp is not None:
                     waypoints.append(wp)
-        far = [w for w in waypoints if w.range_m >= self.config.min_waypoint_range_m and not self._is_rejected(w)]
+        min_range = self.config.min_waypoint_range_m
+        far = [w for w in waypoints if w.range_m >= min_range and not self._rejected_near(w.label, w.point_world)]
         self.tracker.update(far)
         return detections, waypoints
 
-    def _is_rejected(self, w: TargetWaypoint) -> bool:
+    def _rejected_near(self, label: str, point: Sequence[float] | FloatArray) -> bool:
+        """Whether ``point`` lies within the reject radius of a waypoint of ``label`` given up earlier."""
         radius = self.config.target_reject_radius_m
-        return any(lab == w.label and _dist(xy, _pose(w)) <= radius for lab, xy in self._rejected)
+        x, y = float(point[0]), float(point[1])
+        return any(lab == label and math.hypot(rx - x, ry - y) <= radius for lab, (rx, ry) in self._rejected)
 
     def _mark_found(self, pose: Pose2D, waypoints: Sequence[TargetWaypoint]) -> tuple[str, ...]:
         eps = self.config.found_distance_m
@@ -302,7 +305,8 @@ class FinderAgent:
             self._phase = AgentPhase.TO_FRONTIER
 
     def _decide(self, pose: Pose2D) -> None:
-        tracks = [t for r in self.active_targets for t in self.tracker.tracks(r) if not self._track_rejected(t)]
+        tracks = [t for r in self.active_targets for t in self.tracker.tracks(r)
+                  if not self._rejected_near(t.label, t.goal_world)]  # fmt: skip
         track = choose_target(tracks, pose)
         self.frontiers = self.maps.frontiers(pose)
         if track is not None:
@@ -408,11 +412,6 @@ class FinderAgent:
         """A waypoint reached (yet not within epsilon) or unreachable is not followed again."""
         self._rejected.append((goal.label, goal.xy_m))
 
-    def _track_rejected(self, track: TrackedTarget) -> bool:
-        radius = self.config.target_reject_radius_m
-        return any(lab == track.label and _dist(xy, _xy_pose(
-            (float(track.goal_world[0]), float(track.goal_world[1])))) <= radius for lab, xy in self._rejected)
-
     def _clear_goal(self) -> None:
         self._goal = None
         self._goal_decisions = 0
@@ -432,11 +431,3 @@ class FinderAgent:
             self._decisions - 1, self._phase, self._goal, found_now, tuple(self.remaining), self._stop,
             len(self.frontiers),
         )  # fmt: skip
-
-
-def _pose(w: TargetWaypoint) -> Pose2D:
-    return Pose2D(float(w.point_world[0]), float(w.point_world[1]), 0.0)
-
-
-def _xy_pose(xy: XY) -> Pose2D:
-    return Pose2D(xy[0], xy[1], 0.0)
