@@ -214,7 +214,7 @@ class FinderAgent:
         if self._phase is AgentPhase.DONE:
             return self._status(())
         pose = self.robot.odometry().pose
-        self.last_detections, waypoints = self._perceive()
+        self.last_detections, waypoints = self._perceive(pose)
         found_now = self._mark_found(pose, waypoints)
         if not self.remaining:
             return self._finish(StopReason.ALL_FOUND, found_now)
@@ -237,12 +237,12 @@ class FinderAgent:
         self._drive()
         return self._status(found_now)
 
-    def _perceive(self) -> tuple[list[Detection], list[TargetWaypoint]]:
+    def _perceive(self, pose: Pose2D) -> tuple[list[Detection], list[TargetWaypoint]]:
         frame = self.robot.capture()
         detections = self.detector.detect(frame)
         active = self.active_targets
         scores = self.scene_scorer.score(frame, detections, active)
-        self.maps.update(frame, detections, scores)
+        self.maps.update(frame, detections, scores, footprint=pose)
         waypoints = []
         for det in detections:
             if det.label in active and det.score >= self.config.min_target_score:

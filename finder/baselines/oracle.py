@@ -91,8 +91,9 @@ class OracleAgent:
         if self.maps is None:
             assert self.grid is not None
             return self.bumper_layer.overlay(self.grid, self.robot.now_s())
+        pose = self.robot.odometry().pose
         frame = self.robot.capture()
-        self.maps.update(frame, [], np.zeros(len(self.maps.targets), dtype=np.float32))
+        self.maps.update(frame, [], np.zeros(len(self.maps.targets), dtype=np.float32), footprint=pose)
         return self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
 
     def _next_goal(self) -> bool:

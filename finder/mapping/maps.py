@@ -88,15 +88,20 @@ class FinderMaps:
         detections: Sequence[Detection],
         scene_scores: Scores,
         targets: Sequence[str] | None = None,
+        footprint: Pose2D | None = None,
     ) -> Visibility:
-        """Integrate one frame into M_o, M_s and StO; returns what the camera saw."""
+        """Integrate one frame into M_o, M_s and StO; returns what the camera saw. ``footprint``:
+        the robot's (odometry) pose at the frame, whose disc is marked seen and free in M_o."""
         if targets is not None and tuple(targets) != self.targets:
             self.set_targets(targets)
         scores = self.scene.score_vector(scene_scores)
         proj = self._projector.project(frame)
         obstacle, hits = self.occupancy.obstacle_hits(proj)
-        vis = compute_visibility(self.spec, proj, obstacle, hits, self.config.visibility)
+        band_top = self.occupancy.config.obstacle_max_z_m
+        vis = compute_visibility(self.spec, proj, obstacle, hits, self.config.visibility, band_top)
         self.occupancy.integrate(vis)
+        if footprint is not None:
+            self.occupancy.clear_footprint(footprint)
         self.semantic.update(proj, detections, vis)
         self.scene.update(vis.flat_index, vis.cone, scores)
         return vis

@@ -40,6 +40,7 @@ class ProjectedDepth:
     bearing_rad: FloatArray  # (N,)
     camera_x_m: float
     camera_y_m: float
+    camera_z_m: float
     camera_yaw_rad: float
     hfov_rad: float
     max_range_m: float
@@ -116,6 +117,7 @@ class DepthProjector:
             bearing_rad=_wrap(np.arctan2(dy, dx) - yaw),
             camera_x_m=float(t[0]),
             camera_y_m=float(t[1]),
+            camera_z_m=float(t[2]),
             camera_yaw_rad=yaw,
             hfov_rad=frame.intrinsics.hfov_rad,
             max_range_m=frame.max_range_m,

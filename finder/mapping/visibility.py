@@ -1,8 +1,11 @@
 """What the camera saw this frame: a polar ray-cast of the FOV over a local grid window.
 
 Every depth point falls in one of ``n_bearing_bins`` horizontal bearing bins across the FOV.
-A bin's visible range is the distance to its nearest obstacle point, else to its farthest
-observed point (optionally the max range if it holds invalid "no return" pixels). A grid cell
+A bin's visible range is the distance to its nearest obstacle point, else to the farthest
+distance its rays prove empty (optionally the max range if it holds invalid "no return" pixels).
+With an obstacle band top, a ray to a point above the band proves the ground cells empty only
+until it climbs out of the band: a far wall seen over a low armchair says nothing about the
+armchair, which the Kinect cannot see once it is closer than its 0.8 m minimum range. A grid cell
 is seen when its centre's bearing lies inside the FOV and its distance is below its bin's
 visible range: everything behind the first obstacle stays unseen (occlusion by depth).
 
@@ -79,19 +82,30 @@ def cone_weight(bearing_rad: FloatArray, hfov_rad: float) -> FloatArray:
 
 
 def bin_ranges(
-    proj: ProjectedDepth, obstacle: NDArray[np.bool_], config: VisibilityConfig
+    proj: ProjectedDepth, obstacle: NDArray[np.bool_], config: VisibilityConfig, band_top_z_m: float | None = None
 ) -> tuple[FloatArray, float]:
     """Visible horizontal range of each bearing bin, and the bin width in radians."""
     n = config.n_bearing_bins
     width = proj.hfov_rad / n
     bins = _bin_of(proj.bearing_rad, proj.hfov_rad, n)
     seen = np.zeros(n)
-    np.maximum.at(seen, bins, proj.range_xy_m)
+    np.maximum.at(seen, bins, _proven_empty_m(proj, band_top_z_m))
     if config.clear_invalid_to_max_range and proj.invalid_bearings_rad.size:
         seen[_bin_of(proj.invalid_bearings_rad, proj.hfov_rad, n)] = proj.max_range_m
     blocked = np.full(n, np.inf)
     np.minimum.at(blocked, bins[obstacle], proj.range_xy_m[obstacle])
     return np.minimum(np.minimum(seen, blocked), proj.max_range_m), width
+
+
+def _proven_empty_m(proj: ProjectedDepth, band_top_z_m: float | None) -> FloatArray:
+    """Per point: the horizontal distance up to which its ray runs through the obstacle band."""
+    reach = proj.range_xy_m
+    h = proj.camera_z_m
+    if band_top_z_m is None or h >= band_top_z_m:
+        return reach
+    z = proj.points_world[:, 2]
+    exit_fraction = (band_top_z_m - h) / np.maximum(z - h, 1e-9)
+    return np.where(z > band_top_z_m, reach * exit_fraction, reach)
 
 
 def _bin_of(bearing_rad: FloatArray, hfov_rad: float, n: int) -> IntArray:
@@ -105,10 +119,11 @@ def compute_visibility(
     obstacle: NDArray[np.bool_],
     hit_flat_index: IntArray,
     config: VisibilityConfig,
+    band_top_z_m: float | None = None,
 ) -> Visibility:
     """Ray-cast the FOV over the window around the camera (see the module docstring)."""
     window = Window.around(spec, proj.camera_x_m, proj.camera_y_m, proj.max_range_m)
-    ranges, _ = bin_ranges(proj, obstacle, config)
+    ranges, _ = bin_ranges(proj, obstacle, config, band_top_z_m)
     xs, ys = window.cell_centres(spec)
     dx = xs[None, :] - proj.camera_x_m
     dy = ys[:, None] - proj.camera_y_m

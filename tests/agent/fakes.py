@@ -113,7 +113,9 @@ class StubMaps:
         self.dropped.append(name)
         self.targets = tuple(t for t in self.targets if t != name)
 
-    def update(self, frame: RgbdFrame, detections: Sequence[Detection], scores: np.ndarray) -> None:
+    def update(
+        self, frame: RgbdFrame, detections: Sequence[Detection], scores: np.ndarray, footprint: Pose2D | None = None
+    ) -> None:
         self.updates += 1
 
     def occupancy_grid(self) -> OccupancyGrid:

@@ -8,7 +8,7 @@ from finder.mapping.grid import GridSpec
 from finder.mapping.occupancy import OccupancyConfig, OccupancyMap
 from finder.mapping.projection import DepthProjector, FrameError
 from finder.mapping.visibility import Visibility, VisibilityConfig, Window, compute_visibility
-from finder.types import RgbdFrame
+from finder.types import Pose2D, RgbdFrame
 
 from .scenes import KINECT_320, camera_pose, frame
 
@@ -82,3 +82,17 @@ def test_grid_semantics_and_errors() -> None:
     down = RgbdFrame(0.0, bad.rgb, bad.depth_m, KINECT_320, np.eye(4) @ np.diag([1, -1, -1, 1]), 0.4, 4.0)
     with pytest.raises(FrameError, match="optical axis"):
         DepthProjector(2).project(down)
+
+
+def test_the_footprint_is_marked_seen_and_free_and_nothing_else() -> None:
+    occ = OccupancyMap(SMALL, OccupancyConfig(robot_radius_m=0.06))
+    occ.integrate(_vis([12], [12]))  # an obstacle hit at the centre cell (0.125, 0.125)
+    occ.clear_footprint(Pose2D(0.125, 0.125, 0.0))
+    g = occ.grid().data
+    # Centres within 0.06 m of the centre cell's centre: itself and its 4 neighbours (0.05 m away);
+    # the diagonal ones (0.0707 m) stay unseen.
+    assert {(int(r), int(c)) for r, c in zip(*np.nonzero(g >= 0), strict=True)} == {
+        (2, 2), (1, 2), (3, 2), (2, 1), (2, 3)
+    }
+    assert g[2, 2] == 40 and not occ.occupied()[2, 2]  # the robot stands there: the hit is gone
+    assert occ.explored_window() is not None

@@ -7,8 +7,8 @@ import pytest
 
 from finder.mapping.grid import GridSpec
 from finder.mapping.occupancy import OccupancyMap
-from finder.mapping.projection import DepthProjector
-from finder.mapping.visibility import Visibility, VisibilityConfig, compute_visibility, cone_weight
+from finder.mapping.projection import DepthProjector, ProjectedDepth
+from finder.mapping.visibility import Visibility, VisibilityConfig, bin_ranges, compute_visibility, cone_weight
 from finder.types import RgbdFrame
 
 from .scenes import KINECT_320, Box, camera_pose, frame, render, wall_x
@@ -81,3 +81,28 @@ def test_invalid_far_pixels_clear_to_max_range_only_when_configured() -> None:
     assert farthest_seen(VisibilityConfig(clear_invalid_to_max_range=True)) > 3.9
     with pytest.raises(ValueError, match="n_bearing_bins"):
         VisibilityConfig(n_bearing_bins=0)
+
+
+def _one_point_projection(point: tuple[float, float, float], camera_z_m: float) -> ProjectedDepth:
+    x, y, z = point
+    return ProjectedDepth(
+        points_world=np.array([[x, y, z]]), u_px=np.zeros(1, np.int64), v_px=np.zeros(1, np.int64),
+        range_xy_m=np.array([math.hypot(x, y)]), bearing_rad=np.array([math.atan2(y, x)]),
+        camera_x_m=0.0, camera_y_m=0.0, camera_z_m=camera_z_m, camera_yaw_rad=0.0, hfov_rad=HFOV,
+        max_range_m=4.0, invalid_bearings_rad=np.zeros(0), image_shape=(1, 1),
+    )  # fmt: skip
+
+
+def test_a_ray_above_the_obstacle_band_proves_empty_only_the_ground_it_crosses_inside_the_band() -> None:
+    # Camera 0.3 m up, a wall point 3 m ahead at 1.3 m: the ray climbs 1/3 m per metre and leaves
+    # the band (top 0.5 m) after (0.5 - 0.3) / (1.3 - 0.3) * 3 = 0.6 m. A low armchair beyond that,
+    # inside the Kinect's blind 0.8 m, must not be cleared by it.
+    proj = _one_point_projection((3.0, 0.0, 1.3), camera_z_m=0.3)
+    no_hit = np.zeros(1, dtype=bool)
+    ranges, _ = bin_ranges(proj, no_hit, VisibilityConfig(n_bearing_bins=1), band_top_z_m=0.5)
+    assert ranges[0] == pytest.approx(0.6)
+    ranges, _ = bin_ranges(proj, no_hit, VisibilityConfig(n_bearing_bins=1))
+    assert ranges[0] == pytest.approx(3.0)  # without a band: the whole ray
+    floor = _one_point_projection((2.0, 0.0, 0.0), camera_z_m=0.3)  # rays down to the floor stay in the band
+    ranges, _ = bin_ranges(floor, no_hit, VisibilityConfig(n_bearing_bins=1), band_top_z_m=0.5)
+    assert ranges[0] == pytest.approx(2.0)
