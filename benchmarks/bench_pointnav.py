@@ -97,7 +97,7 @@ def run_trial(seed: int, planner_name: str, time_limit_s: float) -> Trial | None
             if tick * robot.control_period_s >= time_limit_s:
                 break
             if tick % TICKS_PER_MAP_UPDATE == 0:
-                maps.update(robot.capture(), [], np.zeros(0, dtype=np.float32))
+                maps.update(robot.capture(), [], np.zeros(0, dtype=np.float32), footprint=robot.odometry().pose)
                 grid = maps.occupancy_grid()
             step = nav.step(robot.odometry(), grid, robot.now_s())
             robot.command_velocity(step.command)

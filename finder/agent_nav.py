@@ -27,6 +27,7 @@ from finder.planning.dwa import DwaConfig
 from finder.planning.fallback import FallbackPlanner
 from finder.planning.navigator import ClearCallback, Navigator, NavigatorConfig, NavState
 from finder.planning.ompl_planner import OmplConfig, OmplPlanner
+from finder.planning.recovery import RecoveryConfig, RecoveryMode
 from finder.planning.result import GlobalPlanner
 from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
@@ -107,7 +108,17 @@ def turtlebot2_navigation() -> NavigatorConfig:
     0.207 m when it turns, so the controller keeps 0.21 m and the planner inflates by 0.25 m (the
     TurtleBot navigation stack's robot_radius is 0.20 m for the same reason)."""
     return NavigatorConfig(
-        costmap=CostmapConfig(inflation_radius_m=0.25), dwa=DwaConfig(robot_radius_m=0.21)
+        costmap=CostmapConfig(inflation_radius_m=0.25),
+        dwa=DwaConfig(robot_radius_m=0.21),
+        # What stops the robot is most often unseen space in the Kinect's 0.8 m blind zone: it
+        # faces that space and backs half a metre away to bring it into view, then looks around.
+        recovery=RecoveryConfig(
+            stuck_timeout_s=3.0,
+            back_up_m=0.5,
+            behaviour_timeout_s=15.0,
+            max_recoveries=6,
+            sequence=(RecoveryMode.BACK_UP, RecoveryMode.ROTATE, RecoveryMode.CLEAR),
+        ),
     )
 
 

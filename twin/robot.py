@@ -178,8 +178,9 @@ class TurtleBot2:
             self._drive_wheels(self._applied)
             self.sim.step_physics()
             self._integrate_odometry(dt)
-        self._bumper = self._touching_non_ground()
-        self.contact_ticks += int(self._bumper)
+        touching, front = self._contacts()
+        self._bumper = front
+        self.contact_ticks += int(touching)
 
     # -- twin-only accessors (evaluator, tests) ----------------------------------------------
     def capture_with_truth(self) -> KinectCapture:
@@ -238,9 +239,19 @@ class TurtleBot2:
         self._odometry.update(left - self._wheel_angles[0], right - self._wheel_angles[1], dt_s)
         self._wheel_angles = (left, right)
 
-    def _touching_non_ground(self) -> bool:
-        contacts = pb.getContactPoints(bodyA=self.body_id, physicsClientId=self._client)
-        return any(c[2] not in self.ground_body_ids and c[2] != self.body_id for c in contacts)
+    def _contacts(self) -> tuple[bool, bool]:
+        """(touching anything but the floor, touching it on the front half: the Kobuki's bumper
+        covers the front 180 degrees, so a contact behind, e.g. the Kinect backing into a wall, is
+        counted but not felt)."""
+        contacts = [
+            c for c in pb.getContactPoints(bodyA=self.body_id, physicsClientId=self._client)
+            if c[2] not in self.ground_body_ids and c[2] != self.body_id
+        ]  # fmt: skip
+        if not contacts:
+            return False, False
+        T = self._true_T_world_footprint()
+        forward, origin = T[:3, 0], T[:3, 3]
+        return True, any(float(np.dot(np.asarray(c[5]) - origin, forward)) > 0.0 for c in contacts)
 
     def _true_T_world_footprint(self) -> FloatArray:
         position, orientation = pb.getBasePositionAndOrientation(self.body_id, physicsClientId=self._client)

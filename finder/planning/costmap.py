@@ -2,12 +2,13 @@
 
 Inflation uses a Euclidean distance transform (``scipy.ndimage``): a cell is blocked when its
 centre lies within ``inflation_radius_m`` of the centre of an occupied cell. Unknown cells are
-free for exploration unless ``unknown_is_free`` is False.
+free for exploration unless ``unknown_is_free`` is False; ``unknown_clearance_m`` still tells the
+local controller how far each cell is from space the camera has never seen.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,12 +37,14 @@ class CostmapConfig:
 @dataclass(frozen=True)
 class Costmap:
     """``blocked``: not traversable by the robot centre. ``clearance_m``: distance from each cell
-    centre to the nearest obstacle cell's boundary (0 inside obstacles; unknown is not an obstacle)."""
+    centre to the nearest obstacle cell's boundary (0 inside obstacles; unknown is not an obstacle).
+    ``unknown_clearance_m``: the same distance to the nearest unknown cell (0 inside unknown)."""
 
     spec: GridSpec
     blocked: BoolArray
     clearance_m: FloatArray
     config: CostmapConfig
+    unknown_clearance_m: FloatArray
 
     def blocked_at_cells(self, row: IntArray, col: IntArray) -> BoolArray:
         """Blocked lookup that treats cells outside the grid as blocked."""
@@ -54,11 +57,41 @@ class Costmap:
 
     def clearance_at_xy(self, x_m: FloatArray, y_m: FloatArray) -> FloatArray:
         """Clearance at world points; 0 outside the grid."""
+        return self._lookup(self.clearance_m, x_m, y_m)
+
+    def unknown_clearance_at_xy(self, x_m: FloatArray, y_m: FloatArray) -> FloatArray:
+        """Distance to unseen space at world points; 0 outside the grid."""
+        return self._lookup(self.unknown_clearance_m, x_m, y_m)
+
+    def _lookup(self, field: FloatArray, x_m: FloatArray, y_m: FloatArray) -> FloatArray:
         r, c = self.spec.world_to_cell(x_m, y_m)
         inside = self.spec.contains_cell(r, c)
         out = np.zeros(r.shape, dtype=np.float64)
-        out[inside] = self.clearance_m[r[inside], c[inside]]
+        out[inside] = field[r[inside], c[inside]]
         return out
+
+    def blocking_unseen_near(
+        self, x_m: float, y_m: float, radius_m: float, margin_m: float, spare_m: float = 0.0
+    ) -> Costmap:
+        """This costmap with cells also blocked that lie between ``spare_m`` (where the robot
+        stands) and ``radius_m`` from (x, y) and within ``margin_m`` of unseen space: the local
+        controller will not drive there, so a path through them would stall; farther away unknown
+        stays free for exploration."""
+        spec = self.spec
+        r0, c0 = (int(v) for v in spec.world_to_cell(x_m - radius_m, y_m - radius_m))
+        r1, c1 = (int(v) + 1 for v in spec.world_to_cell(x_m + radius_m, y_m + radius_m))
+        r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, spec.height_cells), min(c1, spec.width_cells)
+        if r0 >= r1 or c0 >= c1:
+            return self
+        rows, cols = np.mgrid[r0:r1, c0:c1]
+        x, y = spec.cell_to_world(rows, cols)
+        d = np.hypot(x - x_m, y - y_m)
+        near = (d <= radius_m) & (d > spare_m) & (self.unknown_clearance_m[r0:r1, c0:c1] <= margin_m)
+        if not near.any():
+            return self
+        blocked = self.blocked.copy()
+        blocked[r0:r1, c0:c1] |= near
+        return replace(self, blocked=blocked)
 
     def is_free_xy(self, x_m: float, y_m: float) -> bool:
         r, c = self.spec.world_to_cell(x_m, y_m)
@@ -68,17 +101,29 @@ class Costmap:
 def build_costmap(grid: OccupancyGrid, config: CostmapConfig | None = None) -> Costmap:
     cfg = config or CostmapConfig()
     obstacles = grid.occupied(cfg.occupied_threshold)
-    res = grid.spec.resolution_m
-    if obstacles.any():
-        centre_dist_m = ndimage.distance_transform_edt(~obstacles) * res
-    else:
-        centre_dist_m = np.full(grid.spec.shape, np.inf)
+    unknown = grid.unknown()
+    centre_dist_m = _centre_distance_m(obstacles, grid.spec.resolution_m)
     blocked = obstacles | (centre_dist_m <= cfg.inflation_radius_m + 1e-9)
     if not cfg.unknown_is_free:
-        blocked |= grid.unknown()
-    clearance = np.maximum(centre_dist_m - 0.5 * res, 0.0)
-    clearance[obstacles] = 0.0
-    return Costmap(grid.spec, blocked, clearance.astype(np.float64), cfg)
+        blocked |= unknown
+    clearance = _boundary_distance_m(obstacles, centre_dist_m, grid.spec.resolution_m)
+    unknown_clearance = _boundary_distance_m(unknown, _centre_distance_m(unknown, grid.spec.resolution_m),
+                                             grid.spec.resolution_m)  # fmt: skip
+    return Costmap(grid.spec, blocked, clearance, cfg, unknown_clearance)
+
+
+def _centre_distance_m(mask: BoolArray, resolution_m: float) -> FloatArray:
+    """Distance from every cell centre to the nearest ``mask`` cell's centre (inf when there is none)."""
+    if not mask.any():
+        return np.full(mask.shape, np.inf)
+    return np.asarray(ndimage.distance_transform_edt(~mask), dtype=np.float64) * resolution_m
+
+
+def _boundary_distance_m(mask: BoolArray, centre_dist_m: FloatArray, resolution_m: float) -> FloatArray:
+    """Centre distances shortened to the cell boundary, 0 inside ``mask``."""
+    out = np.maximum(centre_dist_m - 0.5 * resolution_m, 0.0)
+    out[mask] = 0.0
+    return out
 
 
 def as_costmap(grid: OccupancyGrid | Costmap, config: CostmapConfig) -> Costmap:

@@ -2,7 +2,8 @@
 
 Each tick: sample (v, omega) reachable from the current twist within one control period of the
 acceleration limits, roll each pair forward at constant twist over ``horizon_s``, drop rollouts
-whose footprint (a disc of ``robot_radius_m``) touches an obstacle, and score the rest by
+whose footprint (a disc of ``robot_radius_m``) touches an obstacle or enters space the camera
+has never seen (``avoid_unseen``), and score the rest by
 distance to the path, distance and heading to a lookahead point on the path, clearance and
 speed. A large heading error to the lookahead point switches to rotating in place.
 """
@@ -41,6 +42,9 @@ class DwaConfig:
     # clearance (CostmapConfig inflation 0.22 m centre distance = 0.195 m clearance at 5 cm cells), or
     # planned paths through doorways are inadmissible here; clearance_preferred_m keeps the margin.
     robot_radius_m: float = 0.19
+    # Unseen cells count as obstacles for the footprint too: the Kinect is blind below 0.8 m and
+    # sees 57 deg, so a wall met while turning can be closer than it ever saw. False: unknown is free.
+    avoid_unseen: bool = True
     lookahead_m: float = 0.6
     rotate_in_place_rad: float = 0.9  # heading error above which the robot turns on the spot
     path_weight: float = 2.0
@@ -152,7 +156,7 @@ class DynamicWindowController:
         v_cap = math.sqrt(2.0 * c.max_linear_accel_mps2 * max(end_dist - 0.5 * c.goal_tolerance_m, 0.0))
         x, y, yaw = self.rollout(pose, v, w)
         clearance = costmap.clearance_at_xy(x, y).min(axis=1)
-        ok = self._admissible(costmap, pose, x, y, clearance)
+        ok = self.admissible(costmap, pose, x, y, clearance)
         if not ok.any():
             return DwaOutput(
                 self._brake(v_mps, w_radps), False, rotate, (float(target[0]), float(target[1])), remaining, cross
@@ -196,18 +200,36 @@ class DynamicWindowController:
             + c.speed_weight * (1.0 - v / c.max_linear_mps)
         )
 
-    def _admissible(
-        self, costmap: Costmap, pose: Pose2D, x: FloatArray, y: FloatArray, clearance: FloatArray
+    def admissible(
+        self,
+        costmap: Costmap,
+        pose: Pose2D,
+        x: FloatArray,
+        y: FloatArray,
+        clearance: FloatArray | None = None,
+        unseen: bool = True,
     ) -> NDArray[np.bool_]:
-        """Rollouts that keep ``robot_radius_m`` of clearance. When the robot already stands closer
-        than that (map update, drift), rollouts may not get closer and must end farther away: turning
-        in place there would sweep the Kinect's rear corners (0.207 m from the centre, beyond the
-        0.176 m body) into the obstacle, so the robot backs or steers away instead of freezing."""
+        """Rollouts that keep ``robot_radius_m`` of clearance from obstacles and unseen space. When
+        the robot already stands closer than that to an obstacle (map update, drift), rollouts may
+        not get closer and must end farther away: turning in place
+        there would sweep the Kinect's rear corners (0.207 m from the centre, beyond the 0.176 m
+        body) into the obstacle, so the robot backs or steers away instead of freezing. Closer than
+        that to unseen space, rollouts may only not get closer (turning in place to look is fine).
+        ``unseen=False`` checks obstacles only."""
+        c = self.config
+        if clearance is None:
+            clearance = costmap.clearance_at_xy(x, y).min(axis=1)
         here = self._clearance_here(costmap, pose)
-        if here >= self.config.robot_radius_m:
-            return clearance > self.config.robot_radius_m
-        end = costmap.clearance_at_xy(x[:, -1], y[:, -1])
-        return (clearance > here - 1e-3) & (end > here + 0.01)
+        if here >= c.robot_radius_m:
+            ok = clearance > c.robot_radius_m
+        else:
+            end = costmap.clearance_at_xy(x[:, -1], y[:, -1])
+            ok = (clearance > here - 1e-3) & (end > here + 0.01)
+        if not (c.avoid_unseen and unseen):
+            return ok
+        unseen = costmap.unknown_clearance_at_xy(x, y).min(axis=1)
+        unseen_here = float(costmap.unknown_clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0])
+        return ok & (unseen > min(c.robot_radius_m, unseen_here - 1e-3))
 
     @staticmethod
     def _clearance_here(costmap: Costmap, pose: Pose2D) -> float:

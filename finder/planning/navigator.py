@@ -18,9 +18,9 @@ import numpy as np
 
 from finder.mapping.grid import OccupancyGrid
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
-from finder.planning.dwa import DwaConfig, DynamicWindowController, path_progress
+from finder.planning.dwa import DwaConfig, DynamicWindowController, path_progress, point_at
 from finder.planning.lines import first_blocked_segment
-from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode
+from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode, RecoveryOutput
 from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, as_xy
 from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
@@ -47,6 +47,9 @@ class NavigatorConfig:
     goal_moved_m: float = 0.3  # a set_goal closer than this to the current goal keeps the path
     max_plan_failures: int = 3
     plan_retry_s: float = 1.0
+    # Unseen cells this close to the robot are obstacles to the global planner (with the local
+    # controller's unknown margin): it will not drive into them. 0 keeps all unknown free.
+    unseen_blocked_within_m: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -114,7 +117,10 @@ class Navigator:
                 return failed
         assert self._path is not None
         out = self.controller.compute(pose, odom.linear_mps, odom.angular_radps, self._path, costmap)
-        rec = self.recovery.update(odom, out.remaining_m, now_s)
+        rec = self.recovery.update(odom, out.remaining_m, now_s, self._unseen_ahead_yaw(costmap, pose))
+        if rec.mode is RecoveryMode.BACK_UP and rec.command is not None and rec.command.linear_mps < 0.0 \
+                and not self._can_reverse(costmap, odom, rec):
+            rec = self.recovery.abort(now_s)
         if rec.gave_up:
             return self._finish(NavStatus(STOP, NavState.FAILED, NavFailure.GAVE_UP, replans=self._replans))
         if rec.request_clear:
@@ -129,7 +135,11 @@ class Navigator:
         assert self._goal is not None
         if now_s < self._next_plan_s:
             return NavStatus(STOP, NavState.ACTIVE, replans=self._replans)
-        result = self.planner.plan(costmap, pose, self._goal)
+        view = self._planning_view(costmap, pose)
+        result = self.planner.plan(view, pose, self._goal)
+        if isinstance(result, PlanFailure) and view is not costmap:
+            # Nothing through seen space: take the path through unknown; the controller turns to look first.
+            result = self.planner.plan(costmap, pose, self._goal)
         if isinstance(result, PlanFailure):
             self._plan_failures += 1
             self._next_plan_s = now_s + self.config.plan_retry_s
@@ -147,6 +157,35 @@ class Navigator:
         self._need_plan, self._plan_failures = False, 0
         self.recovery.rebase()
         return None
+
+    def _unseen_ahead_yaw(self, costmap: Costmap, pose: Pose2D) -> float | None:
+        """Bearing of the first path point within the robot radius of unseen space (None if none)."""
+        if self._path is None or not self.config.dwa.avoid_unseen:
+            return None
+        s_now, _, _, arc = path_progress(self._path, pose.x_m, pose.y_m)
+        ahead = point_at(self._path, arc, s_now + np.arange(0.0, 1.5, costmap.spec.resolution_m))
+        unseen = costmap.unknown_clearance_at_xy(ahead[:, 0], ahead[:, 1]) < self.config.dwa.robot_radius_m
+        if not unseen.any():
+            return None
+        x, y = ahead[int(np.argmax(unseen))]
+        return math.atan2(y - pose.y_m, x - pose.x_m)
+
+    def _can_reverse(self, costmap: Costmap, odom: OdometryReading, rec: RecoveryOutput) -> bool:
+        """Whether backing up keeps clear of mapped obstacles and unseen space over the controller's
+        horizon (the Kinect looks forward: what is behind is known only from the map). With the
+        bumper pressed, only mapped obstacles count: staying pinned is worse than the unknown."""
+        assert rec.command is not None
+        x, y, _ = self.controller.rollout(odom.pose, np.array([rec.command.linear_mps]), np.array([0.0]))
+        return bool(self.controller.admissible(costmap, odom.pose, x, y, unseen=not odom.bumper_pressed)[0])
+
+    def _planning_view(self, costmap: Costmap, pose: Pose2D) -> Costmap:
+        c = self.config
+        if c.unseen_blocked_within_m <= 0.0 or not c.dwa.avoid_unseen:
+            return costmap
+        margin = c.dwa.robot_radius_m + costmap.spec.resolution_m
+        return costmap.blocking_unseen_near(
+            pose.x_m, pose.y_m, c.unseen_blocked_within_m, margin, spare_m=c.dwa.robot_radius_m
+        )
 
     def _projected_onto(self, projected: bool, target: XY, pose: Pose2D) -> bool:
         """A projected goal whose reachable stand-in lies within the goal tolerance of the robot."""

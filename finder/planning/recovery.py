@@ -1,8 +1,8 @@
 """Stuck detection and recovery behaviours as a small state machine (no simulator needed).
 
 Progress = the remaining path length dropping by ``min_progress_m`` below its best value. No
-progress for ``stuck_timeout_s``, or a bumper press, starts the next behaviour of the sequence
-clear-and-replan -> rotate -> back up; the Navigator replans after each. After
+progress for ``stuck_timeout_s``, or a bumper press, starts the next behaviour of ``sequence``
+(by default clear-and-replan -> rotate -> back up); the Navigator replans after each. After
 ``max_recoveries`` behaviours without progress the goal is given up.
 """
 
@@ -35,8 +35,11 @@ class RecoveryConfig:
     behaviour_timeout_s: float = 10.0
     max_recoveries: int = 4
     clear_radius_m: float = 1.0
+    sequence: tuple[RecoveryMode, ...] = (RecoveryMode.CLEAR, RecoveryMode.ROTATE, RecoveryMode.BACK_UP)
 
     def __post_init__(self) -> None:
+        if not self.sequence or RecoveryMode.NONE in self.sequence:
+            raise ConfigError("RecoveryConfig.sequence needs at least one behaviour and no NONE")
         if self.max_recoveries < 0:
             raise ConfigError(f"RecoveryConfig.max_recoveries must be >= 0, got {self.max_recoveries}")
         for name in ("stuck_timeout_s", "rotate_speed_radps", "back_up_speed_mps", "behaviour_timeout_s"):
@@ -51,9 +54,6 @@ class RecoveryOutput:
     request_clear: bool = False
     request_replan: bool = False
     gave_up: bool = False
-
-
-_SEQUENCE = (RecoveryMode.CLEAR, RecoveryMode.ROTATE, RecoveryMode.BACK_UP)
 
 
 class RecoveryMachine:
@@ -71,6 +71,7 @@ class RecoveryMachine:
         self._turned_rad = 0.0
         self._last_yaw: float | None = None
         self._start_xy = (0.0, 0.0)
+        self._face_yaw: float | None = None
 
     def rebase(self) -> None:
         """The path changed: measure progress against the new remaining length from now on,
@@ -81,7 +82,12 @@ class RecoveryMachine:
     def attempts(self) -> int:
         return self._attempts
 
-    def update(self, odom: OdometryReading, remaining_m: float, now_s: float) -> RecoveryOutput:
+    def update(
+        self, odom: OdometryReading, remaining_m: float, now_s: float, look_at_yaw: float | None = None
+    ) -> RecoveryOutput:
+        """One tick. ``look_at_yaw``: where the trouble lies (e.g. unseen space on the path); a
+        back-up that is not a bumper reaction first turns to face it, so that backing away brings
+        it out of the Kinect's 0.8 m blind zone and into view."""
         if self._mode is not RecoveryMode.NONE:
             return self._continue(odom, now_s)
         if math.isinf(self._best_remaining_m):  # fresh baseline (new path): not progress by itself
@@ -95,8 +101,10 @@ class RecoveryMachine:
             return RecoveryOutput(RecoveryMode.NONE, None)
         if self._attempts >= self.config.max_recoveries:
             return RecoveryOutput(RecoveryMode.NONE, VelocityCommand(0.0, 0.0), gave_up=True)
-        mode = RecoveryMode.BACK_UP if odom.bumper_pressed else _SEQUENCE[self._attempts % len(_SEQUENCE)]
+        sequence = self.config.sequence
+        mode = RecoveryMode.BACK_UP if odom.bumper_pressed else sequence[self._attempts % len(sequence)]
         self._attempts += 1
+        self._face_yaw = None if odom.bumper_pressed else look_at_yaw
         return self._begin(mode, odom, now_s)
 
     def _begin(self, mode: RecoveryMode, odom: OdometryReading, now_s: float) -> RecoveryOutput:
@@ -118,7 +126,12 @@ class RecoveryMachine:
             self._last_yaw = odom.pose.yaw_rad
             done = self._turned_rad >= c.rotate_rad
             cmd = VelocityCommand(0.0, c.rotate_speed_radps)
+        elif self._face_yaw is not None and abs(turn := wrap_angle(self._face_yaw - odom.pose.yaw_rad)) > 0.15:
+            done = False
+            cmd = VelocityCommand(0.0, math.copysign(c.rotate_speed_radps, turn))
+            self._start_xy = (odom.pose.x_m, odom.pose.y_m)  # the back-up is measured from where the turn ends
         else:
+            self._face_yaw = None
             moved = math.hypot(odom.pose.x_m - self._start_xy[0], odom.pose.y_m - self._start_xy[1])
             done = moved >= c.back_up_m
             cmd = VelocityCommand(-c.back_up_speed_mps, 0.0)
@@ -127,6 +140,12 @@ class RecoveryMachine:
             self._end(now_s)
             return RecoveryOutput(mode, VelocityCommand(0.0, 0.0), request_replan=True)
         return RecoveryOutput(self._mode, cmd)
+
+    def abort(self, now_s: float) -> RecoveryOutput:
+        """End the running behaviour early (e.g. backing up would hit something); replan."""
+        mode = self._mode
+        self._end(now_s)
+        return RecoveryOutput(mode, VelocityCommand(0.0, 0.0), request_replan=True)
 
     def _end(self, now_s: float) -> None:
         self._mode = RecoveryMode.NONE

@@ -132,3 +132,31 @@ def test_the_collision_radius_admits_what_the_global_planner_inflation_admits() 
     clearance_of_free_cell = inflation + 0.005 - 0.5 * SPEC.resolution_m  # cell-centre distance - half a cell
     assert DwaConfig().robot_radius_m < clearance_of_free_cell
     assert DwaConfig().robot_radius_m > 0.176  # the Kobuki body
+
+
+def _seen_up_to(x_seen_m: float) -> Costmap:
+    """Known free for x < x_seen_m, never seen beyond (the Kinect has not looked there)."""
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    _, c = SPEC.world_to_cell(x_seen_m, 0.0)
+    data[:, int(c) :] = -1
+    return build_costmap(OccupancyGrid(SPEC, data), CostmapConfig(inflation_radius_m=0.0))
+
+
+def test_the_body_does_not_drive_into_unseen_space_unless_told_unknown_is_free() -> None:
+    pose = Pose2D(0.0, 0.0, 0.0)
+    costmap = _seen_up_to(0.3)  # unseen 0.275 m ahead of the centre: 0.085 m beyond a 0.19 m radius
+    careful = DynamicWindowController().compute(pose, 0.0, 0.0, STRAIGHT, costmap)
+    x, _, _ = DynamicWindowController().rollout(pose, np.array([careful.command.linear_mps]),
+                                                np.array([careful.command.angular_radps]))  # fmt: skip
+    # Cells whose centre lies 0.19 m + half a cell before the unseen boundary at 0.3: x < 0.1.
+    assert x.max() < 0.1  # the whole rollout keeps the radius from the unseen cells
+    reckless = DynamicWindowController(DwaConfig(avoid_unseen=False)).compute(pose, 0.0, 0.0, STRAIGHT, costmap)
+    assert reckless.command.linear_mps > careful.command.linear_mps  # the fastest start the window allows
+
+
+def test_a_robot_standing_in_unseen_space_may_still_turn_in_place_to_look() -> None:
+    costmap = _seen_up_to(-1.0)  # everything around the robot unseen
+    behind = np.array([[0.0, 0.0], [-4.0, 0.0]])
+    out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, behind, costmap)
+    assert out.admissible and out.rotating_in_place
+    assert abs(out.command.angular_radps) > 0.1 and out.command.linear_mps == pytest.approx(0.0, abs=0.06)

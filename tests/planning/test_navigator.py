@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
+import pytest
 
 from finder.mapping.grid import OCCUPIED, GridSpec, OccupancyGrid
 from finder.planning.astar import AStarPlanner
@@ -164,3 +166,35 @@ def test_a_projected_goal_away_from_the_robot_is_still_driven_to() -> None:
     nav.set_goal((0.07, 3.0))
     state, poses, _ = _run(nav, _two_rooms(), Pose2D(-2.0, 3.0, 0.0), ticks=200)
     assert state is NavState.REACHED and poses[-1].x_m > -0.6
+
+
+def _path_through(grid: OccupancyGrid) -> np.ndarray:
+    nav = Navigator(AStarPlanner())
+    nav.set_goal((3.0, 0.0))
+    status = nav.step(OdometryReading(0.0, Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, False), grid, 0.0)
+    assert status.state is NavState.ACTIVE and status.path_xy_m is not None
+    return status.path_xy_m
+
+
+def _unseen_patch(data: np.ndarray) -> np.ndarray:
+    """A 0.3 x 0.3 m patch never seen, 0.5 m ahead of the robot at the origin; its cells' centres."""
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(0.5, -0.15))
+    data[r0 : r0 + 6, c0 : c0 + 6] = -1
+    rows, cols = np.nonzero(data == -1)
+    return np.stack(SPEC.cell_to_world(rows, cols), axis=-1)
+
+
+def test_the_plan_goes_round_unseen_space_near_the_robot_and_through_it_only_when_it_must() -> None:
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    patch = _unseen_patch(data)
+    path = _path_through(OccupancyGrid(SPEC, data))
+    dense = np.concatenate([np.linspace(a, b, 40) for a, b in itertools.pairwise(path)])
+    gap = np.hypot(dense[:, None, 0] - patch[None, :, 0], dense[:, None, 1] - patch[None, :, 1]).min()
+    assert gap > 0.21  # round it, with the controller's radius: it would not drive through
+    walls = data.copy()
+    r_lo, _ = (int(v) for v in SPEC.world_to_cell(0.0, -0.45))
+    r_hi, _ = (int(v) for v in SPEC.world_to_cell(0.0, 0.45))
+    walls[: r_lo + 1, :] = OCCUPIED  # a corridor 0.9 m wide: the patch fills its middle
+    walls[r_hi:, :] = OCCUPIED
+    path = _path_through(OccupancyGrid(SPEC, walls))  # only through unknown: still a path (the robot looks first)
+    assert path[-1][0] == pytest.approx(3.0, abs=0.05)

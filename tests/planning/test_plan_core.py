@@ -123,3 +123,22 @@ def test_start_escapes_a_thin_inflation_but_not_a_deep_obstacle() -> None:
     assert isinstance(fail, EndpointFailure) and fail.reason is PlanFailureReason.START_BLOCKED
     out = resolve_endpoints(cm, (-1.0, 0.5), (0.5, 0.5), start_escape_m=0.5, goal_projection_m=1.0)
     assert isinstance(out, EndpointFailure) and out.reason is PlanFailureReason.START_OUTSIDE_MAP
+
+
+def test_unknown_clearance_by_hand_and_unseen_blocking_near_the_robot_only() -> None:
+    spec = GridSpec(0.0, 0.0, 0.05, 40, 40)
+    data = np.zeros(spec.shape, dtype=np.int8)
+    data[:, 20] = UNKNOWN  # an unseen column at x in [1.00, 1.05)
+    cm = build_costmap(OccupancyGrid(spec, data), CostmapConfig(inflation_radius_m=0.0))
+    assert not cm.blocked.any()  # unknown is free for the planner by default
+    # Four cells away: 4 * 0.05 centre to centre, minus half a cell to the unseen cell's boundary.
+    assert cm.unknown_clearance_m[10, 16] == pytest.approx(0.175)
+    assert cm.unknown_clearance_m[10, 20] == 0.0
+    assert cm.clearance_m[10, 16] == np.inf  # no obstacle anywhere
+    # Robot at x = 0.825 (column 16): unseen cells and their 0.1 m margin within 0.5 m are blocked,
+    # the robot's own 0.1 m disc is spared, and the unseen column beyond 0.5 m stays free.
+    view = cm.blocking_unseen_near(0.825, 0.525, radius_m=0.5, margin_m=0.1, spare_m=0.1)
+    assert view.blocked[10, 20] and view.blocked[10, 19] and view.blocked[10, 18]
+    assert not view.blocked[10, 17] and not view.blocked[10, 16]  # 0.125 m of margin; the robot's cell
+    assert not view.blocked[30, 20]  # 1.0 m from the robot
+    assert not cm.blocked.any()  # the costmap itself is unchanged

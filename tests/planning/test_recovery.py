@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode
 from finder.types import OdometryReading, Pose2D
 
@@ -62,3 +64,25 @@ def test_progress_after_a_recovery_resets_the_count() -> None:
     m.update(_odom(1.6), 2.5, 1.6)
     m.update(_odom(1.7), 2.3, 1.7)
     assert m.attempts == 0
+
+
+def test_a_back_up_first_faces_the_trouble_then_backs_away_from_it() -> None:
+    cfg = RecoveryConfig(stuck_timeout_s=1.0, back_up_m=0.3, sequence=(RecoveryMode.BACK_UP,))
+    m = RecoveryMachine(cfg)
+    t, yaw, x, y = 0.0, 0.0, 0.0, 0.0
+    yaws_while_reversing: list[float] = []
+    while t < 20.0:
+        odom = OdometryReading(t, Pose2D(x, y, yaw), 0.0, 0.0, False)
+        out = m.update(odom, 5.0, t, look_at_yaw=math.pi / 2)  # unseen space to the left
+        if out.mode is RecoveryMode.NONE and yaws_while_reversing:
+            break
+        if out.command is not None:
+            if out.command.linear_mps < 0.0:
+                yaws_while_reversing.append(yaw)
+            yaw += out.command.angular_radps * 0.1
+            x += out.command.linear_mps * 0.1 * math.cos(yaw)
+            y += out.command.linear_mps * 0.1 * math.sin(yaw)
+        t += 0.1
+    assert yaws_while_reversing and min(yaws_while_reversing) > math.pi / 2 - 0.15  # faced it first
+    assert y < -0.28  # then backed 0.3 m away from it, straight
+    assert abs(x) < 0.05

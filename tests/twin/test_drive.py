@@ -80,6 +80,13 @@ def test_bumper_reports_wall_contact(sim: Simulation) -> None:
     assert robot.ground_truth_pose().x_m < 1.0 - 0.17
 
 
+def test_a_contact_behind_is_counted_but_not_felt_by_the_front_bumper(sim: Simulation) -> None:
+    robot = make_robot(sim, start=Pose2D(0.0, 0.0, math.pi), room_m=2.0)  # wall 1 m behind
+    run(robot, VelocityCommand(-0.2, 0.0), 7.0)
+    assert robot.contact_ticks > 0  # the Kinect's rear reached the wall
+    assert not robot.odometry().bumper_pressed  # the Kobuki's bumper covers the front half only
+
+
 def test_robot_moves_from_any_start_pose(sim: Simulation) -> None:
     """Regression: spawned in exact zero-distance contact, some poses left Bullet's multibody jammed."""
     robot = make_robot(sim, room_m=30.0)
