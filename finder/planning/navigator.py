@@ -4,6 +4,10 @@
 moved, when the map changed under the remaining path, or when a recovery asks for it. A
 planning failure is retried ``max_plan_failures`` times (with a request to clear stale
 obstacles) before the goal fails with the planner's reason.
+
+Unseen space near the robot is planned round when seen space allows (the controller will not
+drive into it); when it does not, the path goes through it and a stall starts a recovery that
+faces it and backs away, so that the Kinect, blind below 0.8 m, can see it.
 """
 
 from __future__ import annotations
@@ -47,8 +51,9 @@ class NavigatorConfig:
     goal_moved_m: float = 0.3  # a set_goal closer than this to the current goal keeps the path
     max_plan_failures: int = 3
     plan_retry_s: float = 1.0
-    # Unseen cells this close to the robot are obstacles to the global planner (with the local
-    # controller's unknown margin): it will not drive into them. 0 keeps all unknown free.
+    # Unseen cells this close to the robot, grown by the controller's radius plus a cell, are
+    # obstacles to the global planner while a path through seen space exists: the controller will
+    # not drive into them. 0 keeps all unknown free.
     unseen_blocked_within_m: float = 1.0
 
 
