@@ -4,8 +4,9 @@ Run: .venv/bin/python benchmarks/bench_pointnav.py [--trials 40] [--planner asta
 
 Each trial: a generated house (seed = trial), a start and a goal in different rooms whose
 ground-truth geodesic distance is 8-15 m, the TurtleBot2 with the Kinect at 320x240, FinderMaps'
-occupancy map updated at 2.5 Hz from the depth frames (odometry-posed), and the Navigator (global
-planner + dynamic-window controller + recoveries) at 10 Hz. Success: within 0.5 m of the goal
+occupancy map updated at 2.5 Hz from the depth frames (odometry-posed), bumper contacts marked in it
+as the agent does (``BumperLayer``), and the Navigator (global planner + dynamic-window controller +
+recoveries, the twin's ``turtlebot2_navigation`` profile) at 10 Hz. Success: within 0.5 m of the goal
 before the time limit. Prints success rate, the share of trials with zero wall/furniture contacts,
 the path length over the geodesic optimum and the simulated and wall time.
 """
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from finder.agent_nav import PlannedNavigator, make_planner, turtlebot2_navigation
+from finder.agent_nav import BumperLayer, PlannedNavigator, make_planner, turtlebot2_navigation
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps
 from finder.perception.text_embedders import HashingEmbedder
@@ -91,15 +92,21 @@ def run_trial(seed: int, planner_name: str, time_limit_s: float) -> Trial | None
         nav = PlannedNavigator.build(make_planner(planner_name, np.random.default_rng(seed)),  # type: ignore[arg-type]
                                      turtlebot2_navigation(), on_clear=maps.occupancy.clear_disc)  # fmt: skip
         nav.set_goal(goal)
+        bumps = BumperLayer()  # as the agent: a contact marks an obstacle the Kinect did not see
         path = [robot.ground_truth_pose()]
-        success = False
+        success, in_contact = False, False
         for tick in itertools.count():
             if tick * robot.control_period_s >= time_limit_s:
                 break
-            if tick % TICKS_PER_MAP_UPDATE == 0:
-                maps.update(robot.capture(), [], np.zeros(0, dtype=np.float32), footprint=robot.odometry().pose)
-                grid = maps.occupancy_grid()
-            step = nav.step(robot.odometry(), grid, robot.now_s())
+            odom = robot.odometry()
+            if odom.bumper_pressed and not in_contact:
+                bumps.record(odom.pose, odom.linear_mps, robot.now_s())
+            in_contact = odom.bumper_pressed
+            if tick % TICKS_PER_MAP_UPDATE == 0 or in_contact:
+                if tick % TICKS_PER_MAP_UPDATE == 0:
+                    maps.update(robot.capture(), [], np.zeros(0, dtype=np.float32), footprint=odom.pose)
+                grid = bumps.overlay(maps.occupancy_grid(), robot.now_s())
+            step = nav.step(odom, grid, robot.now_s())
             robot.command_velocity(step.command)
             robot.tick()
             path.append(robot.ground_truth_pose())

@@ -111,13 +111,14 @@ def turtlebot2_navigation() -> NavigatorConfig:
         costmap=CostmapConfig(inflation_radius_m=0.25),
         dwa=DwaConfig(robot_radius_m=0.21),
         # What stops the robot is most often unseen space in the Kinect's 0.8 m blind zone: it
-        # faces that space and backs half a metre away to bring it into view, then looks around.
+        # looks around (behind it may be unseen too), then faces that space and backs half a metre
+        # away, into space now seen, to bring it into view.
         recovery=RecoveryConfig(
             stuck_timeout_s=3.0,
             back_up_m=0.5,
             behaviour_timeout_s=15.0,
             max_recoveries=6,
-            sequence=(RecoveryMode.BACK_UP, RecoveryMode.ROTATE, RecoveryMode.CLEAR),
+            sequence=(RecoveryMode.ROTATE, RecoveryMode.BACK_UP, RecoveryMode.CLEAR),
         ),
     )
 

@@ -77,9 +77,10 @@ class OccupancyMap:
         return confirmed, np.flatnonzero(counts >= cfg.min_points_per_cell)
 
     def clear_disc(self, center: Pose2D, radius_m: float) -> None:
-        """Forget obstacles within ``radius_m`` of ``center`` (a navigation recovery for stale hits)."""
+        """Forget obstacles within ``radius_m`` of ``center`` (a navigation recovery for stale hits,
+        blind-zone guesses included): they become free until seen again."""
         rows, cols = self._disc_cells(center, radius_m)
-        self.log_odds[rows, cols] = np.minimum(self.log_odds[rows, cols], 0.0)
+        self.log_odds[rows, cols] = np.minimum(self.log_odds[rows, cols], self.config.log_odds_miss)
 
     def clear_footprint(self, pose: Pose2D) -> None:
         """The robot stands here: mark its disc (``robot_radius_m``) seen and free. The Kinect never
@@ -107,15 +108,19 @@ class OccupancyMap:
         return rows[near].astype(np.int64), cols[near].astype(np.int64)
 
     def integrate(self, vis: Visibility) -> None:
-        """Apply one frame's misses (seen cells) and hits (hits win where both)."""
+        """Apply one frame's misses (seen cells) and hits (hits win where both). Blind-zone cells
+        never observed before become likely obstacles (one hit)."""
         cfg = self.config
         lo = self.log_odds.reshape(-1)
         seen = self.observed.reshape(-1)
+        blind = vis.blind_flat_index[~seen[vis.blind_flat_index]]
+        lo[blind] = cfg.log_odds_hit
+        seen[blind] = True
         lo[vis.flat_index] += cfg.log_odds_miss
         lo[vis.hit_flat_index] += cfg.log_odds_hit - (
             np.isin(vis.hit_flat_index, vis.flat_index) * cfg.log_odds_miss
         )
-        touched = np.concatenate([vis.flat_index, vis.hit_flat_index])
+        touched = np.concatenate([vis.flat_index, vis.hit_flat_index, blind])
         lo[touched] = np.clip(lo[touched], cfg.log_odds_min, cfg.log_odds_max)
         seen[touched] = True
         self._grow_bounds(touched)

@@ -8,7 +8,7 @@ so a 320x240 frame at stride 2 yields at most 160x120 points. Only valid pixels 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,6 +46,10 @@ class ProjectedDepth:
     max_range_m: float
     invalid_bearings_rad: FloatArray  # bearings of invalid pixels (for optional clearing)
     image_shape: tuple[int, int]  # (rows, cols) of the depth image
+    # Bearings of pixels with no return although their ray meets the floor inside the valid range:
+    # something stands nearer than the minimum range (the Kinect's blind zone) in that direction.
+    blind_bearings_rad: FloatArray = field(default_factory=lambda: np.zeros(0))
+    min_range_m: float = 0.0
 
 
 def camera_heading_rad(T_world_camera: FloatArray) -> float:
@@ -109,6 +113,9 @@ class DepthProjector:
         pts = rays_world[valid] * depth[valid, None] + t
         dx, dy = pts[:, 0] - t[0], pts[:, 1] - t[1]
         invalid = ~valid & ((depth == 0.0) | (depth > frame.max_range_m))  # no return / too far
+        with np.errstate(divide="ignore", invalid="ignore"):
+            floor_depth = np.where(rays_world[:, 2] < 0.0, -t[2] / rays_world[:, 2], np.inf)
+        blind = (depth == 0.0) & (floor_depth >= frame.min_range_m) & (floor_depth <= frame.max_range_m)
         return ProjectedDepth(
             points_world=pts,
             u_px=self._u[valid],
@@ -123,6 +130,8 @@ class DepthProjector:
             max_range_m=frame.max_range_m,
             invalid_bearings_rad=_wrap(np.arctan2(rays_world[invalid, 1], rays_world[invalid, 0]) - yaw),
             image_shape=(frame.intrinsics.height_px, frame.intrinsics.width_px),
+            blind_bearings_rad=_wrap(np.arctan2(rays_world[blind, 1], rays_world[blind, 0]) - yaw),
+            min_range_m=frame.min_range_m,
         )
 
 

@@ -11,12 +11,17 @@ visible range: everything behind the first obstacle stays unseen (occlusion by d
 
 The cone confidence of a seen cell is cos^2(theta / (FOV/2) * pi/2), theta its bearing from the
 optical axis (paper Sec. IV-C, after VLFM): 1 on the axis, 0 at the FOV edge.
+
+A bin holding ``blind_min_pixels`` pixels with no return whose rays meet the floor inside the
+valid range has something nearer than the minimum range: its never-seen cells up to that range
+are reported as ``blind_flat_index`` (the occupancy map takes them as likely obstacles until it
+sees them from farther away).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +37,7 @@ class VisibilityConfig:
     n_bearing_bins: int = 120  # ~0.48 deg bins over a 57 deg FOV: < 5 cm arc at 5 m
     clear_invalid_to_max_range: bool = False  # Kinect "no return" pixels: far free space or not
     range_margin_m: float = 0.03  # a cell is seen only if its centre is this much before the hit
+    blind_min_pixels: int = 2  # 0 ignores the blind-zone evidence
 
     def __post_init__(self) -> None:
         if self.n_bearing_bins < 1:
@@ -73,6 +79,7 @@ class Visibility:
     flat_index: IntArray  # (n,) row * width + col
     cone: NDArray[np.float32]  # (n,) in [0, 1]
     hit_flat_index: IntArray  # cells holding enough obstacle points this frame (seen, cone 0)
+    blind_flat_index: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
 
 def cone_weight(bearing_rad: FloatArray, hfov_rad: float) -> FloatArray:
@@ -136,4 +143,24 @@ def compute_visibility(
     flat = (rr + window.row0) * spec.width_cells + (cc + window.col0)
     cone = cone_weight(bearing[rr, cc], proj.hfov_rad).astype(np.float32)
     cone[np.isin(flat, hit_flat_index)] = 0.0
-    return Visibility(window, flat.astype(np.int64), cone, hit_flat_index)
+    blind = _blind_cells(spec, window, proj, config, in_fov & ~seen, bins, r)
+    return Visibility(window, flat.astype(np.int64), cone, hit_flat_index, blind)
+
+
+def _blind_cells(
+    spec: GridSpec,
+    window: Window,
+    proj: ProjectedDepth,
+    config: VisibilityConfig,
+    unseen_in_fov: NDArray[np.bool_],
+    bins: IntArray,
+    r: FloatArray,
+) -> IntArray:
+    """Cells of the window not seen this frame, inside the minimum range of a bin with blind pixels."""
+    n = config.n_bearing_bins
+    if config.blind_min_pixels < 1 or proj.blind_bearings_rad.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    counts = np.bincount(_bin_of(proj.blind_bearings_rad, proj.hfov_rad, n), minlength=n)
+    near = unseen_in_fov & (counts[bins] >= config.blind_min_pixels) & (r <= proj.min_range_m)
+    rr, cc = np.nonzero(near)
+    return ((rr + window.row0) * spec.width_cells + (cc + window.col0)).astype(np.int64)

@@ -96,3 +96,12 @@ def test_the_footprint_is_marked_seen_and_free_and_nothing_else() -> None:
     }
     assert g[2, 2] == 40 and not occ.occupied()[2, 2]  # the robot stands there: the hit is gone
     assert occ.explored_window() is not None
+
+
+def test_clearing_a_disc_frees_its_obstacles_and_leaves_the_rest() -> None:
+    occ = OccupancyMap(SMALL)
+    occ.integrate(_vis([12, 14], [12, 14]))  # hits at (2, 2) and (2, 4)
+    occ.clear_disc(Pose2D(0.125, 0.125, 0.0), 0.06)  # the centre of cell (2, 2)
+    assert not occ.occupied()[2, 2] and occ.free()[2, 2]  # 50% would still read as an obstacle
+    assert occ.occupied()[2, 4]  # 0.1 m away: outside the disc
+    assert occ.grid().data[1, 2] == -1  # never seen stays unknown

@@ -106,3 +106,29 @@ def test_a_ray_above_the_obstacle_band_proves_empty_only_the_ground_it_crosses_i
     floor = _one_point_projection((2.0, 0.0, 0.0), camera_z_m=0.3)  # rays down to the floor stay in the band
     ranges, _ = bin_ranges(floor, no_hit, VisibilityConfig(n_bearing_bins=1), band_top_z_m=0.5)
     assert ranges[0] == pytest.approx(2.0)
+
+
+def _kinect_frame(boxes: list[Box], min_range_m: float = 0.8) -> RgbdFrame:
+    T = camera_pose(0.025, 0.025, 0.0, height_m=0.39)  # the TurtleBot2's Kinect height
+    depth, _ = render(boxes, T, min_range_m=min_range_m)
+    return RgbdFrame(0.0, np.zeros((240, 320, 3), np.uint8), depth, KINECT_320, T, min_range_m, 4.0)
+
+
+def test_a_wall_inside_the_minimum_range_leaves_blind_evidence_up_to_that_range() -> None:
+    # The wall 0.5 m ahead fills the view with no-return pixels whose rays would have met the floor
+    # 1.0-4.0 m away: something stands nearer than 0.8 m. Never-seen cells up to 0.8 m are reported.
+    proj = DepthProjector(2).project(_kinect_frame([wall_x(0.525, -3.0, 3.0)]))
+    assert proj.blind_bearings_rad.size > 0
+    occ = OccupancyMap(SPEC)
+    vis = compute_visibility(SPEC, proj, *occ.obstacle_hits(proj), VisibilityConfig())
+    assert vis.flat_index.size == 0  # nothing valid: nothing seen
+    x, y = SPEC.cell_to_world(*np.divmod(vis.blind_flat_index, SPEC.width_cells))
+    r = np.hypot(x - 0.025, y - 0.025)
+    assert r.max() <= 0.8 and r.max() > 0.7
+    row, col = SPEC.world_to_cell(0.525, 0.025)
+    assert int(row) * SPEC.width_cells + int(col) in set(vis.blind_flat_index.tolist())  # the wall's cell
+    occ.integrate(vis)
+    assert occ.occupied()[int(row), int(col)]  # a likely obstacle until seen from farther away
+    # The same wall 2 m away is seen: no blind evidence, the floor before it is free.
+    far = DepthProjector(2).project(_kinect_frame([wall_x(2.025, -3.0, 3.0)]))
+    assert far.blind_bearings_rad.size == 0
