@@ -102,9 +102,10 @@ def run_trial(seed: int, planner_name: str, time_limit_s: float) -> Trial | None
             if odom.bumper_pressed and not in_contact:
                 bumps.record(odom.pose, odom.linear_mps, robot.now_s())
             in_contact = odom.bumper_pressed
-            if tick % TICKS_PER_MAP_UPDATE == 0 or in_contact:
-                if tick % TICKS_PER_MAP_UPDATE == 0:
-                    maps.update(robot.capture(), [], np.zeros(0, dtype=np.float32), footprint=odom.pose)
+            fresh_frame = tick % TICKS_PER_MAP_UPDATE == 0
+            if fresh_frame:
+                maps.update(robot.capture(), [], np.zeros(0, dtype=np.float32), footprint=odom.pose)
+            if fresh_frame or in_contact:
                 grid = bumps.overlay(maps.occupancy_grid(), robot.now_s())
             step = nav.step(odom, grid, robot.now_s())
             robot.command_velocity(step.command)

@@ -102,13 +102,13 @@ def build_costmap(grid: OccupancyGrid, config: CostmapConfig | None = None) -> C
     cfg = config or CostmapConfig()
     obstacles = grid.occupied(cfg.occupied_threshold)
     unknown = grid.unknown()
-    centre_dist_m = _centre_distance_m(obstacles, grid.spec.resolution_m)
+    res = grid.spec.resolution_m
+    centre_dist_m = _centre_distance_m(obstacles, res)
     blocked = obstacles | (centre_dist_m <= cfg.inflation_radius_m + 1e-9)
     if not cfg.unknown_is_free:
         blocked |= unknown
-    clearance = _boundary_distance_m(obstacles, centre_dist_m, grid.spec.resolution_m)
-    unknown_clearance = _boundary_distance_m(unknown, _centre_distance_m(unknown, grid.spec.resolution_m),
-                                             grid.spec.resolution_m)  # fmt: skip
+    clearance = _boundary_distance_m(obstacles, centre_dist_m, res)
+    unknown_clearance = _boundary_distance_m(unknown, _centre_distance_m(unknown, res), res)
     return Costmap(grid.spec, blocked, clearance, cfg, unknown_clearance)
 
 
