@@ -44,10 +44,14 @@ class TurtleBot2Config:
             raise ConfigError(f"max_wheel_torque_nm must be positive, got {self.max_wheel_torque_nm}")
 
 
+def _clamp(value: float, bound: float) -> float:
+    """``value`` limited to [-bound, bound] (plain floats: this runs at every physics step)."""
+    return min(max(float(value), -bound), bound)
+
+
 def clip_command(command: VelocityCommand, limits: DriveLimits) -> VelocityCommand:
     return VelocityCommand(
-        float(np.clip(command.linear_mps, -limits.max_linear_mps, limits.max_linear_mps)),
-        float(np.clip(command.angular_radps, -limits.max_angular_radps, limits.max_angular_radps)),
+        _clamp(command.linear_mps, limits.max_linear_mps), _clamp(command.angular_radps, limits.max_angular_radps)
     )
 
 
@@ -56,8 +60,8 @@ def ramp_toward(current: VelocityCommand, target: VelocityCommand, limits: Drive
     dv = limits.max_linear_accel_mps2 * dt_s
     dw = limits.max_angular_accel_radps2 * dt_s
     return VelocityCommand(
-        current.linear_mps + float(np.clip(target.linear_mps - current.linear_mps, -dv, dv)),
-        current.angular_radps + float(np.clip(target.angular_radps - current.angular_radps, -dw, dw)),
+        current.linear_mps + _clamp(target.linear_mps - current.linear_mps, dv),
+        current.angular_radps + _clamp(target.angular_radps - current.angular_radps, dw),
     )
 
 
@@ -174,8 +178,10 @@ class TurtleBot2:
     def tick(self) -> None:
         dt = self.sim.config.physics_dt_s
         for _ in range(self.sim.config.substeps_per_control):
-            self._applied = ramp_toward(self._applied, self._target, self.config.limits, dt)
-            self._drive_wheels(self._applied)
+            applied = ramp_toward(self._applied, self._target, self.config.limits, dt)
+            if applied != self._applied:  # the motors keep their last targets otherwise
+                self._applied = applied
+                self._drive_wheels(applied)
             self.sim.step_physics()
             self._integrate_odometry(dt)
         touching, front = self._contacts()
