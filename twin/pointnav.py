@@ -1,0 +1,117 @@
+"""Point-goal navigation trials in the twin: room to room through doors, on the map built online.
+
+A trial takes a generated house (seed), a start and a goal in different rooms whose ground-truth
+geodesic distance is 8-15 m, the TurtleBot2 with its Kinect, FinderMaps' occupancy map updated at
+2.5 Hz from the depth frames (odometry-posed) with bumper contacts marked in it as the agent does
+(``BumperLayer``), and the Navigator (global planner + dynamic-window controller + recoveries, the
+twin's ``turtlebot2_navigation`` profile) at 10 Hz. Success: within 0.5 m of the goal (true pose)
+before the time limit. ``benchmarks/bench_pointnav.py`` runs 40 of them; a test runs a few.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from finder.agent_nav import BumperLayer, PlannedNavigator, PlannerName, make_planner, turtlebot2_navigation
+from finder.mapping.grid import GridSpec
+from finder.mapping.maps import FinderMaps
+from finder.perception.text_embedders import HashingEmbedder
+from finder.planning.costmap import CostmapConfig, build_costmap
+from finder.planning.geodesic import geodesic_distance_field_m
+from finder.planning.navigator import NavState
+from finder.types import Pose2D
+from twin.kinect import KinectConfig
+from twin.robot import TurtleBot2, TurtleBot2Config
+from twin.sim import SimConfig, Simulation
+from twin.world_builder import spawn_world
+from worlds.assets.catalog import load_catalog
+from worlds.generator import generate_world
+from worlds.model import World
+from worlds.occupancy import ground_truth_grid
+
+GOAL_RADIUS_M = 0.5
+TICKS_PER_MAP_UPDATE = 4
+
+
+@dataclass(frozen=True)
+class Trial:
+    success: bool
+    contacts: int
+    path_m: float
+    geodesic_m: float
+    sim_s: float
+    wall_s: float
+
+
+def pick_start_goal(seed: int) -> tuple[World, Pose2D, tuple[float, float], float] | None:
+    """A world, start and goal in different rooms 8-15 m apart (geodesic), or None if the house has none."""
+    catalog = load_catalog("primitive")
+    world = generate_world(seed, None, catalog)
+    truth = ground_truth_grid(world)
+    costmap = build_costmap(truth, CostmapConfig(inflation_radius_m=0.3))  # starts and goals with room to turn
+    rng = np.random.default_rng(seed)
+    free_r, free_c = np.nonzero(~costmap.blocked)
+    for _ in range(40):
+        k = int(rng.integers(free_r.size))
+        start_rc = (int(free_r[k]), int(free_c[k]))
+        field = geodesic_distance_field_m(costmap, start_rc)
+        ok = (field >= 8.0) & (field <= 15.0)
+        if not ok.any():
+            continue
+        rows, cols = np.nonzero(ok)
+        j = int(rng.integers(rows.size))
+        sx, sy = truth.spec.cell_to_world(*start_rc)
+        gx, gy = truth.spec.cell_to_world(int(rows[j]), int(cols[j]))
+        start = Pose2D(float(sx), float(sy), float(rng.uniform(-math.pi, math.pi)))
+        return world, start, (float(gx), float(gy)), float(field[rows[j], cols[j]])
+    return None
+
+
+def run_trial(seed: int, planner_name: PlannerName = "astar", time_limit_s: float = 150.0) -> Trial | None:
+    """One seeded trial (None when the house has no start/goal pair 8-15 m apart)."""
+    picked = pick_start_goal(seed)
+    if picked is None:
+        return None
+    world, start, goal, geodesic = picked
+    wall0 = time.perf_counter()
+    with Simulation(SimConfig(renderer="tiny")) as sim:
+        spawned = spawn_world(world, sim.client_id, catalog=load_catalog("primitive"))
+        robot = TurtleBot2(sim, np.random.default_rng(seed), start,
+                           TurtleBot2Config(kinect=KinectConfig(width_px=320, height_px=240)),
+                           frozenset(spawned.floor_body_ids))  # fmt: skip
+        x0, y0, x1, y1 = world.bounds
+        maps = FinderMaps(GridSpec.from_bounds(x0 - 1, y0 - 1, x1 + 1, y1 + 1, 0.05), HashingEmbedder(), ())
+        nav = PlannedNavigator.build(make_planner(planner_name, np.random.default_rng(seed)),
+                                     turtlebot2_navigation(), on_clear=maps.occupancy.clear_disc)  # fmt: skip
+        nav.set_goal(goal)
+        bumps = BumperLayer()  # as the agent: a contact marks an obstacle the Kinect did not see
+        path = [robot.ground_truth_pose()]
+        success, in_contact = False, False
+        for tick in itertools.count():
+            if tick * robot.control_period_s >= time_limit_s:
+                break
+            odom = robot.odometry()
+            if odom.bumper_pressed and not in_contact:
+                bumps.record(odom.pose, odom.linear_mps, robot.now_s())
+            in_contact = odom.bumper_pressed
+            fresh_frame = tick % TICKS_PER_MAP_UPDATE == 0
+            if fresh_frame:
+                maps.update(robot.capture(), [], np.zeros(0, dtype=np.float32), footprint=odom.pose)
+            if fresh_frame or in_contact:
+                grid = bumps.overlay(maps.occupancy_grid(), robot.now_s())
+            step = nav.step(odom, grid, robot.now_s())
+            robot.command_velocity(step.command)
+            robot.tick()
+            path.append(robot.ground_truth_pose())
+            if math.hypot(path[-1].x_m - goal[0], path[-1].y_m - goal[1]) <= GOAL_RADIUS_M:
+                success = True
+                break
+            if step.phase is NavState.FAILED:
+                nav.set_goal(goal)  # a typed failure: try again with the map as it is now
+        length = sum(a.distance_to(b) for a, b in itertools.pairwise(path))
+        return Trial(success, robot.contact_ticks, length, geodesic, sim.time_s, time.perf_counter() - wall0)
