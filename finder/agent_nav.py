@@ -103,12 +103,17 @@ class BumperLayer:
         return OccupancyGrid(spec, data)
 
 
+# The planner's clearance for the TurtleBot2 with its Kinect; the evaluation inflates the
+# ground-truth map by the same radius, so a target it calls reachable is one the navigator can reach.
+TURTLEBOT2_INFLATION_M = 0.25
+
+
 def turtlebot2_navigation() -> NavigatorConfig:
     """The TurtleBot2 with its Kinect: the body is a 0.176 m disc but the Kinect's rear corners sweep
     0.207 m when it turns, so the controller keeps 0.21 m and the planner inflates by 0.25 m (the
     TurtleBot navigation stack's robot_radius is 0.20 m for the same reason)."""
     return NavigatorConfig(
-        costmap=CostmapConfig(inflation_radius_m=0.25),
+        costmap=CostmapConfig(inflation_radius_m=TURTLEBOT2_INFLATION_M),
         dwa=DwaConfig(robot_radius_m=0.21),
         # What stops the robot is most often unseen space in the Kinect's 0.8 m blind zone: it
         # looks around (behind it may be unseen too), then faces that space and backs half a metre

@@ -20,7 +20,13 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from finder.agent import AgentConfig
-from finder.agent_nav import PlannedNavigator, PlannerName, make_planner, turtlebot2_navigation
+from finder.agent_nav import (
+    TURTLEBOT2_INFLATION_M,
+    PlannedNavigator,
+    PlannerName,
+    make_planner,
+    turtlebot2_navigation,
+)
 from finder.errors import ConfigError
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps, FinderMapsConfig
@@ -68,7 +74,7 @@ class EpisodeConfig:
     agent: AgentConfig = field(default_factory=AgentConfig)
     maps: FinderMapsConfig = field(default_factory=FinderMapsConfig)
     assets: AssetSource = "primitive"  # "auto": real Sweet Home 3D furniture where installed (other world sizes)
-    robot_radius_m: float = 0.22  # ground-truth inflation for start sampling and l
+    robot_radius_m: float = TURTLEBOT2_INFLATION_M  # ground-truth inflation for reachability, starts and l
     start_clearance_m: float = 0.35
     compute_optimal: bool = True
     preset: Literal["lab"] | None = None  # a hand-made world instead of the generated house of world_seed

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from finder.agent_nav import TURTLEBOT2_INFLATION_M
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.planning.geodesic import geodesic_distance_field_m
 from twin.trials.dataset import WorldRef
@@ -62,7 +63,7 @@ class CostmapGeodesic:
 
 @dataclass(frozen=True)
 class HouseEpisodeConfig:
-    robot_radius_m: float = 0.22  # inflation of the ground-truth map (TurtleBot2 body 0.176 m + margin)
+    robot_radius_m: float = TURTLEBOT2_INFLATION_M  # inflation of the ground-truth map, as the navigator's
     resolution_m: float = 0.05
     episodes: EpisodeGeneratorConfig = field(default_factory=EpisodeGeneratorConfig)
 
