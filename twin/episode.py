@@ -27,7 +27,7 @@ from finder.agent_nav import (
     make_planner,
     turtlebot2_navigation,
 )
-from finder.errors import ConfigError
+from finder.errors import ConfigError, FinderError
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps, FinderMapsConfig
 from finder.methods import AgentLike, build_agent, method_spec
@@ -35,7 +35,7 @@ from finder.perception.scene_scorer import CaptionSceneScorer
 from finder.types import Detection, OdometryReading, Pose2D, RgbdFrame
 from finder.vocabulary import HM3D_TARGETS
 from twin.episode_metrics import footprint_distance_m
-from twin.episode_scene import build_scene, spawn_scene
+from twin.episode_scene import EpisodeScene, build_scene, spawn_scene
 from twin.kinect import KinectCapture, KinectConfig
 from twin.odometry import OdometryNoiseConfig
 from twin.oracle import OracleRoute, oracle_route
@@ -198,8 +198,7 @@ def run_episode_traced(
     waypoints = None
     if method_spec(config.method).needs_oracle_waypoints:
         # Approach points well inside the success region: the navigator stops within its tolerance.
-        inner_m = config.success_distance_m - ORACLE_APPROACH_MARGIN_M
-        waypoints = oracle_route(world, scene.costmap, (scene.start.x_m, scene.start.y_m), targets, inner_m).waypoints
+        waypoints = _oracle_waypoints(scene, config.success_distance_m)
 
     with Simulation(SimConfig(renderer=config.renderer)) as sim:
         spawned = spawn_scene(sim, scene, config)
@@ -236,6 +235,17 @@ def run_episode_traced(
                 recorder.record_metrics(result, robot.now_s())
     trace = EpisodeTrace(world, scene.start, tuple(robot.true_path), tuple(found_at), agent.maps, agent)
     return result, trace
+
+
+def _oracle_waypoints(scene: EpisodeScene, success_distance_m: float) -> tuple[tuple[str, tuple[float, float]], ...]:
+    """Approach points well inside the success region (the navigator stops within its tolerance);
+    where an instance is reachable only near the region's rim, the rim itself."""
+    start = (scene.start.x_m, scene.start.y_m)
+    inner_m = success_distance_m - ORACLE_APPROACH_MARGIN_M
+    try:
+        return oracle_route(scene.world, scene.costmap, start, scene.targets, inner_m).waypoints
+    except FinderError:
+        return oracle_route(scene.world, scene.costmap, start, scene.targets, success_distance_m).waypoints
 
 
 def _result(

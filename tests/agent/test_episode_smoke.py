@@ -44,3 +44,14 @@ def test_smoke_episode_is_well_formed_and_deterministic() -> None:
     second = run_episode(CONFIG)
     same = dataclasses.replace(second, wall_time_s=first.wall_time_s)
     assert same == first
+
+
+def test_the_oracle_uses_the_success_rim_when_no_instance_is_reachable_well_inside_it() -> None:
+    """Regression (shuffled house 21): the chair is reachable only within 1.0 m, not within the
+    0.6 m approach region; the oracle's route raised instead of taking the rim."""
+    base = EpisodeConfig()
+    config = EpisodeConfig(world_seed=21, seed=0, method="oracle", max_decision_steps=3,
+                           kinect=KinectConfig(width_px=160, height_px=120),
+                           generator=dataclasses.replace(base.generator, layout="shuffled"))  # fmt: skip
+    result = run_episode(config)
+    assert "chair" in result.targets and result.decision_steps == 3
