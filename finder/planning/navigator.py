@@ -122,7 +122,7 @@ class Navigator:
                 return failed
         assert self._path is not None
         out = self.controller.compute(pose, odom.linear_mps, odom.angular_radps, self._path, costmap)
-        rec = self.recovery.update(odom, out.remaining_m, now_s, self._unseen_ahead_yaw(costmap, pose))
+        rec = self.recovery.update(odom, out.remaining_m, now_s, lambda: self._unseen_ahead_yaw(costmap, pose))
         if rec.mode is RecoveryMode.BACK_UP and rec.command is not None and rec.command.linear_mps < 0.0 \
                 and not self._can_reverse(costmap, odom, rec):
             rec = self.recovery.abort(now_s)

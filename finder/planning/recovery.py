@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from finder.errors import ConfigError
@@ -83,11 +84,15 @@ class RecoveryMachine:
         return self._attempts
 
     def update(
-        self, odom: OdometryReading, remaining_m: float, now_s: float, look_at_yaw: float | None = None
+        self,
+        odom: OdometryReading,
+        remaining_m: float,
+        now_s: float,
+        look_at: Callable[[], float | None] | None = None,
     ) -> RecoveryOutput:
-        """One tick. ``look_at_yaw``: where the trouble lies (e.g. unseen space on the path); a
-        back-up that is not a bumper reaction first turns to face it, so that backing away brings
-        it out of the Kinect's 0.8 m blind zone and into view."""
+        """One tick. ``look_at``: the bearing of the trouble (e.g. unseen space on the path), asked
+        only when a behaviour starts; a back-up that is not a bumper reaction first turns to face
+        it, so that backing away brings it out of the Kinect's 0.8 m blind zone and into view."""
         if self._mode is not RecoveryMode.NONE:
             return self._continue(odom, now_s)
         if math.isinf(self._best_remaining_m):  # fresh baseline (new path): not progress by itself
@@ -104,7 +109,7 @@ class RecoveryMachine:
         sequence = self.config.sequence
         mode = RecoveryMode.BACK_UP if odom.bumper_pressed else sequence[self._attempts % len(sequence)]
         self._attempts += 1
-        self._face_yaw = None if odom.bumper_pressed else look_at_yaw
+        self._face_yaw = None if odom.bumper_pressed or look_at is None else look_at()
         return self._begin(mode, odom, now_s)
 
     def _begin(self, mode: RecoveryMode, odom: OdometryReading, now_s: float) -> RecoveryOutput:

@@ -73,7 +73,7 @@ def test_a_back_up_first_faces_the_trouble_then_backs_away_from_it() -> None:
     yaws_while_reversing: list[float] = []
     while t < 20.0:
         odom = OdometryReading(t, Pose2D(x, y, yaw), 0.0, 0.0, False)
-        out = m.update(odom, 5.0, t, look_at_yaw=math.pi / 2)  # unseen space to the left
+        out = m.update(odom, 5.0, t, look_at=lambda: math.pi / 2)  # unseen space to the left
         if out.mode is RecoveryMode.NONE and yaws_while_reversing:
             break
         if out.command is not None:
