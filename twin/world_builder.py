@@ -148,8 +148,7 @@ class _Spawner:
         return int(body), real
 
 
-def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[list[int], list[int]]:
-    floors = [_spawn_base_floor(sp, world), *(_spawn_floor(sp, room) for room in world.rooms)]
+def _spawn_walls(sp: _Spawner, world: World, cfg: BuilderConfig) -> list[int]:
     walls = []
     for wall in world.walls:
         doors = [d for d in world.doors if d.wall_id == wall.wall_id]
@@ -161,7 +160,7 @@ def _spawn_structure(sp: _Spawner, world: World, cfg: BuilderConfig) -> tuple[li
             mid = (a + b) / 2
             center = (x0 + ux * mid, y0 + uy * mid, (z0 + z1) / 2)
             walls.append(sp.static_box(center, ((b - a) / 2, wall.thickness_m / 2, (z1 - z0) / 2), yaw, rgba))
-    return floors, walls
+    return walls
 
 
 def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
@@ -203,7 +202,10 @@ def spawn_world(world: World, client_id: int, config: BuilderConfig | None = Non
     sp = _Spawner(client_id, cat, cache)
     pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0, physicsClientId=client_id)
     try:
-        floors, walls = _spawn_structure(sp, world, cfg)
+        # Creation order is TinyRenderer's drawing order, and it shades every fragment that passes the
+        # depth test, so occluders go first: walls, then furniture, then the floors they hide, the base
+        # slab (under the room floors) last. About a third less rendering than floors-first.
+        walls = _spawn_walls(sp, world, cfg)
         by_body: dict[int, tuple[str, str]] = {}
         by_instance: dict[str, int] = {}
         n_real = 0
@@ -212,6 +214,8 @@ def spawn_world(world: World, client_id: int, config: BuilderConfig | None = Non
             by_body[body] = (obj.instance_id, obj.category)
             by_instance[obj.instance_id] = body
             n_real += int(real)
+        room_floors = [_spawn_floor(sp, room) for room in world.rooms]
+        floors = [_spawn_base_floor(sp, world), *room_floors]
     finally:
         pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=client_id)
     return SpawnedWorld(world, by_body, by_instance, tuple(floors), tuple(walls), n_real)
