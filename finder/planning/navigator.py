@@ -25,7 +25,7 @@ from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.planning.dwa import DwaConfig, DynamicWindowController, path_progress, point_at
 from finder.planning.lines import first_blocked_segment
 from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode, RecoveryOutput
-from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, as_xy
+from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, PlanSuccess, as_xy
 from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
 
@@ -85,6 +85,8 @@ class Navigator:
         self.on_clear_obstacles = on_clear_obstacles  # settable: the map owner may exist after the navigator
         self._goal: XY | None = None
         self._target: XY | None = None  # the goal the path ends at (projected if needed)
+        self._target_projected = False
+        self._plan_key: tuple[int, int] | None = None  # the map the path was planned on
         self._path: FloatArray | None = None
         self._need_plan = False
         self._plan_failures = 0
@@ -112,7 +114,7 @@ class Navigator:
             return NavStatus(STOP, NavState.IDLE)
         costmap, map_changed = self._costmap_for(grid)
         pose = odom.pose
-        if self._reached(pose):
+        if self._reached(pose) and not self._reproject(costmap, pose):
             return self._finish(NavStatus(STOP, NavState.REACHED, replans=self._replans, path_xy_m=self._path))
         if map_changed and self._path is not None and self._path_blocked(costmap, pose):
             self._need_plan = True
@@ -140,11 +142,7 @@ class Navigator:
         assert self._goal is not None
         if now_s < self._next_plan_s:
             return NavStatus(STOP, NavState.ACTIVE, replans=self._replans)
-        view = self._planning_view(costmap, pose)
-        result = self.planner.plan(view, pose, self._goal)
-        if isinstance(result, PlanFailure) and view is not costmap:
-            # Nothing through seen space: take the path through unknown; the controller turns to look first.
-            result = self.planner.plan(costmap, pose, self._goal)
+        result = self._plan(costmap, pose)
         if isinstance(result, PlanFailure):
             self._plan_failures += 1
             self._next_plan_s = now_s + self.config.plan_retry_s
@@ -157,11 +155,40 @@ class Navigator:
         if self._projected_onto(result.goal_projected, result.goal_xy_m, pose):
             # Driving "to" it would report REACHED at once although the goal itself was never approached.
             return self._finish(NavStatus(STOP, NavState.FAILED, NavFailure.GOAL_AT_START, replans=self._replans))
+        self._adopt(result)
+        return None
+
+    def _plan(self, costmap: Costmap, pose: Pose2D) -> PlanSuccess | PlanFailure:
+        assert self._goal is not None
+        view = self._planning_view(costmap, pose)
+        result = self.planner.plan(view, pose, self._goal)
+        if isinstance(result, PlanFailure) and view is not costmap:
+            # Nothing through seen space: take the path through unknown; the controller turns to look first.
+            result = self.planner.plan(costmap, pose, self._goal)
+        return result
+
+    def _adopt(self, result: PlanSuccess) -> None:
         self._replans += 1
         self._path, self._target = result.path_xy_m, result.goal_xy_m
+        self._target_projected, self._plan_key = result.goal_projected, self._map_key
         self._need_plan, self._plan_failures = False, 0
         self.recovery.rebase()
-        return None
+
+    def _reproject(self, costmap: Costmap, pose: Pose2D) -> bool:
+        """On reaching a stand-in for a goal that was projected off an obstacle on an older map,
+        project the goal again on this one: what blocked it may have been a guess the map has
+        since corrected. True when the new stand-in lies beyond the goal tolerance (drive on)."""
+        if not self._target_projected or self._plan_key == self._map_key:
+            return False
+        result = self._plan(costmap, pose)
+        self._plan_key = self._map_key
+        if isinstance(result, PlanFailure):
+            return False
+        target = result.goal_xy_m
+        if math.hypot(target[0] - pose.x_m, target[1] - pose.y_m) <= self.config.goal_tolerance_m:
+            return False
+        self._adopt(result)
+        return True
 
     def _unseen_ahead_yaw(self, costmap: Costmap, pose: Pose2D) -> float | None:
         """Bearing of the first path point within the robot radius of unseen space (None if none)."""

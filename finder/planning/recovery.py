@@ -1,6 +1,8 @@
 """Stuck detection and recovery behaviours as a small state machine (no simulator needed).
 
-Progress = the remaining path length dropping by ``min_progress_m`` below its best value. No
+Progress = the remaining path length dropping by ``min_progress_m`` below its best value, or the
+robot getting ``progress_travel_m`` away from where progress was last seen (a path replanned at
+every map update may never shorten by much between replans, while the robot drives on). No
 progress for ``stuck_timeout_s``, or a bumper press, starts the next behaviour of ``sequence``
 (by default clear-and-replan -> rotate -> back up); the Navigator replans after each. After
 ``max_recoveries`` behaviours without progress the goal is given up.
@@ -29,6 +31,7 @@ class RecoveryMode(enum.Enum):
 class RecoveryConfig:
     stuck_timeout_s: float = 6.0
     min_progress_m: float = 0.1
+    progress_travel_m: float = 0.3
     rotate_rad: float = 2.0 * math.pi
     rotate_speed_radps: float = 0.8
     back_up_m: float = 0.2
@@ -43,7 +46,7 @@ class RecoveryConfig:
             raise ConfigError("RecoveryConfig.sequence needs at least one behaviour and no NONE")
         if self.max_recoveries < 0:
             raise ConfigError(f"RecoveryConfig.max_recoveries must be >= 0, got {self.max_recoveries}")
-        for name in ("stuck_timeout_s", "rotate_speed_radps", "back_up_speed_mps", "behaviour_timeout_s"):
+        for name in ("stuck_timeout_s", "progress_travel_m", "rotate_speed_radps", "back_up_speed_mps", "behaviour_timeout_s"):
             if not getattr(self, name) > 0.0:
                 raise ConfigError(f"RecoveryConfig.{name} must be positive, got {getattr(self, name)}")
 
@@ -73,6 +76,7 @@ class RecoveryMachine:
         self._last_yaw: float | None = None
         self._start_xy = (0.0, 0.0)
         self._face_yaw: float | None = None
+        self._anchor_xy: tuple[float, float] | None = None  # where progress was last seen
 
     def rebase(self) -> None:
         """The path changed: measure progress against the new remaining length from now on,
@@ -95,12 +99,17 @@ class RecoveryMachine:
         it, so that backing away brings it out of the Kinect's 0.8 m blind zone and into view."""
         if self._mode is not RecoveryMode.NONE:
             return self._continue(odom, now_s)
-        if math.isinf(self._best_remaining_m):  # fresh baseline (new path): not progress by itself
+        here = (odom.pose.x_m, odom.pose.y_m)
+        if self._anchor_xy is None:
+            self._anchor_xy = here
+        travelled = math.dist(here, self._anchor_xy) >= self.config.progress_travel_m
+        if math.isinf(self._best_remaining_m) and not travelled:  # fresh baseline (new path)
             self._best_remaining_m = remaining_m
-        elif remaining_m < self._best_remaining_m - self.config.min_progress_m:
+        elif travelled or remaining_m < self._best_remaining_m - self.config.min_progress_m:
             self._best_remaining_m = remaining_m
             self._last_progress_s = now_s
             self._attempts = 0
+            self._anchor_xy = here
         stuck = now_s - self._last_progress_s > self.config.stuck_timeout_s
         if not (stuck or odom.bumper_pressed):
             return RecoveryOutput(RecoveryMode.NONE, None)
@@ -154,5 +163,6 @@ class RecoveryMachine:
 
     def _end(self, now_s: float) -> None:
         self._mode = RecoveryMode.NONE
+        self._anchor_xy = None  # a back-up's own travel is not progress
         self._last_progress_s = now_s
         self._best_remaining_m = math.inf

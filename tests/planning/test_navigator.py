@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -45,12 +46,15 @@ def _integrate(pose: Pose2D, cmd: VelocityCommand) -> Pose2D:
     return Pose2D(x, y, math.remainder(yaw, 2 * math.pi))
 
 
-def _run(nav: Navigator, grid: OccupancyGrid, pose: Pose2D, ticks: int) -> tuple[NavState, list[Pose2D], float]:
+def _run(
+    nav: Navigator, grid: OccupancyGrid | Callable[[float], OccupancyGrid], pose: Pose2D, ticks: int
+) -> tuple[NavState, list[Pose2D], float]:
+    """Closed loop on a fixed map, or on ``grid(t)`` for a map that changes."""
     v = w = 0.0
     poses = [pose]
     for k in range(ticks):
         t = k * DT
-        status = nav.step(OdometryReading(t, pose, v, w, False), grid, t)
+        status = nav.step(OdometryReading(t, pose, v, w, False), grid(t) if callable(grid) else grid, t)
         if status.state in (NavState.REACHED, NavState.FAILED):
             return status.state, poses, t
         v, w = status.command.linear_mps, status.command.angular_radps
@@ -166,6 +170,24 @@ def test_a_projected_goal_away_from_the_robot_is_still_driven_to() -> None:
     nav.set_goal((0.07, 3.0))
     state, poses, _ = _run(nav, _two_rooms(), Pose2D(-2.0, 3.0, 0.0), ticks=200)
     assert state is NavState.REACHED and poses[-1].x_m > -0.6
+
+
+def test_a_goal_projected_off_a_guess_the_map_later_drops_is_reached_itself() -> None:
+    # A blob around the goal (a blind-zone guess, say) puts the first stand-in ~0.55 m short of it.
+    # The map drops the blob while the robot drives; on reaching the stand-in the goal is projected
+    # again, and this time it is free. With the blob kept, the stand-in is the end.
+    goal = (-2.5, 3.0)
+    blob = _two_rooms()
+    r, c = (int(v) for v in SPEC.world_to_cell(*goal))
+    blob.data[r - 6 : r + 7, c - 6 : c + 7] = OCCUPIED
+    clear = _two_rooms()
+    for grid, expect_m in ((lambda t: blob if t < 2.0 else clear, 0.25), (lambda t: blob, None)):
+        nav = Navigator(AStarPlanner())
+        nav.set_goal(goal)
+        state, poses, _ = _run(nav, grid, Pose2D(-4.2, 3.0, 0.0), ticks=300)
+        miss = math.hypot(poses[-1].x_m - goal[0], poses[-1].y_m - goal[1])
+        assert state is NavState.REACHED
+        assert miss <= expect_m if expect_m is not None else miss > 0.4
 
 
 def _path_through(grid: OccupancyGrid) -> np.ndarray:

@@ -19,6 +19,27 @@ def test_progress_keeps_the_controller_in_charge() -> None:
         assert out.mode is RecoveryMode.NONE and out.command is None
 
 
+def test_driving_on_while_the_path_is_replanned_at_every_map_update_is_progress() -> None:
+    # Each replan rebases the remaining length (here longer every time: the map grows obstacles),
+    # so it never shortens by 0.1 m; the robot covering 0.3 m/s is still progress.
+    m = RecoveryMachine(RecoveryConfig(stuck_timeout_s=2.0))
+    for k in range(100):  # 10 s
+        if k % 3 == 0:
+            m.rebase()
+        out = m.update(_odom(0.1 * k, x=0.03 * k), 5.0 + 0.01 * k, 0.1 * k)
+        assert out.mode is RecoveryMode.NONE and out.command is None
+
+
+def test_replans_without_moving_are_not_progress() -> None:
+    m = RecoveryMachine(RecoveryConfig(stuck_timeout_s=2.0))
+    modes = set()
+    for k in range(30):
+        if k % 3 == 0:
+            m.rebase()
+        modes.add(m.update(_odom(0.1 * k, x=0.005 * (k % 2)), 5.0 - 0.05 * (k % 3), 0.1 * k).mode)
+    assert RecoveryMode.CLEAR in modes
+
+
 def test_no_progress_runs_clear_then_rotate_then_back_up_then_gives_up() -> None:
     cfg = RecoveryConfig(stuck_timeout_s=2.0, max_recoveries=3, rotate_rad=1.0, back_up_m=0.2)
     m = RecoveryMachine(cfg)
