@@ -65,7 +65,11 @@ def astar_cells(
     goal_rc: tuple[int, int],
     deadline_s: float,
 ) -> list[tuple[int, int]] | float | None:
-    """Cell path start..goal, None if no path exists, or the elapsed-time float on timeout."""
+    """Cell path start..goal, None if no path exists, or the elapsed-time float on timeout.
+
+    Ties in f go to the node nearer the goal (smaller h): in open or unknown space, where many
+    nodes share an f, the search then runs down one of the equally short paths instead of
+    widening over all of them."""
     _h, w = blocked.shape
     wp = w + 2
     free = np.pad(~blocked, 1, constant_values=False).ravel().tolist()
@@ -73,15 +77,14 @@ def astar_cells(
     start = (start_rc[0] + 1) * wp + start_rc[1] + 1
     goal = (goal_rc[0] + 1) * wp + goal_rc[1] + 1
     gr, gc = divmod(goal, wp)
-    straight = ((1, 1.0), (-1, 1.0), (wp, 1.0), (-wp, 1.0))
-    diagonal = ((wp + 1, 1, wp), (wp - 1, -1, wp), (-wp + 1, 1, -wp), (-wp - 1, -1, -wp))
     g: dict[int, float] = {start: 0.0}
     parent: dict[int, int] = {start: -1}
     closed: set[int] = set()
-    heap: list[tuple[float, int]] = [(0.0, start)]
+    heap: list[tuple[float, float, int]] = [(0.0, 0.0, start)]
+    pop, push = heapq.heappop, heapq.heappush
     expansions = 0
     while heap:
-        _, node = heapq.heappop(heap)
+        node = pop(heap)[2]
         if node in closed:
             continue
         if node == goal:
@@ -91,17 +94,29 @@ def astar_cells(
         if expansions % 2048 == 0 and time.perf_counter() > deadline_s:
             return float(expansions)
         base = g[node]
-        moves = [(node + d, c) for d, c in straight if free[node + d]]
-        moves += [(node + d, _SQRT2) for d, a, b in diagonal if free[node + d] and free[node + a] and free[node + b]]
+        up, down, right, left = node - wp, node + wp, node + 1, node - 1
+        f_up, f_down, f_right, f_left = free[up], free[down], free[right], free[left]
+        moves = [(nb, 1.0) for nb, ok in ((up, f_up), (down, f_down), (right, f_right), (left, f_left)) if ok]
+        # a diagonal step only between two free side cells: no corner is cut
+        if f_up and f_right and free[up + 1]:
+            moves.append((up + 1, _SQRT2))
+        if f_up and f_left and free[up - 1]:
+            moves.append((up - 1, _SQRT2))
+        if f_down and f_right and free[down + 1]:
+            moves.append((down + 1, _SQRT2))
+        if f_down and f_left and free[down - 1]:
+            moves.append((down - 1, _SQRT2))
         for nb, step in moves:
+            if nb in closed:
+                continue
             cost = base + step * mult[nb]
             if cost < g.get(nb, math.inf):
                 g[nb] = cost
                 parent[nb] = node
                 r, c = divmod(nb, wp)
                 dr, dc = abs(r - gr), abs(c - gc)
-                heur = (dr + dc) + (_SQRT2 - 2.0) * min(dr, dc)
-                heapq.heappush(heap, (cost + heur, nb))
+                heur = (dr + dc) + (_SQRT2 - 2.0) * (dr if dr < dc else dc)
+                push(heap, (cost + heur, heur, nb))
     return None
 
 
