@@ -115,15 +115,19 @@ def turtlebot2_navigation() -> NavigatorConfig:
     return NavigatorConfig(
         costmap=CostmapConfig(inflation_radius_m=TURTLEBOT2_INFLATION_M),
         dwa=DwaConfig(robot_radius_m=0.21),
-        # What stops the robot is most often unseen space in the Kinect's 0.8 m blind zone: it
-        # looks around (behind it may be unseen too), then faces that space and backs half a metre
-        # away, into space now seen, to bring it into view.
+        # What stops the robot is most often unseen space beside it (the Kinect sees 57 deg, and
+        # nothing below 0.8 m): it turns to look at what holds it, up to three times. Stuck for
+        # other reasons, most often creeping at a door frame it approached askew, it backs half a
+        # metre away (facing unseen space on the path, if any, to bring it into view), then looks
+        # around, then clears.
         recovery=RecoveryConfig(
-            stuck_timeout_s=3.0,
+            stuck_timeout_s=4.0,
             back_up_m=0.5,
             behaviour_timeout_s=15.0,
             max_recoveries=6,
-            sequence=(RecoveryMode.ROTATE, RecoveryMode.BACK_UP, RecoveryMode.CLEAR),
+            rotate_speed_radps=1.0,  # the Kobuki's limit: a full look-around in 6.3 s
+            max_looks=3,
+            sequence=(RecoveryMode.BACK_UP, RecoveryMode.ROTATE, RecoveryMode.CLEAR),
         ),
     )
 

@@ -6,6 +6,10 @@ whose footprint (a disc of ``robot_radius_m``) touches an obstacle or enters spa
 has never seen (``avoid_unseen``), and score the rest by
 distance to the path, distance and heading to a lookahead point on the path, clearance and
 speed. A large heading error to the lookahead point switches to rotating in place.
+
+When only unseen space keeps the robot from driving on (faster rollouts clear of obstacles exist
+but enter the unseen margin), the output names the unseen cell in the way, so that the caller can
+turn the Kinect to it: it never sees its own flanks, nor anything it turned towards at close range.
 """
 
 from __future__ import annotations
@@ -19,12 +23,14 @@ from numpy.typing import NDArray
 from finder.errors import ConfigError
 from finder.geometry import wrap_angle
 from finder.planning.costmap import Costmap
+from finder.planning.endpoints import nearest_in_mask
 from finder.types import Pose2D, VelocityCommand
 
 FloatArray = NDArray[np.float64]
 
 
 REVERSE_WHEN_TOO_CLOSE_MPS = 0.1  # backing-up speed admitted when the robot stands inside its radius
+HELD_BELOW_MPS = 0.05  # a chosen speed below this, with faster rollouts refused for unseen space only: held
 
 
 @dataclass(frozen=True)
@@ -81,6 +87,7 @@ class DwaOutput:
     lookahead_xy_m: tuple[float, float]
     remaining_m: float  # path length from the closest path point to the end
     cross_track_m: float
+    held_by_unseen_xy_m: tuple[float, float] | None = None  # the unseen cell holding the robot back
 
 
 def path_progress(path_xy_m: FloatArray, x_m: float, y_m: float) -> tuple[float, float, float, FloatArray]:
@@ -156,17 +163,45 @@ class DynamicWindowController:
         v_cap = math.sqrt(2.0 * c.max_linear_accel_mps2 * max(end_dist - 0.5 * c.goal_tolerance_m, 0.0))
         x, y, yaw = self.rollout(pose, v, w)
         clearance = costmap.clearance_at_xy(x, y).min(axis=1)
-        ok = self.admissible(costmap, pose, x, y, clearance)
-        if not ok.any():
-            return DwaOutput(
-                self._brake(v_mps, w_radps), False, rotate, (float(target[0]), float(target[1])), remaining, cross
-            )
+        clear_of_obstacles, clear_of_unseen = self._admissible_parts(costmap, pose, x, y, clearance, unseen=True)
+        ok = clear_of_obstacles & clear_of_unseen
         local = point_at(path_xy_m, arc, s_now + np.linspace(0.0, 2.0 * c.lookahead_m, 25))
         cost = self._score(x, y, yaw, v, clearance, local, target, rotate, heading_error, w)
-        cost = np.where(ok, cost, np.inf) + np.where(v > v_cap + 1e-9, 10.0 * (v - v_cap), 0.0)
-        best = int(np.argmin(cost))
-        cmd = VelocityCommand(float(v[best]), float(w[best]))
-        return DwaOutput(cmd, True, rotate, (float(target[0]), float(target[1])), remaining, cross)
+        cost += np.where(v > v_cap + 1e-9, 10.0 * (v - v_cap), 0.0)
+        lookahead = (float(target[0]), float(target[1]))
+        if ok.any():
+            best = int(np.argmin(np.where(ok, cost, np.inf)))
+            cmd = VelocityCommand(float(v[best]), float(w[best]))
+        else:
+            cmd = self._brake(v_mps, w_radps)
+        held = None
+        if not rotate and cmd.linear_mps < HELD_BELOW_MPS:
+            held = self._unseen_in_the_way(costmap, x, y, v > cmd.linear_mps + 1e-6, clear_of_obstacles & ~ok, cost)
+        return DwaOutput(cmd, bool(ok.any()), rotate, lookahead, remaining, cross, held)
+
+    def _unseen_in_the_way(
+        self,
+        costmap: Costmap,
+        x: FloatArray,
+        y: FloatArray,
+        faster: NDArray[np.bool_],
+        refused_for_unseen: NDArray[np.bool_],
+        cost: FloatArray,
+    ) -> tuple[float, float] | None:
+        """The unseen cell nearest to where the best faster rollout, clear of obstacles but refused
+        for unseen space, first enters the unseen margin (None if there is no such rollout)."""
+        candidates = faster & refused_for_unseen
+        if not candidates.any():
+            return None
+        k = int(np.argmin(np.where(candidates, cost, np.inf)))
+        unseen = costmap.unknown_clearance_at_xy(x[k], y[k])
+        t = int(np.argmax(unseen <= self.config.robot_radius_m))
+        mask = costmap.unknown_clearance_m <= 0.0
+        cell = nearest_in_mask(costmap, mask, (float(x[k, t]), float(y[k, t])), self.config.robot_radius_m + 0.05)
+        if cell is None:
+            return None
+        cx, cy = costmap.spec.cell_to_world(*cell)
+        return float(cx), float(cy)
 
     def _score(
         self,
@@ -216,6 +251,13 @@ class DynamicWindowController:
         body) into the obstacle, so the robot backs or steers away instead of freezing. Closer than
         that to unseen space, rollouts may only not get closer (turning in place to look is fine).
         ``unseen=False`` checks obstacles only."""
+        clear_of_obstacles, clear_of_unseen = self._admissible_parts(costmap, pose, x, y, clearance, unseen)
+        return clear_of_obstacles & clear_of_unseen
+
+    def _admissible_parts(
+        self, costmap: Costmap, pose: Pose2D, x: FloatArray, y: FloatArray, clearance: FloatArray | None, unseen: bool
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """(clear of obstacles, clear of unseen space) per rollout, as ``admissible`` defines them."""
         c = self.config
         if clearance is None:
             clearance = costmap.clearance_at_xy(x, y).min(axis=1)
@@ -226,10 +268,10 @@ class DynamicWindowController:
             end = costmap.clearance_at_xy(x[:, -1], y[:, -1])
             ok = (clearance > here - 1e-3) & (end > here + 0.01)
         if not (c.avoid_unseen and unseen):
-            return ok
-        unseen = costmap.unknown_clearance_at_xy(x, y).min(axis=1)
+            return ok, np.ones_like(ok)
+        to_unseen = costmap.unknown_clearance_at_xy(x, y).min(axis=1)
         unseen_here = float(costmap.unknown_clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0])
-        return ok & (unseen > min(c.robot_radius_m, unseen_here - 1e-3))
+        return ok, to_unseen > min(c.robot_radius_m, unseen_here - 1e-3)
 
     @staticmethod
     def _clearance_here(costmap: Costmap, pose: Pose2D) -> float:

@@ -34,7 +34,7 @@ class EndpointFailure:
     message: str
 
 
-def _nearest_in_mask(costmap: Costmap, mask: np.ndarray, xy: XY, radius_m: float) -> tuple[int, int] | None:
+def nearest_in_mask(costmap: Costmap, mask: np.ndarray, xy: XY, radius_m: float) -> tuple[int, int] | None:
     """The cell of ``mask`` whose centre is nearest to ``xy`` within ``radius_m`` (None if none)."""
     spec = costmap.spec
     r0, c0 = (int(v) for v in spec.world_to_cell(xy[0], xy[1]))
@@ -64,7 +64,7 @@ def resolve_endpoints(
     sr, sc = (int(v) for v in spec.world_to_cell(start[0], start[1]))
     start_projected = False
     if not free[sr, sc]:
-        cell = _nearest_in_mask(costmap, free, start, start_escape_m)
+        cell = nearest_in_mask(costmap, free, start, start_escape_m)
         if cell is None:
             return EndpointFailure(
                 PlanFailureReason.START_BLOCKED,
@@ -81,7 +81,7 @@ def resolve_endpoints(
                 PlanFailureReason.GOAL_UNREACHABLE, f"goal {goal} is free but not connected to the start"
             )
         return Endpoints((sr, sc), (gr, gc), start_projected, False)
-    cell = _nearest_in_mask(costmap, component, goal, goal_projection_m)
+    cell = nearest_in_mask(costmap, component, goal, goal_projection_m)
     if cell is None:
         where = "blocked" if goal_inside else "outside the map"
         return EndpointFailure(

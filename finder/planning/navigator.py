@@ -124,7 +124,11 @@ class Navigator:
                 return failed
         assert self._path is not None
         out = self.controller.compute(pose, odom.linear_mps, odom.angular_radps, self._path, costmap)
-        rec = self.recovery.update(odom, out.remaining_m, now_s, lambda: self._unseen_ahead_yaw(costmap, pose))
+        held = out.held_by_unseen_xy_m
+        held_bearing = None if held is None else math.atan2(held[1] - pose.y_m, held[0] - pose.x_m)
+        rec = self.recovery.update(
+            odom, out.remaining_m, now_s, lambda: self._unseen_ahead_yaw(costmap, pose), held_bearing
+        )
         if rec.mode is RecoveryMode.BACK_UP and rec.command is not None and rec.command.linear_mps < 0.0 \
                 and not self._can_reverse(costmap, odom, rec):
             rec = self.recovery.abort(now_s)

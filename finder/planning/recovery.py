@@ -6,6 +6,10 @@ every map update may never shorten by much between replans, while the robot driv
 progress for ``stuck_timeout_s``, or a bumper press, starts the next behaviour of ``sequence``
 (by default clear-and-replan -> rotate -> back up); the Navigator replans after each. After
 ``max_recoveries`` behaviours without progress the goal is given up.
+
+Before that, a controller held back by unseen space for ``look_after_s`` (or still held when the
+stall timer runs out) turns to look at it (``LOOK``, up to ``max_looks`` times between progress):
+a turn of a second or two where a stall timer and a full rotation would take ten.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ class RecoveryMode(enum.Enum):
     CLEAR = "clear"  # one tick: ask the mapper to forget obstacles near the robot, then replan
     ROTATE = "rotate"
     BACK_UP = "back_up"
+    LOOK = "look"  # turn to face unseen space that holds the controller back
 
 
 @dataclass(frozen=True)
@@ -39,14 +44,21 @@ class RecoveryConfig:
     behaviour_timeout_s: float = 10.0
     max_recoveries: int = 4
     clear_radius_m: float = 1.0
+    look_after_s: float = 1.0
+    max_looks: int = 2
     sequence: tuple[RecoveryMode, ...] = (RecoveryMode.CLEAR, RecoveryMode.ROTATE, RecoveryMode.BACK_UP)
 
     def __post_init__(self) -> None:
         if not self.sequence or RecoveryMode.NONE in self.sequence:
             raise ConfigError("RecoveryConfig.sequence needs at least one behaviour and no NONE")
+        if self.max_looks < 0 or self.look_after_s < 0.0:
+            raise ConfigError(f"RecoveryConfig.max_looks and look_after_s must be >= 0, got {self.max_looks}, "
+                              f"{self.look_after_s}")  # fmt: skip
         if self.max_recoveries < 0:
             raise ConfigError(f"RecoveryConfig.max_recoveries must be >= 0, got {self.max_recoveries}")
-        for name in ("stuck_timeout_s", "progress_travel_m", "rotate_speed_radps", "back_up_speed_mps", "behaviour_timeout_s"):
+        positive = ("stuck_timeout_s", "progress_travel_m", "rotate_speed_radps", "back_up_speed_mps",
+                    "behaviour_timeout_s")  # fmt: skip
+        for name in positive:
             if not getattr(self, name) > 0.0:
                 raise ConfigError(f"RecoveryConfig.{name} must be positive, got {getattr(self, name)}")
 
@@ -77,6 +89,8 @@ class RecoveryMachine:
         self._start_xy = (0.0, 0.0)
         self._face_yaw: float | None = None
         self._anchor_xy: tuple[float, float] | None = None  # where progress was last seen
+        self._held_since_s: float | None = None
+        self._looks = 0
 
     def rebase(self) -> None:
         """The path changed: measure progress against the new remaining length from now on,
@@ -93,10 +107,12 @@ class RecoveryMachine:
         remaining_m: float,
         now_s: float,
         look_at: Callable[[], float | None] | None = None,
+        held_bearing_rad: float | None = None,
     ) -> RecoveryOutput:
         """One tick. ``look_at``: the bearing of the trouble (e.g. unseen space on the path), asked
         only when a behaviour starts; a back-up that is not a bumper reaction first turns to face
-        it, so that backing away brings it out of the Kinect's 0.8 m blind zone and into view."""
+        it, so that backing away brings it out of the Kinect's 0.8 m blind zone and into view.
+        ``held_bearing_rad``: the bearing of unseen space holding the controller back this tick."""
         if self._mode is not RecoveryMode.NONE:
             return self._continue(odom, now_s)
         here = (odom.pose.x_m, odom.pose.y_m)
@@ -109,8 +125,19 @@ class RecoveryMachine:
             self._best_remaining_m = remaining_m
             self._last_progress_s = now_s
             self._attempts = 0
+            self._looks = 0
             self._anchor_xy = here
         stuck = now_s - self._last_progress_s > self.config.stuck_timeout_s
+        if held_bearing_rad is None or odom.bumper_pressed:
+            self._held_since_s = None
+        elif self._held_since_s is None:
+            self._held_since_s = now_s
+        held_long = self._held_since_s is not None and now_s - self._held_since_s >= self.config.look_after_s
+        if held_bearing_rad is not None and (held_long or stuck) and self._looks < self.config.max_looks:
+            self._looks += 1
+            self._held_since_s = None
+            self._face_yaw = held_bearing_rad
+            return self._begin(RecoveryMode.LOOK, odom, now_s)
         if not (stuck or odom.bumper_pressed):
             return RecoveryOutput(RecoveryMode.NONE, None)
         if self._attempts >= self.config.max_recoveries:
@@ -144,6 +171,8 @@ class RecoveryMachine:
             done = False
             cmd = VelocityCommand(0.0, math.copysign(c.rotate_speed_radps, turn))
             self._start_xy = (odom.pose.x_m, odom.pose.y_m)  # the back-up is measured from where the turn ends
+        elif self._mode is RecoveryMode.LOOK:
+            done, cmd = True, VelocityCommand(0.0, 0.0)
         else:
             self._face_yaw = None
             moved = math.hypot(odom.pose.x_m - self._start_xy[0], odom.pose.y_m - self._start_xy[1])
@@ -152,7 +181,8 @@ class RecoveryMachine:
         if done or now_s - self._mode_start_s > c.behaviour_timeout_s:
             mode = self._mode
             self._end(now_s)
-            return RecoveryOutput(mode, VelocityCommand(0.0, 0.0), request_replan=True)
+            # after a look the map has changed, and the path is replanned if that blocked it
+            return RecoveryOutput(mode, VelocityCommand(0.0, 0.0), request_replan=mode is not RecoveryMode.LOOK)
         return RecoveryOutput(self._mode, cmd)
 
     def abort(self, now_s: float) -> RecoveryOutput:

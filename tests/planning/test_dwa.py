@@ -160,3 +160,27 @@ def test_a_robot_standing_in_unseen_space_may_still_turn_in_place_to_look() -> N
     out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, behind, costmap)
     assert out.admissible and out.rotating_in_place
     assert abs(out.command.angular_radps) > 0.1 and out.command.linear_mps == pytest.approx(0.0, abs=0.06)
+
+
+def test_held_back_by_unseen_space_only_names_the_unseen_cell_in_the_way() -> None:
+    # Seen floor all round except a patch of unseen cells at the left flank, its corner (0.1, 0.15)
+    # 0.18 m from the centre, inside the 0.19 m radius: any forward motion gets closer to it.
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(0.11, 0.16))
+    data[r0 : r0 + 3, c0 : c0 + 3] = -1  # cells with centres x 0.125..0.225, y 0.175..0.275
+    costmap = build_costmap(OccupancyGrid(SPEC, data), CostmapConfig(inflation_radius_m=0.0))
+    pose = Pose2D(0.0, 0.0, 0.0)
+    out = DynamicWindowController().compute(pose, 0.0, 0.0, STRAIGHT, costmap)
+    assert out.command.linear_mps < 0.05  # it may not drive past the patch within its radius
+    assert out.held_by_unseen_xy_m is not None
+    x, y = out.held_by_unseen_xy_m
+    assert 0.12 < x < 0.23 and 0.17 < y < 0.28  # a cell of the patch
+    # Seen everywhere: nothing holds it. Unknown free: the patch does not either.
+    assert DynamicWindowController().compute(pose, 0.0, 0.0, STRAIGHT, _costmap()).held_by_unseen_xy_m is None
+    reckless = DynamicWindowController(DwaConfig(avoid_unseen=False)).compute(pose, 0.0, 0.0, STRAIGHT, costmap)
+    assert reckless.held_by_unseen_xy_m is None and reckless.command.linear_mps > 0.04
+
+
+def test_held_back_by_an_obstacle_is_not_held_by_unseen_space() -> None:
+    out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, STRAIGHT, _costmap(wall_x_m=0.25))
+    assert out.command.linear_mps < 0.05 and out.held_by_unseen_xy_m is None

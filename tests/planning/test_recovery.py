@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode
 from finder.types import OdometryReading, Pose2D
 
@@ -107,3 +109,30 @@ def test_a_back_up_first_faces_the_trouble_then_backs_away_from_it() -> None:
     assert yaws_while_reversing and min(yaws_while_reversing) > math.pi / 2 - 0.15  # faced it first
     assert y < -0.28  # then backed 0.3 m away from it, straight
     assert abs(x) < 0.05
+
+
+def test_held_back_by_unseen_space_it_turns_to_look_soon_and_twice_at_most_between_progress() -> None:
+    m = RecoveryMachine(RecoveryConfig(stuck_timeout_s=3.0, look_after_s=1.0, max_looks=2))
+    t, yaw = 0.0, 0.0
+    looks: list[list[float]] = []  # [start time, yaw when it ended]
+    modes: set[RecoveryMode] = set()
+    while t < 6.0:
+        out = m.update(_odom(t, yaw=yaw), 5.0, t, held_bearing_rad=1.0)  # unseen space 1 rad to the left
+        if out.mode is RecoveryMode.LOOK:
+            if not looks or len(looks[-1]) == 2:
+                looks.append([t])
+            if out.command is not None and out.command.angular_radps == 0.0:  # the look's last tick
+                looks[-1].append(yaw)
+        modes.add(out.mode)
+        if out.command is not None:
+            yaw += out.command.angular_radps * 0.1
+        t += 0.1
+    # held 1 s -> a 1 rad turn at 0.8 rad/s -> held 1 s again -> a look facing it already -> no more
+    assert modes == {RecoveryMode.NONE, RecoveryMode.LOOK} and len(looks) == 2
+    assert looks[0][0] == pytest.approx(1.0, abs=0.11) and abs(looks[0][1] - 1.0) < 0.15
+    assert m.attempts == 0  # looks are not among the bounded recoveries
+    while t < 8.0:  # still no progress: the stall timer (3 s after the last look) starts the sequence
+        out = m.update(_odom(t, yaw=yaw), 5.0, t, held_bearing_rad=1.0)
+        modes.add(out.mode)
+        t += 0.1
+    assert RecoveryMode.CLEAR in modes and m.attempts == 1
