@@ -58,6 +58,7 @@ class SpawnedWorld:
 
 
 _Visual = list[int]  # visual shape ids, each with its offset in the object frame
+_Collision = list[int]  # collision shape ids, one per visual part
 
 
 def static_parts_body(
@@ -65,19 +66,28 @@ def static_parts_body(
     visuals: Sequence[int],
     position: tuple[float, float, float],
     yaw_rad: float = 0.0,
-    collision: int = -1,
+    collision: int | Sequence[int] = -1,
 ) -> int:
     """A static multi-body drawn by several visual shapes (PyBullet draws a mesh in one colour): the
-    first on the base, one fixed link per other part; ``collision`` (a shape id or -1) on the base."""
+    first on the base, one fixed link per other part. ``collision``: a shape id (or -1) for the
+    base, or one per part, in the order of ``visuals``.
+
+    Maximal coordinates: the parts become plain static rigid bodies, which a physics step leaves
+    alone; in reduced coordinates every step ran forward kinematics over each piece of furniture's
+    links (about half of a step's cost with the robot in a furnished house). The price: camera
+    segmentation reports the body, not the part (link -1)."""
     n = len(visuals) - 1
+    collisions = [collision] + [-1] * n if isinstance(collision, int) else list(collision)
+    if len(collisions) != n + 1:
+        raise ValueError(f"{len(collisions)} collision shapes for {n + 1} parts")
     return int(pb.createMultiBody(
-        baseMass=0.0, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visuals[0], basePosition=position,
+        baseMass=0.0, baseCollisionShapeIndex=collisions[0], baseVisualShapeIndex=visuals[0], basePosition=position,
         baseOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw_rad)), linkMasses=[0.0] * n,
-        linkCollisionShapeIndices=[-1] * n, linkVisualShapeIndices=list(visuals[1:]),
+        linkCollisionShapeIndices=collisions[1:], linkVisualShapeIndices=list(visuals[1:]),
         linkPositions=[(0.0, 0.0, 0.0)] * n, linkOrientations=[(0.0, 0.0, 0.0, 1.0)] * n,
         linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n, linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n,
         linkParentIndices=[0] * n, linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n,
-        physicsClientId=client_id,
+        useMaximalCoordinates=True, physicsClientId=client_id,
     ))  # fmt: skip
 
 
@@ -86,7 +96,7 @@ class _Spawner:
         self.cid = client_id
         self.catalog = catalog
         self.cache = cache
-        self._visuals: dict[tuple[str, tuple[float, float, float]], tuple[_Visual, bool]] = {}
+        self._visuals: dict[tuple[str, tuple[float, float, float]], tuple[_Visual, _Collision | None]] = {}
 
     def _box_visual(self, half: tuple[float, float, float], rgba: Rgba,
                     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
@@ -97,26 +107,36 @@ class _Spawner:
                    rgba: Rgba) -> int:
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=self.cid)
         quat = pb.getQuaternionFromEuler((0.0, 0.0, yaw))
-        return int(pb.createMultiBody(0.0, col, self._box_visual(half, rgba), center, quat, physicsClientId=self.cid))
+        return int(pb.createMultiBody(0.0, col, self._box_visual(half, rgba), center, quat, useMaximalCoordinates=True,
+                                      physicsClientId=self.cid))  # fmt: skip
 
-    def _primitive_visual(self, category: str, size: tuple[float, float, float]) -> _Visual:
-        out: _Visual = []
+    def _primitive_parts(self, category: str, size: tuple[float, float, float]) -> tuple[_Visual, _Collision]:
+        """Visual and collision shapes of the same primitives: the robot bumps into what the Kinect
+        sees (a plant's bounding box stuck out as invisible corners beyond its pot and foliage)."""
+        visuals: _Visual = []
+        collisions: _Collision = []
         w, d, h = size
         for part in primitive_parts(category):
             (fx, fy, fz), (sx, sy, sz) = part.center_frac, part.extent_frac
+            at = {"physicsClientId": self.cid}
             pos = ((fx - 0.5) * w, (fy - 0.5) * d, fz * h)
             if part.shape == "box":
-                vis = self._box_visual((sx * w / 2, sy * d / 2, sz * h / 2), part.rgba, pos)
+                half = (sx * w / 2, sy * d / 2, sz * h / 2)
+                vis = self._box_visual(half, part.rgba, pos)
+                col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, collisionFramePosition=pos, **at)
             elif part.shape == "cylinder":
-                vis = int(pb.createVisualShape(pb.GEOM_CYLINDER, radius=min(sx * w, sy * d) / 2, length=sz * h,
-                                               rgbaColor=part.rgba, visualFramePosition=pos,
-                                               physicsClientId=self.cid))
+                r, length = min(sx * w, sy * d) / 2, sz * h
+                vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=r, length=length, rgbaColor=part.rgba,
+                                           visualFramePosition=pos, **at)  # fmt: skip
+                col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=r, height=length, collisionFramePosition=pos,
+                                              **at)  # fmt: skip
             else:
-                vis = int(pb.createVisualShape(pb.GEOM_SPHERE, radius=min(sx * w, sy * d, sz * h) / 2,
-                                               rgbaColor=part.rgba, visualFramePosition=pos,
-                                               physicsClientId=self.cid))
-            out.append(vis)
-        return out
+                r = min(sx * w, sy * d, sz * h) / 2
+                vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=r, rgbaColor=part.rgba, visualFramePosition=pos, **at)
+                col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=r, collisionFramePosition=pos, **at)
+            visuals.append(int(vis))
+            collisions.append(int(col))
+        return visuals, collisions
 
     def _real_visual(self, spec: AssetSpec, size: tuple[float, float, float]) -> _Visual | None:
         if self.cache is None:
@@ -130,23 +150,27 @@ class _Spawner:
                                          rgbaColor=p.rgba, physicsClientId=self.cid))
                 for p in asset.parts]
 
-    def visual(self, obj: PlacedObject) -> tuple[_Visual, bool]:
+    def shapes(self, obj: PlacedObject) -> tuple[_Visual, _Collision | None]:
+        """Visual shapes per part and, for primitives, matching collision shapes (None for a real
+        asset: it collides as its bounding box). Created once per asset and size."""
         key = (obj.asset_id, obj.size_m)
         if key not in self._visuals:
             spec = self.catalog.by_id(obj.asset_id)
             real = self._real_visual(spec, obj.size_m) if spec and spec.source == "sh3d" else None
-            self._visuals[key] = (real, True) if real else (self._primitive_visual(obj.category, obj.size_m), False)
+            self._visuals[key] = (real, None) if real else self._primitive_parts(obj.category, obj.size_m)
         return self._visuals[key]
 
     def spawn_object(self, obj: PlacedObject) -> tuple[int, bool]:
-        visual, real = self.visual(obj)
-        w, d, h = obj.size_m
-        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=(w / 2, d / 2, h / 2),
-                                      collisionFramePosition=(0.0, 0.0, h / 2), physicsClientId=self.cid)
+        """The object's body, and whether it is a real asset."""
+        visual, collision = self.shapes(obj)
+        real = collision is None
+        if collision is None:
+            w, d, h = obj.size_m
+            collision = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=(w / 2, d / 2, h / 2),
+                                                collisionFramePosition=(0.0, 0.0, h / 2), physicsClientId=self.cid)
         # the first part is the base's visual (a base without one shows its box)
-        body = static_parts_body(self.cid, visual, (obj.pose.x_m, obj.pose.y_m, obj.pose.z_m), obj.pose.yaw_rad, col)
-        return int(body), real
-
+        position = (obj.pose.x_m, obj.pose.y_m, obj.pose.z_m)
+        return static_parts_body(self.cid, visual, position, obj.pose.yaw_rad, collision), real
 
 def _spawn_walls(sp: _Spawner, world: World, cfg: BuilderConfig) -> list[int]:
     walls = []
@@ -173,7 +197,7 @@ def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
     vis = sp._box_visual(half, BASE_FLOOR_RGBA, (0.0, 0.0, -0.002))
     return int(pb.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
                                   basePosition=((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS_M / 2),
-                                  physicsClientId=sp.cid))  # fmt: skip
+                                  useMaximalCoordinates=True, physicsClientId=sp.cid))  # fmt: skip
 
 
 def _spawn_floor(sp: _Spawner, room: Room) -> int:

@@ -46,12 +46,37 @@ def test_spawn_maps_bodies_to_instances_and_places_them(tmp_path: Path) -> None:
         assert set(spawned.objects_by_body.values()) == {(o.instance_id, o.category) for o in world.objects}
         obj = next(o for o in world.objects if abs(math.remainder(o.pose.yaw_rad, math.pi / 2)) < 1e-6
                    and o.support_id is None)
-        lo, hi = pb.getAABB(spawned.body_by_instance[obj.instance_id], -1, physicsClientId=sim.client_id)
+        body = spawned.body_by_instance[obj.instance_id]
+        boxes = [pb.getAABB(body, link, physicsClientId=sim.client_id)
+                 for link in range(-1, pb.getNumJoints(body, physicsClientId=sim.client_id))]  # fmt: skip
+        lo, hi = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
         w, d, h = obj.size_m
         if abs(math.sin(obj.pose.yaw_rad)) > 0.5:
             w, d = d, w
         assert np.allclose(lo, [obj.pose.x_m - w / 2, obj.pose.y_m - d / 2, 0.0], atol=0.03)
         assert np.allclose(hi, [obj.pose.x_m + w / 2, obj.pose.y_m + d / 2, h], atol=0.03)
+
+
+def test_a_primitive_collides_as_drawn_not_as_its_bounding_box(tmp_path: Path) -> None:
+    # A plant: a pot (a cylinder 60% as wide as the box, 30% as tall) under a ball of foliage that
+    # starts 0.24 of the height up. A ray 0.1 m up meets the pot; one by the box's corner meets nothing.
+    world = generate_world(2)
+    plant = next(o for o in world.objects if o.category == "plant")
+    with Simulation(SimConfig(renderer="tiny")) as sim:
+        spawned = spawn_world(replace(world, objects=(plant,)), sim.client_id, _primitive_config(tmp_path))
+        body = spawned.body_by_instance[plant.instance_id]
+        x, y, z = plant.pose.x_m, plant.pose.y_m, 0.1
+        c, s = math.cos(plant.pose.yaw_rad), math.sin(plant.pose.yaw_rad)
+        out = ((c - s) / math.sqrt(2.0), (s + c) / math.sqrt(2.0))  # along the box's diagonal, outwards
+        corner_m = plant.size_m[0] / 2 * math.sqrt(2.0) - 0.03  # just inside the box's corner
+
+        def hit(reach_m: float) -> bool:  # a 0.3 m ray inwards along the diagonal, ending reach_m from the axis
+            end = (x + out[0] * reach_m, y + out[1] * reach_m, z)
+            start = (end[0] + out[0] * 0.3, end[1] + out[1] * 0.3, z)
+            return pb.rayTest(start, end, physicsClientId=sim.client_id)[0][0] == body
+
+        assert hit(0.0)  # the pot
+        assert not hit(corner_m)  # the bounding box's corner
 
 
 def _living_room_only(world: World) -> World:
