@@ -347,7 +347,7 @@ class FinderAgent:
             if odom.bumper_pressed and self._backup_ticks == 0:
                 self._backup_ticks = self.config.backup_ticks
                 if not self._in_contact:  # a new contact, not the same one lasting through the back-off
-                    self.bumper_layer.record(odom.pose, odom.linear_mps, self.robot.now_s())
+                    self.bumper_layer.record(odom.pose, odom.bumper_bearing_rad, self.robot.now_s())
                     self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
                     self._bumped()
             self._in_contact = odom.bumper_pressed

@@ -53,7 +53,7 @@ class GoalNavigator(Protocol):
 
 @dataclass(frozen=True)
 class BumperLayerConfig:
-    contact_ahead_m: float = 0.22  # the contact point: this far from the centre along the motion (body 0.176 m)
+    contact_ahead_m: float = 0.22  # the contact point: this far from the centre, at the bumper's bearing (body 0.176 m)
     mark_radius_m: float = 0.08
     max_marks: int = 200  # oldest marks are forgotten first
     memory_s: float = 30.0  # a mark expires (a guessed contact point must not close a doorway for good)
@@ -76,10 +76,11 @@ class BumperLayer:
     def marks(self) -> tuple[XY, ...]:
         return tuple(xy for xy, _ in self._marks)
 
-    def record(self, pose: Pose2D, linear_mps: float, now_s: float = 0.0) -> XY:
-        """A contact while moving with ``linear_mps`` (its sign tells front from back); returns the mark."""
-        ahead = self.config.contact_ahead_m * (-1.0 if linear_mps < 0.0 else 1.0)
-        mark = (pose.x_m + ahead * math.cos(pose.yaw_rad), pose.y_m + ahead * math.sin(pose.yaw_rad))
+    def record(self, pose: Pose2D, bearing_rad: float = 0.0, now_s: float = 0.0) -> XY:
+        """A bumper press at ``bearing_rad`` in the robot frame (the bumper is at the front, whichever
+        way the robot was moving); returns the mark."""
+        ahead, heading = self.config.contact_ahead_m, pose.yaw_rad + bearing_rad
+        mark = (pose.x_m + ahead * math.cos(heading), pose.y_m + ahead * math.sin(heading))
         self._marks = [*self._marks, (mark, now_s)][-self.config.max_marks :]
         return mark
 

@@ -125,13 +125,16 @@ STOP = VelocityCommand(0.0, 0.0)
 
 @dataclass(frozen=True)
 class OdometryReading:
-    """Wheel odometry and bumper state at one instant, in the odom frame."""
+    """Wheel odometry and bumper state at one instant, in the odom frame. ``bumper_bearing_rad``:
+    where the pressed bumper is, in the robot frame (the Kobuki's three, left, centre and right,
+    are read as +60, 0 and -60 degrees; 0 when not pressed or unknown)."""
 
     stamp_s: float
     pose: Pose2D
     linear_mps: float
     angular_radps: float
     bumper_pressed: bool
+    bumper_bearing_rad: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -97,7 +97,7 @@ def run_trial(seed: int, planner_name: PlannerName = "astar", time_limit_s: floa
                 break
             odom = robot.odometry()
             if odom.bumper_pressed and not in_contact:
-                bumps.record(odom.pose, odom.linear_mps, robot.now_s())
+                bumps.record(odom.pose, odom.bumper_bearing_rad, robot.now_s())
             in_contact = odom.bumper_pressed
             fresh_frame = tick % TICKS_PER_MAP_UPDATE == 0
             if fresh_frame:

@@ -6,13 +6,14 @@ available to the evaluator through ``ground_truth_pose`` and is never part of th
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as pb
 
 from finder.errors import ConfigError
-from finder.geometry import FloatArray, invert_transform, make_transform
+from finder.geometry import FloatArray, invert_transform, make_transform, wrap_angle
 from finder.robot import DriveLimits
 from finder.types import CameraIntrinsics, OdometryReading, Pose2D, RgbdFrame, VelocityCommand
 from robots import turtlebot2_urdf
@@ -23,6 +24,8 @@ from twin.sim import Simulation
 WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
 CASTER_LINKS = ("caster_front_link", "caster_back_link")
 OPTICAL_LINK = "camera_rgb_optical_frame"
+BUMPER_CENTRE_HALF_RAD = math.radians(30.0)  # the centre segment spans +-30 degrees, each side one 60 more
+BUMPER_SIDE_RAD = math.radians(60.0)
 # Spawned this far above the floor and settled: starting in exact zero-distance contact with every
 # wheel and caster can leave Bullet's multibody jammed (seen for some start poses).
 SPAWN_HEIGHT_M = 0.002
@@ -100,7 +103,7 @@ class TurtleBot2:
         self.ground_body_ids = ground_body_ids
         self._T_footprint_optical = self._mount_transform()
         self._target = self._applied = VelocityCommand(0.0, 0.0)
-        self._bumper = False
+        self._bumper, self._bumper_bearing = False, 0.0
         self.contact_ticks = 0
         self.kinect = Kinect(sim, self.config.kinect, np.random.default_rng(rng.integers(2**63)))
         self._odometry_rng = np.random.default_rng(rng.integers(2**63))
@@ -167,6 +170,7 @@ class TurtleBot2:
             linear_mps=self._odometry.linear_mps,
             angular_radps=self._odometry.angular_radps,
             bumper_pressed=self._bumper,
+            bumper_bearing_rad=self._bumper_bearing,
         )
 
     def capture(self) -> RgbdFrame:
@@ -184,8 +188,8 @@ class TurtleBot2:
                 self._drive_wheels(applied)
             self.sim.step_physics()
             self._integrate_odometry(dt)
-        touching, front = self._contacts()
-        self._bumper = front
+        touching, bumper = self._contacts()
+        self._bumper, self._bumper_bearing = bumper is not None, bumper or 0.0
         self.contact_ticks += int(touching)
 
     # -- twin-only accessors (evaluator, tests) ----------------------------------------------
@@ -220,7 +224,7 @@ class TurtleBot2:
         self._drive_wheels(self._applied)
         self._wheel_angles = self._read_wheel_angles()
         self._odometry = WheelOdometry(self.config.wheels, self.config.odometry_noise, self._odometry_rng, pose)
-        self._bumper = False
+        self._bumper, self._bumper_bearing = False, 0.0
         self.contact_ticks = 0
 
     # -- internals -----------------------------------------------------------------------------
@@ -245,19 +249,26 @@ class TurtleBot2:
         self._odometry.update(left - self._wheel_angles[0], right - self._wheel_angles[1], dt_s)
         self._wheel_angles = (left, right)
 
-    def _contacts(self) -> tuple[bool, bool]:
-        """(touching anything but the floor, touching it on the front half: the Kobuki's bumper
-        covers the front 180 degrees, so a contact behind, e.g. the Kinect backing into a wall, is
-        counted but not felt)."""
+    def _contacts(self) -> tuple[bool, float | None]:
+        """(touching anything but the floor, the bearing of the bumper segment pressed or None).
+
+        The Kobuki's bumper covers the front 180 degrees in three segments (right, centre, left,
+        reported as -60, 0 and +60 degrees); a contact behind, e.g. the Kinect backing into a wall,
+        is counted but not felt. With several, the contact nearest straight ahead decides."""
         contacts = [
             c for c in pb.getContactPoints(bodyA=self.body_id, physicsClientId=self._client)
             if c[2] not in self.ground_body_ids and c[2] != self.body_id
         ]  # fmt: skip
         if not contacts:
-            return False, False
+            return False, None
         T = self._true_T_world_footprint()
-        forward, origin = T[:3, 0], T[:3, 3]
-        return True, any(float(np.dot(np.asarray(c[5]) - origin, forward)) > 0.0 for c in contacts)
+        yaw = math.atan2(T[1, 0], T[0, 0])
+        bearings = [wrap_angle(math.atan2(c[5][1] - T[1, 3], c[5][0] - T[0, 3]) - yaw) for c in contacts]
+        front = [b for b in bearings if abs(b) < math.pi / 2]
+        if not front:
+            return True, None
+        nearest = min(front, key=abs)
+        return True, 0.0 if abs(nearest) <= BUMPER_CENTRE_HALF_RAD else math.copysign(BUMPER_SIDE_RAD, nearest)
 
     def _true_T_world_footprint(self) -> FloatArray:
         position, orientation = pb.getBasePositionAndOrientation(self.body_id, physicsClientId=self._client)

@@ -110,7 +110,7 @@ class OracleAgent:
         found: list[str] = []
         if odom.bumper_pressed and self._backup_ticks == 0:
             self._backup_ticks = self.agent_config.backup_ticks
-            self.bumper_layer.record(odom.pose, odom.linear_mps, self.robot.now_s())  # planned on next decision
+            self.bumper_layer.record(odom.pose, odom.bumper_bearing_rad, self.robot.now_s())  # planned on next decision
         if self._backup_ticks > 0:
             self._backup_ticks -= 1
             self.robot.command_velocity(VelocityCommand(-self.agent_config.backup_mps, 0.0))

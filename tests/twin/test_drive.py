@@ -75,9 +75,22 @@ def test_control_period_must_be_whole_physics_steps() -> None:
 def test_bumper_reports_wall_contact(sim: Simulation) -> None:
     robot = make_robot(sim, start=Pose2D(0.0, 0.0, 0.0), room_m=2.0)  # wall 1 m ahead
     run(robot, VelocityCommand(0.3, 0.0), 5.0)
-    assert robot.odometry().bumper_pressed
+    assert robot.odometry().bumper_pressed and robot.odometry().bumper_bearing_rad == 0.0  # the centre bumper
     assert robot.contact_ticks > 0
     assert robot.ground_truth_pose().x_m < 1.0 - 0.17
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_wall_met_at_an_angle_presses_the_bumper_on_that_side(sim: Simulation, side: float) -> None:
+    # Heading 45 degrees off the wall at y = +-1 (left or right of the robot), well short of a corner.
+    robot = make_robot(sim, start=Pose2D(-0.5, 0.0, side * math.radians(45.0)), room_m=2.0)
+    robot.command_velocity(VelocityCommand(0.2, 0.0))
+    for _ in range(100):  # until the first press (pushing on, the robot turns to face the wall)
+        robot.tick()
+        if robot.odometry().bumper_pressed:
+            break
+    odom = robot.odometry()
+    assert odom.bumper_pressed and odom.bumper_bearing_rad == pytest.approx(side * math.radians(60.0))
 
 
 def test_a_contact_behind_is_counted_but_not_felt_by_the_front_bumper(sim: Simulation) -> None:
