@@ -109,16 +109,18 @@ class OccupancyMap:
 
     def integrate(self, vis: Visibility) -> None:
         """Apply one frame's misses (seen cells) and hits (hits win where both). Blind-zone cells
-        never observed before become likely obstacles (one hit)."""
+        never observed before become likely obstacles (one hit); those held occupied get no miss."""
         cfg = self.config
         lo = self.log_odds.reshape(-1)
         seen = self.observed.reshape(-1)
         blind = vis.blind_flat_index[~seen[vis.blind_flat_index]]
         lo[blind] = cfg.log_odds_hit
         seen[blind] = True
-        lo[vis.flat_index] += cfg.log_odds_miss
+        held = vis.blind_flat_index[lo[vis.blind_flat_index] > 0.0]
+        misses = vis.flat_index[~np.isin(vis.flat_index, held)] if held.size else vis.flat_index
+        lo[misses] += cfg.log_odds_miss
         lo[vis.hit_flat_index] += cfg.log_odds_hit - (
-            np.isin(vis.hit_flat_index, vis.flat_index) * cfg.log_odds_miss
+            np.isin(vis.hit_flat_index, misses) * cfg.log_odds_miss
         )
         touched = np.concatenate([vis.flat_index, vis.hit_flat_index, blind])
         lo[touched] = np.clip(lo[touched], cfg.log_odds_min, cfg.log_odds_max)

@@ -13,9 +13,10 @@ The cone confidence of a seen cell is cos^2(theta / (FOV/2) * pi/2), theta its b
 optical axis (paper Sec. IV-C, after VLFM): 1 on the axis, 0 at the FOV edge.
 
 A bin holding ``blind_min_pixels`` pixels with no return whose rays meet the floor inside the
-valid range has something nearer than the minimum range: its never-seen cells up to that range
-are reported as ``blind_flat_index`` (the occupancy map takes them as likely obstacles until it
-sees them from farther away).
+valid range has something nearer than the minimum range: its cells up to that range are reported
+as ``blind_flat_index``. The occupancy map takes the never-observed ones as likely obstacles until
+it sees them from farther away, and does not clear those it holds occupied: lower rays reaching
+the floor beyond may pass under what it saw, such as a coffee table's top.
 """
 
 from __future__ import annotations
@@ -79,7 +80,7 @@ class Visibility:
     flat_index: IntArray  # (n,) row * width + col
     cone: NDArray[np.float32]  # (n,) in [0, 1]
     hit_flat_index: IntArray  # cells holding enough obstacle points this frame (seen, cone 0)
-    blind_flat_index: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    blind_flat_index: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # seen or not
 
 
 def cone_weight(bearing_rad: FloatArray, hfov_rad: float) -> FloatArray:
@@ -143,7 +144,7 @@ def compute_visibility(
     flat = (rr + window.row0) * spec.width_cells + (cc + window.col0)
     cone = cone_weight(bearing[rr, cc], proj.hfov_rad).astype(np.float32)
     cone[np.isin(flat, hit_flat_index)] = 0.0
-    blind = _blind_cells(spec, window, proj, config, in_fov & ~seen, bins, r)
+    blind = _blind_cells(spec, window, proj, config, in_fov, bins, r)
     return Visibility(window, flat.astype(np.int64), cone, hit_flat_index, blind)
 
 
@@ -152,15 +153,15 @@ def _blind_cells(
     window: Window,
     proj: ProjectedDepth,
     config: VisibilityConfig,
-    unseen_in_fov: NDArray[np.bool_],
+    in_fov: NDArray[np.bool_],
     bins: IntArray,
     r: FloatArray,
 ) -> IntArray:
-    """Cells of the window not seen this frame, inside the minimum range of a bin with blind pixels."""
+    """Cells of the window inside the minimum range of a bin with blind pixels."""
     n = config.n_bearing_bins
     if config.blind_min_pixels < 1 or proj.blind_bearings_rad.size == 0:
         return np.zeros(0, dtype=np.int64)
     counts = np.bincount(_bin_of(proj.blind_bearings_rad, proj.hfov_rad, n), minlength=n)
-    near = unseen_in_fov & (counts[bins] >= config.blind_min_pixels) & (r <= proj.min_range_m)
+    near = in_fov & (counts[bins] >= config.blind_min_pixels) & (r <= proj.min_range_m)
     rr, cc = np.nonzero(near)
     return ((rr + window.row0) * spec.width_cells + (cc + window.col0)).astype(np.int64)

@@ -132,3 +132,31 @@ def test_a_wall_inside_the_minimum_range_leaves_blind_evidence_up_to_that_range(
     # The same wall 2 m away is seen: no blind evidence, the floor before it is free.
     far = DepthProjector(2).project(_kinect_frame([wall_x(2.025, -3.0, 3.0)]))
     assert far.blind_bearings_rad.size == 0
+
+
+def test_an_overhang_seen_from_afar_is_not_cleared_by_rays_passing_under_it_up_close() -> None:
+    # A coffee table's top, 0.30-0.42 m up, its near edge at x = 0.5. From 2 m away the Kinect
+    # (0.39 m up) sees the edge: occupied. From 0.475 m away the top is inside the 0.8 m minimum
+    # range (no return: blind pixels), while rays to the floor 1.0-2.06 m away pass under it and
+    # prove the band empty at their own heights. The edge stays occupied.
+    top = Box(0.5, 1.1, -0.5, 0.5, 0.30, 0.42, "table")
+    occ = OccupancyMap(SPEC)
+
+    def look_from(x_m: float) -> Visibility:
+        T = camera_pose(x_m, 0.025, 0.0, height_m=0.39)
+        depth, _ = render([top], T, min_range_m=0.8)
+        proj = DepthProjector(2).project(RgbdFrame(0.0, np.zeros((240, 320, 3), np.uint8), depth, KINECT_320, T,
+                                                   0.8, 4.0))  # fmt: skip
+        return compute_visibility(SPEC, proj, *occ.obstacle_hits(proj), VisibilityConfig())
+
+    row, col = (int(v) for v in SPEC.world_to_cell(0.525, 0.025))
+    edge = row * SPEC.width_cells + col
+    far = look_from(-1.475)
+    assert edge in set(far.hit_flat_index.tolist())
+    occ.integrate(far)
+    assert occ.occupied()[row, col]
+    for _ in range(10):  # four seconds of frames up close
+        near = look_from(0.025)
+        assert edge in set(near.flat_index.tolist())  # the rays under the top do reach past it
+        occ.integrate(near)
+    assert occ.occupied()[row, col]
