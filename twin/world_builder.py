@@ -1,10 +1,10 @@
 """Spawn a ``World`` into a PyBullet client: floors, walls with door openings, static objects.
 
-Each object is one static multi-body: a bounding-box collision shape on the base and one
-link per coloured part (PyBullet draws a mesh in a single colour). Visual shapes are created
-once per asset and shared by its instances. Real Sweet Home 3D assets come from the asset
-cache; any object whose asset is a primitive, unknown or unavailable gets the primitive of
-its category scaled to the object's size.
+Each object is one static multi-body with one link per coloured part (PyBullet draws a mesh in a
+single colour). A primitive part collides as its own box, cylinder or sphere; a real asset as its
+bounding box. Shapes are created once per asset and size and shared by its instances. Real Sweet
+Home 3D assets come from the asset cache; any object whose asset is a primitive, unknown or
+unavailable gets the primitive of its category scaled to the object's size.
 """
 
 from __future__ import annotations
@@ -96,7 +96,7 @@ class _Spawner:
         self.cid = client_id
         self.catalog = catalog
         self.cache = cache
-        self._visuals: dict[tuple[str, tuple[float, float, float]], tuple[_Visual, _Collision | None]] = {}
+        self._shapes: dict[tuple[str, tuple[float, float, float]], tuple[_Visual, _Collision | None]] = {}
 
     def _box_visual(self, half: tuple[float, float, float], rgba: Rgba,
                     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> int:
@@ -154,11 +154,11 @@ class _Spawner:
         """Visual shapes per part and, for primitives, matching collision shapes (None for a real
         asset: it collides as its bounding box). Created once per asset and size."""
         key = (obj.asset_id, obj.size_m)
-        if key not in self._visuals:
+        if key not in self._shapes:
             spec = self.catalog.by_id(obj.asset_id)
             real = self._real_visual(spec, obj.size_m) if spec and spec.source == "sh3d" else None
-            self._visuals[key] = (real, None) if real else self._primitive_parts(obj.category, obj.size_m)
-        return self._visuals[key]
+            self._shapes[key] = (real, None) if real else self._primitive_parts(obj.category, obj.size_m)
+        return self._shapes[key]
 
     def spawn_object(self, obj: PlacedObject) -> tuple[int, bool]:
         """The object's body, and whether it is a real asset."""
@@ -168,7 +168,6 @@ class _Spawner:
             w, d, h = obj.size_m
             collision = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=(w / 2, d / 2, h / 2),
                                                 collisionFramePosition=(0.0, 0.0, h / 2), physicsClientId=self.cid)
-        # the first part is the base's visual (a base without one shows its box)
         position = (obj.pose.x_m, obj.pose.y_m, obj.pose.z_m)
         return static_parts_body(self.cid, visual, position, obj.pose.yaw_rad, collision), real
 

@@ -20,11 +20,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from finder.geometry import wrap_angle
 from finder.mapping.grid import OccupancyGrid
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.planning.dwa import DwaConfig, DynamicWindowController, path_progress, point_at
 from finder.planning.lines import first_blocked_segment
-from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode, RecoveryOutput
+from finder.planning.recovery import FACING_RAD, RecoveryConfig, RecoveryMachine, RecoveryMode, RecoveryOutput
 from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, PlanSuccess, as_xy
 from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
@@ -86,6 +87,7 @@ class Navigator:
         self._goal: XY | None = None
         self._target: XY | None = None  # the goal the path ends at (projected if needed)
         self._target_projected = False
+        self._faced_goal = False  # at a projected stand-in: turned to look at the goal itself
         self._plan_key: tuple[int, int] | None = None  # the map the path was planned on
         self._path: FloatArray | None = None
         self._need_plan = False
@@ -115,6 +117,9 @@ class Navigator:
         costmap, map_changed = self._costmap_for(grid)
         pose = odom.pose
         if self._reached(pose) and not self._reproject(costmap, pose):
+            turn = self._face_goal(costmap, pose)
+            if turn is not None:
+                return NavStatus(turn, NavState.ACTIVE, replans=self._replans, path_xy_m=self._path)
             return self._finish(NavStatus(STOP, NavState.REACHED, replans=self._replans, path_xy_m=self._path))
         if map_changed and self._path is not None and self._path_blocked(costmap, pose):
             self._need_plan = True
@@ -175,8 +180,23 @@ class Navigator:
         self._replans += 1
         self._path, self._target = result.path_xy_m, result.goal_xy_m
         self._target_projected, self._plan_key = result.goal_projected, self._map_key
+        self._faced_goal = False
         self._need_plan, self._plan_failures = False, 0
         self.recovery.rebase()
+
+    def _face_goal(self, costmap: Costmap, pose: Pose2D) -> VelocityCommand | None:
+        """At a projected stand-in, turn in place to face the goal before settling for the stand-in,
+        so that the camera sees what blocks it (the next tick then projects the goal again); None
+        when done, not projected, or too close to an obstacle to turn safely."""
+        assert self._goal is not None
+        if not self._target_projected or self._faced_goal:
+            return None
+        error = wrap_angle(math.atan2(self._goal[1] - pose.y_m, self._goal[0] - pose.x_m) - pose.yaw_rad)
+        clear = costmap.clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0] >= self.config.dwa.robot_radius_m
+        if abs(error) > FACING_RAD and clear:
+            return VelocityCommand(0.0, math.copysign(self.config.recovery.rotate_speed_radps, error))
+        self._faced_goal, self._plan_key = True, None  # look again at the map now in view
+        return STOP if clear else None
 
     def _reproject(self, costmap: Costmap, pose: Pose2D) -> bool:
         """On reaching a stand-in for a goal that was projected off an obstacle on an older map,

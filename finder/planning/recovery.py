@@ -23,6 +23,8 @@ from finder.errors import ConfigError
 from finder.geometry import wrap_angle
 from finder.types import OdometryReading, VelocityCommand
 
+FACING_RAD = 0.15  # a turn to face something ends within this of it
+
 
 class RecoveryMode(enum.Enum):
     NONE = "none"
@@ -167,7 +169,7 @@ class RecoveryMachine:
             self._last_yaw = odom.pose.yaw_rad
             done = self._turned_rad >= c.rotate_rad
             cmd = VelocityCommand(0.0, c.rotate_speed_radps)
-        elif self._face_yaw is not None and abs(turn := wrap_angle(self._face_yaw - odom.pose.yaw_rad)) > 0.15:
+        elif self._face_yaw is not None and abs(turn := wrap_angle(self._face_yaw - odom.pose.yaw_rad)) > FACING_RAD:
             done = False
             cmd = VelocityCommand(0.0, math.copysign(c.rotate_speed_radps, turn))
             self._start_xy = (odom.pose.x_m, odom.pose.y_m)  # the back-up is measured from where the turn ends

@@ -190,6 +190,23 @@ def test_a_goal_projected_off_a_guess_the_map_later_drops_is_reached_itself() ->
         assert miss <= expect_m if expect_m is not None else miss > 0.4
 
 
+def test_at_a_projected_stand_in_the_robot_turns_to_face_the_goal_before_settling() -> None:
+    # The goal lies near the top edge of a blob; its stand-in is ~0.45 m north of it, reached
+    # heading east. The camera looks at the goal (south) before the navigator reports REACHED.
+    goal = (-2.5, 3.1)
+    grid = _two_rooms()
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(-3.5, 2.6))
+    r1, c1 = (int(v) for v in SPEC.world_to_cell(-2.2, 3.3))
+    grid.data[r0:r1, c0:c1] = OCCUPIED
+    nav = Navigator(AStarPlanner())
+    nav.set_goal(goal)
+    state, poses, _ = _run(nav, grid, Pose2D(-4.2, 3.8, 0.0), ticks=400)
+    end = poses[-1]
+    assert state is NavState.REACHED and end.y_m > 3.4
+    bearing = math.atan2(goal[1] - end.y_m, goal[0] - end.x_m)
+    assert abs(math.remainder(bearing - end.yaw_rad, 2 * math.pi)) < 0.2
+
+
 def _path_through(grid: OccupancyGrid) -> np.ndarray:
     nav = Navigator(AStarPlanner())
     nav.set_goal((3.0, 0.0))
