@@ -1,6 +1,6 @@
 """Grid A*: 8-connected, octile heuristic, optional clearance penalty, then corner-safe shortcutting.
 
-The search runs on a flattened, blocked-padded copy of the costmap with ``heapq``; diagonal
+The search (compiled with numba) runs on a flattened, blocked-padded copy of the costmap; diagonal
 moves are allowed only when both side cells are free, so every cell-to-cell step is itself
 supercover-free. Step cost = step length (cells) x (1 + penalty of the entered cell), penalty
 = ``clearance_weight`` x max(0, 1 - (clearance - inflation) / ``clearance_band_m``).
@@ -13,6 +13,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from finder.errors import ConfigError
@@ -37,7 +38,6 @@ _SQRT2 = math.sqrt(2.0)
 @dataclass(frozen=True)
 class AStarConfig:
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
-    timeout_s: float = 2.0
     clearance_weight: float = 0.0  # 0 = pure shortest path
     clearance_band_m: float = 0.3
     shortcut: bool = True
@@ -45,9 +45,8 @@ class AStarConfig:
     goal_projection_m: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("timeout_s", "clearance_band_m"):
-            if not getattr(self, name) > 0.0:
-                raise ConfigError(f"AStarConfig.{name} must be positive, got {getattr(self, name)}")
+        if not self.clearance_band_m > 0.0:
+            raise ConfigError(f"AStarConfig.clearance_band_m must be positive, got {self.clearance_band_m}")
         for name in ("clearance_weight", "start_escape_m", "goal_projection_m"):
             if not getattr(self, name) >= 0.0:
                 raise ConfigError(f"AStarConfig.{name} must be >= 0, got {getattr(self, name)}")
@@ -58,73 +57,68 @@ def _penalty(costmap: Costmap, config: AStarConfig) -> np.ndarray:
     return config.clearance_weight * np.clip(1.0 - excess / config.clearance_band_m, 0.0, 1.0)
 
 
-def astar_cells(
-    blocked: np.ndarray,
-    penalty: np.ndarray,
-    start_rc: tuple[int, int],
-    goal_rc: tuple[int, int],
-    deadline_s: float,
-) -> list[tuple[int, int]] | float | None:
-    """Cell path start..goal, None if no path exists, or the elapsed-time float on timeout.
+_MOVES = (0, 1, 2, 3, 4, 5, 6, 7)  # up, down, right, left, then the diagonals up-right, up-left, down-right, down-left
+_DIAGONAL_SIDES = ((0, 2), (0, 3), (1, 2), (1, 3))  # the straight moves beside each diagonal
 
-    Ties in f go to the node nearer the goal (smaller h): in open or unknown space, where many
-    nodes share an f, the search then runs down one of the equally short paths instead of
-    widening over all of them."""
-    _h, w = blocked.shape
-    wp = w + 2
-    free = np.pad(~blocked, 1, constant_values=False).ravel().tolist()
-    mult = (1.0 + np.pad(penalty, 1, constant_values=0.0)).ravel().tolist()
-    start = (start_rc[0] + 1) * wp + start_rc[1] + 1
-    goal = (goal_rc[0] + 1) * wp + goal_rc[1] + 1
-    gr, gc = divmod(goal, wp)
-    g: dict[int, float] = {start: 0.0}
-    parent: dict[int, int] = {start: -1}
-    closed: set[int] = set()
-    heap: list[tuple[float, float, int]] = [(0.0, 0.0, start)]
-    pop, push = heapq.heappop, heapq.heappush
-    expansions = 0
-    while heap:
-        node = pop(heap)[2]
-        if node in closed:
+
+@numba.njit(cache=True)
+def _search(free: np.ndarray, mult: np.ndarray, start: int, goal: int, wp: int) -> tuple[np.ndarray, bool]:
+    """A* over the flat padded grid (row stride ``wp``): (parent of every cell, goal reached).
+
+    Compiled: the same search in plain Python took ~80 ms per query on a 20 x 20 m house at 5 cm,
+    and was the largest cost of a decision step after rendering. Ties in f go to the node nearer
+    the goal (smaller h): in open or unknown space, where many nodes share an f, the search then
+    runs down one of the equally short paths instead of widening over all of them."""
+    g = np.full(free.size, np.inf)
+    parent = np.full(free.size, -1, np.int64)
+    closed = np.zeros(free.size, np.bool_)
+    offsets = np.array([-wp, wp, 1, -1, 1 - wp, -1 - wp, 1 + wp, wp - 1])
+    gr, gc = goal // wp, goal % wp
+    g[start] = 0.0
+    heap = [(0.0, 0.0, start)]
+    while len(heap) > 0:
+        node = heapq.heappop(heap)[2]
+        if closed[node]:
             continue
         if node == goal:
-            return _unwind(parent, goal, wp)
-        closed.add(node)
-        expansions += 1
-        if expansions % 2048 == 0 and time.perf_counter() > deadline_s:
-            return float(expansions)
-        base = g[node]
-        up, down, right, left = node - wp, node + wp, node + 1, node - 1
-        f_up, f_down, f_right, f_left = free[up], free[down], free[right], free[left]
-        moves = [(nb, 1.0) for nb, ok in ((up, f_up), (down, f_down), (right, f_right), (left, f_left)) if ok]
-        # a diagonal step only between two free side cells: no corner is cut
-        if f_up and f_right and free[up + 1]:
-            moves.append((up + 1, _SQRT2))
-        if f_up and f_left and free[up - 1]:
-            moves.append((up - 1, _SQRT2))
-        if f_down and f_right and free[down + 1]:
-            moves.append((down + 1, _SQRT2))
-        if f_down and f_left and free[down - 1]:
-            moves.append((down - 1, _SQRT2))
-        for nb, step in moves:
-            if nb in closed:
+            return parent, True
+        closed[node] = True
+        straight = (free[node - wp], free[node + wp], free[node + 1], free[node - 1])
+        for move in _MOVES:
+            nb = node + offsets[move]
+            if not free[nb] or closed[nb]:
                 continue
-            cost = base + step * mult[nb]
-            if cost < g.get(nb, math.inf):
+            if move >= 4:  # a diagonal step only between two free side cells: no corner is cut
+                a, b = _DIAGONAL_SIDES[move - 4]
+                if not (straight[a] and straight[b]):
+                    continue
+            cost = g[node] + (1.0 if move < 4 else _SQRT2) * mult[nb]
+            if cost < g[nb]:
                 g[nb] = cost
                 parent[nb] = node
-                r, c = divmod(nb, wp)
-                dr, dc = abs(r - gr), abs(c - gc)
-                heur = (dr + dc) + (_SQRT2 - 2.0) * (dr if dr < dc else dc)
-                push(heap, (cost + heur, heur, nb))
-    return None
+                dr, dc = abs(nb // wp - gr), abs(nb % wp - gc)
+                h = dr + dc + (_SQRT2 - 2.0) * min(dr, dc)
+                heapq.heappush(heap, (cost + h, h, nb))
+    return parent, False
 
 
-def _unwind(parent: dict[int, int], goal: int, wp: int) -> list[tuple[int, int]]:
+def astar_cells(
+    blocked: np.ndarray, penalty: np.ndarray, start_rc: tuple[int, int], goal_rc: tuple[int, int]
+) -> list[tuple[int, int]] | None:
+    """Cell path start..goal, or None if no path exists."""
+    _h, w = blocked.shape
+    wp = w + 2
+    free = np.pad(~blocked, 1, constant_values=False).ravel()
+    mult = 1.0 + np.pad(penalty, 1, constant_values=0.0).ravel()
+    start = (start_rc[0] + 1) * wp + start_rc[1] + 1
+    goal = (goal_rc[0] + 1) * wp + goal_rc[1] + 1
+    parent, found = _search(free, mult, start, goal, wp)
+    if not found:
+        return None
     cells = []
     node = goal
     while node != -1:
-        r, c = divmod(node, wp)
+        r, c = divmod(int(node), wp)
         cells.append((r - 1, c - 1))
         node = parent[node]
     return cells[::-1]
@@ -147,19 +141,10 @@ class AStarPlanner:
         ends = resolve_endpoints(costmap, start_xy, goal_xy, self.config.start_escape_m, self.config.goal_projection_m)
         if isinstance(ends, EndpointFailure):
             return PlanFailure(ends.reason, ends.message, time.perf_counter() - t0, self.name)
-        found = astar_cells(
-            costmap.blocked,
-            _penalty(costmap, self.config),
-            ends.start_rc,
-            ends.goal_rc,
-            t0 + self.config.timeout_s,
-        )
+        found = astar_cells(costmap.blocked, _penalty(costmap, self.config), ends.start_rc, ends.goal_rc)
         elapsed = time.perf_counter() - t0
         if found is None:
             return PlanFailure(PlanFailureReason.NO_PATH, "A* exhausted the free space", elapsed, self.name)
-        if isinstance(found, float):
-            msg = f"A* ran out of its {self.config.timeout_s} s budget"
-            return PlanFailure(PlanFailureReason.TIMEOUT, msg, elapsed, self.name)
         rows, cols = np.array(found).T
         x, y = costmap.spec.cell_to_world(rows, cols)
         path = np.stack((x, y), axis=1)

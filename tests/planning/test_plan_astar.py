@@ -67,13 +67,6 @@ def test_unreachable_goal_is_a_typed_failure() -> None:
     assert not result.ok and "not connected" in result.message
 
 
-def test_timeout_is_a_typed_failure() -> None:
-    grid = make_house(np.random.default_rng(3), size_m=20.0)
-    planner = AStarPlanner(AStarConfig(timeout_s=1e-6))
-    result = planner.plan(grid, (-9.0, -9.0), (9.0, 9.0))
-    assert isinstance(result, PlanFailure) and result.reason is PlanFailureReason.TIMEOUT
-
-
 def test_nan_start_raises_an_input_error_naming_it() -> None:
     with pytest.raises(PlanningInputError, match="start"):
         AStarPlanner().plan(_empty(), (math.nan, 0.0), (1.0, 1.0))
