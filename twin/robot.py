@@ -223,6 +223,7 @@ class TurtleBot2:
         self._applied = VelocityCommand(0.0, 0.0)
         self._drive_wheels(self._applied)
         self._wheel_angles = self._read_wheel_angles()
+        self._gyro_yaw = pose.yaw_rad
         self._odometry = WheelOdometry(self.config.wheels, self.config.odometry_noise, self._odometry_rng, pose)
         self._bumper, self._bumper_bearing = False, 0.0
         self.contact_ticks = 0
@@ -246,8 +247,11 @@ class TurtleBot2:
 
     def _integrate_odometry(self, dt_s: float) -> None:
         left, right = self._read_wheel_angles()
-        self._odometry.update(left - self._wheel_angles[0], right - self._wheel_angles[1], dt_s)
-        self._wheel_angles = (left, right)
+        x, y, z, w = pb.getBasePositionAndOrientation(self.body_id, physicsClientId=self._client)[1]
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))  # what the gyro turns with
+        dyaw = wrap_angle(yaw - self._gyro_yaw)
+        self._odometry.update(left - self._wheel_angles[0], right - self._wheel_angles[1], dt_s, dyaw)
+        self._wheel_angles, self._gyro_yaw = (left, right), yaw
 
     def _contacts(self) -> tuple[bool, float | None]:
         """(touching anything but the floor, the bearing of the bumper segment pressed or None).

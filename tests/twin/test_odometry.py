@@ -32,6 +32,28 @@ def test_wheel_increments_integrate_exactly() -> None:
     assert odom.angular_radps == pytest.approx(2 * 0.035 / 0.23 / 0.1)
 
 
+def test_the_heading_comes_from_the_gyro_so_wheel_slip_in_a_turn_does_not_turn_it() -> None:
+    # The wheels spin +-1 rad (a turn of 2 r / b = 0.304 rad by the encoders) while the body, slipping,
+    # turns 0.2 rad: kobuki_node's heading follows the gyro, the wheels-only one the encoders.
+    gyro = WheelOdometry(WheelGeometry(), OdometryNoiseConfig(), np.random.default_rng(0), Pose2D(0.0, 0.0, 0.0))
+    gyro.update(-1.0, 1.0, 0.1, true_dyaw_rad=0.2)
+    assert gyro.pose.yaw_rad == pytest.approx(0.2)
+    wheels = WheelOdometry(WheelGeometry(), OdometryNoiseConfig(heading_from_gyro=False), np.random.default_rng(0),
+                           Pose2D(0.0, 0.0, 0.0))  # fmt: skip
+    wheels.update(-1.0, 1.0, 0.1, true_dyaw_rad=0.2)
+    assert wheels.pose.yaw_rad == pytest.approx(2 * 0.035 / 0.23)
+
+
+def test_a_gyro_bias_turns_the_heading_of_a_robot_standing_still() -> None:
+    noise = OdometryNoiseConfig(gyro_bias_std_radps=0.01)
+    odom = WheelOdometry(WheelGeometry(), noise, np.random.default_rng(1), Pose2D(0.0, 0.0, 0.0))
+    bias = 0.01 * np.random.default_rng(1).standard_normal(4)[3]  # drawn after the wheel radii and separation
+    for _ in range(100):  # 10 s
+        odom.update(0.0, 0.0, 0.1, true_dyaw_rad=0.0)
+    assert odom.pose.yaw_rad == pytest.approx(10.0 * bias)
+    assert (odom.pose.x_m, odom.pose.y_m) == (0.0, 0.0)
+
+
 def drive_square(robot: TurtleBot2, side_m: float = 1.25) -> None:
     run(robot, VelocityCommand(0.0, 0.0), 0.5)
     for _ in range(4):
