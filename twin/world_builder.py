@@ -189,14 +189,23 @@ def _spawn_walls(sp: _Spawner, world: World, cfg: BuilderConfig) -> list[int]:
 def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
     """The one collision floor: a slab under the whole house, top at z = 0. Room floors stop at their
     walls, so colliding with them made each door opening a gap that a wheel dropped into (the robot
-    then rested on its casters with unloaded wheels). Drawn 2 mm low, in grey, under the room floors."""
+    then rested on its casters with unloaded wheels). Only the door openings are drawn (grey, 2 mm
+    low): a slab drawn under the room floors cost the renderer a screenful of hidden pixels."""
     x0, y0, x1, y1 = world.bounds
+    centre = ((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS_M / 2)
     half = ((x1 - x0) / 2 + margin_m, (y1 - y0) / 2 + margin_m, FLOOR_THICKNESS_M / 2)
     col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=sp.cid)
-    vis = sp._box_visual(half, BASE_FLOOR_RGBA, (0.0, 0.0, -0.002))
-    return int(pb.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-                                  basePosition=((x0 + x1) / 2, (y0 + y1) / 2, -FLOOR_THICKNESS_M / 2),
-                                  useMaximalCoordinates=True, physicsClientId=sp.cid))  # fmt: skip
+    walls = {w.wall_id: w for w in world.walls}
+    thresholds = []
+    for door in world.doors:
+        (wx0, wy0), (wx1, wy1) = walls[door.wall_id].start, walls[door.wall_id].end
+        yaw = math.atan2(wy1 - wy0, wx1 - wx0)
+        gap = (door.width_m / 2, walls[door.wall_id].thickness_m / 2, FLOOR_THICKNESS_M / 2)
+        offset = (door.center_x_m - centre[0], door.center_y_m - centre[1], -0.002)
+        thresholds.append(int(pb.createVisualShape(
+            pb.GEOM_BOX, halfExtents=gap, rgbaColor=BASE_FLOOR_RGBA, visualFramePosition=offset,
+            visualFrameOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw)), physicsClientId=sp.cid)))  # fmt: skip
+    return static_parts_body(sp.cid, thresholds or [-1], centre, 0.0, [col] + [-1] * max(len(thresholds) - 1, 0))
 
 
 def _spawn_floor(sp: _Spawner, room: Room) -> int:
