@@ -86,6 +86,15 @@ class GridSpec:
     def meters_to_cells(self, distance_m: float) -> float:
         return distance_m / self.resolution_m
 
+    def clipped_window(self, x0_m: float, y0_m: float, x1_m: float, y1_m: float) -> tuple[slice, slice]:
+        """(rows, cols) slices of the cells covering the rectangle [x0, x1] x [y0, y1], clipped to the
+        grid (empty slices when it lies outside)."""
+        r0, c0 = (int(v) for v in self.world_to_cell(x0_m, y0_m))
+        r1, c1 = (int(v) + 1 for v in self.world_to_cell(x1_m, y1_m))
+        r0, c0 = min(max(r0, 0), self.height_cells), min(max(c0, 0), self.width_cells)
+        r1, c1 = max(min(r1, self.height_cells), r0), max(min(c1, self.width_cells), c0)
+        return slice(r0, r1), slice(c0, c1)
+
     def subgrid(self, row0: int, col0: int, rows: int, cols: int) -> GridSpec:
         """The grid of the cells [row0, row0 + rows) x [col0, col0 + cols) of this one."""
         return GridSpec(

@@ -3,7 +3,9 @@
 Inflation uses a Euclidean distance transform (``scipy.ndimage``): a cell is blocked when its
 centre lies within ``inflation_radius_m`` of the centre of an occupied cell. Unknown cells are
 free for exploration unless ``unknown_is_free`` is False; ``unknown_clearance_m`` still tells the
-local controller how far each cell is from space the camera has never seen.
+local controller how far each cell is from space the camera has never seen. Every user of it looks
+near the robot, so it may be computed in a window only (``unseen_window``): the distance transform
+of a whole 22 x 22 m grid took ~8 ms, one of a 5 m window well under 1 ms.
 """
 
 from __future__ import annotations
@@ -38,7 +40,8 @@ class CostmapConfig:
 class Costmap:
     """``blocked``: not traversable by the robot centre. ``clearance_m``: distance from each cell
     centre to the nearest obstacle cell's boundary (0 inside obstacles; unknown is not an obstacle).
-    ``unknown_clearance_m``: the same distance to the nearest unknown cell (0 inside unknown)."""
+    ``unknown_clearance_m``: the same distance to the nearest unknown cell (0 inside unknown; 0
+    outside ``unseen_window`` when one was given: only the window is computed)."""
 
     spec: GridSpec
     blocked: BoolArray
@@ -77,20 +80,16 @@ class Costmap:
         stands) and ``radius_m`` from (x, y) and within ``margin_m`` of unseen space: the local
         controller will not drive there, so a path through them would stall; farther away unknown
         stays free for exploration."""
-        spec = self.spec
-        r0, c0 = (int(v) for v in spec.world_to_cell(x_m - radius_m, y_m - radius_m))
-        r1, c1 = (int(v) + 1 for v in spec.world_to_cell(x_m + radius_m, y_m + radius_m))
-        r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, spec.height_cells), min(c1, spec.width_cells)
-        if r0 >= r1 or c0 >= c1:
+        rows, cols = self.spec.clipped_window(x_m - radius_m, y_m - radius_m, x_m + radius_m, y_m + radius_m)
+        if rows.start >= rows.stop or cols.start >= cols.stop:
             return self
-        rows, cols = np.mgrid[r0:r1, c0:c1]
-        x, y = spec.cell_to_world(rows, cols)
+        x, y = self.spec.cell_to_world(*np.mgrid[rows, cols])
         d = np.hypot(x - x_m, y - y_m)
-        near = (d <= radius_m) & (d > spare_m) & (self.unknown_clearance_m[r0:r1, c0:c1] <= margin_m)
+        near = (d <= radius_m) & (d > spare_m) & (self.unknown_clearance_m[rows, cols] <= margin_m)
         if not near.any():
             return self
         blocked = self.blocked.copy()
-        blocked[r0:r1, c0:c1] |= near
+        blocked[rows, cols] |= near
         return replace(self, blocked=blocked)
 
     def is_free_xy(self, x_m: float, y_m: float) -> bool:
@@ -98,7 +97,11 @@ class Costmap:
         return not bool(self.blocked_at_cells(r, c))
 
 
-def build_costmap(grid: OccupancyGrid, config: CostmapConfig | None = None) -> Costmap:
+def build_costmap(
+    grid: OccupancyGrid, config: CostmapConfig | None = None, unseen_window: tuple[float, float, float] | None = None
+) -> Costmap:
+    """``unseen_window``: (x, y, half-width) in metres of the square where ``unknown_clearance_m`` is
+    computed; distances up to its distance from the window's edge are exact. None: the whole grid."""
     cfg = config or CostmapConfig()
     obstacles = grid.occupied(cfg.occupied_threshold)
     unknown = grid.unknown()
@@ -108,7 +111,14 @@ def build_costmap(grid: OccupancyGrid, config: CostmapConfig | None = None) -> C
     if not cfg.unknown_is_free:
         blocked |= unknown
     clearance = _boundary_distance_m(obstacles, centre_dist_m, res)
-    unknown_clearance = _boundary_distance_m(unknown, _centre_distance_m(unknown, res), res)
+    if unseen_window is None:
+        unknown_clearance = _boundary_distance_m(unknown, _centre_distance_m(unknown, res), res)
+    else:
+        unknown_clearance = np.zeros(grid.spec.shape)
+        x, y, half = unseen_window
+        rows, cols = grid.spec.clipped_window(x - half, y - half, x + half, y + half)
+        window = unknown[rows, cols]
+        unknown_clearance[rows, cols] = _boundary_distance_m(window, _centre_distance_m(window, res), res)
     return Costmap(grid.spec, blocked, clearance, cfg, unknown_clearance)
 
 

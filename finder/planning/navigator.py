@@ -29,6 +29,8 @@ from finder.planning.recovery import FACING_RAD, RecoveryConfig, RecoveryMachine
 from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, PlanSuccess, as_xy
 from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
+UNSEEN_WINDOW_SLACK_M = 0.5  # the robot may move this far before the unseen window is recentred
+
 
 class NavState(enum.Enum):
     IDLE = "idle"
@@ -97,6 +99,7 @@ class Navigator:
         self._final: NavStatus | None = None
         self._map_key: tuple[int, int] | None = None
         self._costmap: Costmap | None = None
+        self._unseen_centre: tuple[float, float] | None = None  # where the costmap's unseen window is
 
     def set_goal(self, goal: XY, now_s: float = 0.0) -> None:
         g = as_xy(goal, "goal")
@@ -114,8 +117,8 @@ class Navigator:
             return self._final
         if self._goal is None:
             return NavStatus(STOP, NavState.IDLE)
-        costmap, map_changed = self._costmap_for(grid)
         pose = odom.pose
+        costmap, map_changed = self._costmap_for(grid, pose)
         if self._reached(pose) and not self._reproject(costmap, pose):
             turn = self._face_goal(costmap, pose)
             if turn is not None:
@@ -255,12 +258,22 @@ class Navigator:
             return False
         return math.hypot(self._target[0] - pose.x_m, self._target[1] - pose.y_m) <= self.config.goal_tolerance_m
 
-    def _costmap_for(self, grid: OccupancyGrid) -> tuple[Costmap, bool]:
+    def _costmap_for(self, grid: OccupancyGrid, pose: Pose2D) -> tuple[Costmap, bool]:
+        """The costmap of ``grid`` (rebuilt when it changes), with unseen space measured in a window
+        round the robot (rebuilt too when the robot nears the window's edge); whether the map changed."""
         key = (id(grid.data), zlib.crc32(np.ascontiguousarray(grid.data).tobytes()))
-        if self._costmap is not None and key == self._map_key:
+        centre = self._unseen_centre
+        moved = centre is None or math.hypot(pose.x_m - centre[0], pose.y_m - centre[1]) > UNSEEN_WINDOW_SLACK_M
+        if self._costmap is not None and key == self._map_key and not moved:
             return self._costmap, False
-        self._map_key, self._costmap = key, build_costmap(grid, self.config.costmap)
-        return self._costmap, True
+        # Every use of unseen space is within 1.5 m of the robot (the path ahead, the controller's
+        # rollouts, the planner's view within unseen_blocked_within_m); distances that matter are < 0.3 m.
+        half = max(self.config.unseen_blocked_within_m, 1.5) + UNSEEN_WINDOW_SLACK_M + 0.5
+        self._unseen_centre = (pose.x_m, pose.y_m)
+        costmap = build_costmap(grid, self.config.costmap, (pose.x_m, pose.y_m, half))
+        changed = key != self._map_key
+        self._map_key, self._costmap = key, costmap
+        return costmap, changed
 
     def _path_blocked(self, costmap: Costmap, pose: Pose2D) -> bool:
         assert self._path is not None

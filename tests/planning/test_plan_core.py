@@ -142,3 +142,18 @@ def test_unknown_clearance_by_hand_and_unseen_blocking_near_the_robot_only() -> 
     assert not view.blocked[10, 17] and not view.blocked[10, 16]  # 0.125 m of margin; the robot's cell
     assert not view.blocked[30, 20]  # 1.0 m from the robot
     assert not cm.blocked.any()  # the costmap itself is unchanged
+
+
+def test_unknown_clearance_in_a_window_matches_the_whole_grid_inside_and_reads_unseen_outside() -> None:
+    spec = GridSpec(0.0, 0.0, 0.05, 80, 80)  # 4 x 4 m
+    rng = np.random.default_rng(2)
+    data = np.where(rng.random(spec.shape) < 0.02, UNKNOWN, 0).astype(np.int8)
+    grid = OccupancyGrid(spec, data)
+    whole = build_costmap(grid, CostmapConfig(inflation_radius_m=0.0))
+    window = build_costmap(grid, CostmapConfig(inflation_radius_m=0.0), unseen_window=(2.0, 2.0, 1.0))
+    rows, cols = spec.clipped_window(1.3, 1.3, 2.7, 2.7)  # 0.3 m inside the window's edge
+    inner = whole.unknown_clearance_m[rows, cols] < 0.3  # distances below that are exact
+    assert np.array_equal(window.unknown_clearance_m[rows, cols][inner], whole.unknown_clearance_m[rows, cols][inner])
+    r, c = (int(v) for v in spec.world_to_cell(0.2, 0.2))
+    assert window.unknown_clearance_m[r, c] == 0.0 and np.array_equal(window.blocked, whole.blocked)
+    assert spec.clipped_window(5.0, 5.0, 6.0, 6.0) == (slice(80, 80), slice(80, 80))  # off the grid: empty
