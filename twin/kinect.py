@@ -110,7 +110,7 @@ class Kinect:
         self._flags = (
             pb.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX if config.segmentation else pb.ER_NO_SEGMENTATION_MASK
         )
-        v, u = np.mgrid[0 : config.height_px, 0 : config.width_px]
+        v, u = np.mgrid[0 : config.height_px, 0 : config.width_px].astype(np.int32)
         self._u = u
         self._v = v
 
@@ -146,31 +146,34 @@ class Kinect:
         return KinectCapture(frame, body_ids, link_ids, np.array(T_world_camera_true, dtype=np.float64))
 
     def _depth_from_buffer(self, gl_depth: NDArray[np.floating]) -> NDArray[np.float32]:
+        """Metric depth with the noise model, in float32 throughout (float64 took twice as long,
+        for millimetre noise on centimetre-quantised depth)."""
         cfg = self.config
-        n, f = cfg.clip_near_m, cfg.clip_far_m
-        d = np.asarray(gl_depth, dtype=np.float64)
+        n, f = np.float32(cfg.clip_near_m), np.float32(cfg.clip_far_m)
+        d = np.asarray(gl_depth, dtype=np.float32)
         z = f * n / (f - (f - n) * d)
         z[d >= 1.0] = 0.0  # no surface hit within the far plane
         if cfg.lateral_noise_px > 0.0:
             z = self._lateral_jitter(z)
         if cfg.axial_noise:
             valid = z > 0.0
-            z[valid] += self._rng.standard_normal(int(valid.sum())) * axial_sigma_m(z[valid])
-        z32 = z.astype(np.float32)
+            zv = z[valid]
+            z[valid] = zv + self._rng.standard_normal(zv.size, dtype=np.float32) * axial_sigma_m(zv).astype(np.float32)
+        z32 = z
         z32[(z32 < cfg.min_range_m) | (z32 > cfg.max_range_m)] = 0.0
         if cfg.quantize_disparity:
             z32 = quantize_disparity(z32)
             z32[(z32 < cfg.min_range_m) | (z32 > cfg.max_range_m)] = 0.0
         return z32
 
-    def _lateral_jitter(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _lateral_jitter(self, z: NDArray[np.float32]) -> NDArray[np.float32]:
         cfg = self.config
-        shape = z.shape
-        du = np.rint(self._rng.standard_normal(shape) * cfg.lateral_noise_px).astype(np.int64)
-        dv = np.rint(self._rng.standard_normal(shape) * cfg.lateral_noise_px).astype(np.int64)
+        offsets = self._rng.standard_normal((2, *z.shape), dtype=np.float32)
+        offsets *= cfg.lateral_noise_px
+        du, dv = np.rint(offsets, out=offsets).astype(np.int32)
         uu = np.clip(self._u + du, 0, cfg.width_px - 1)
         vv = np.clip(self._v + dv, 0, cfg.height_px - 1)
-        return z[vv, uu]
+        return z.ravel()[vv * cfg.width_px + uu]
 
     def _split_segmentation(self, seg: object) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
         cfg = self.config
