@@ -95,6 +95,18 @@ def quantize_disparity(depth_m: NDArray[np.float32]) -> NDArray[np.float32]:
     return out
 
 
+def _rounded_normal_table(sigma_px: float) -> NDArray[np.int32]:
+    """256 integer offsets whose histogram is round(N(0, sigma)) to the nearest 1/256: an index drawn
+    uniformly from 0-255 gives an offset with (nearly) that distribution."""
+    if sigma_px <= 0.0:
+        return np.zeros(256, dtype=np.int32)
+    reach = math.ceil(4.0 * sigma_px) + 1
+    k = np.arange(-reach, reach + 1)
+    cdf = np.array([0.5 * (1.0 + math.erf((v + 0.5) / (sigma_px * math.sqrt(2.0)))) for v in k])
+    edges = np.rint(cdf * 256.0).astype(np.int64)  # offset k[i] takes indices up to edges[i]
+    return k[np.searchsorted(edges, np.arange(256), side="right")].astype(np.int32)
+
+
 class Kinect:
     """Renders the Kinect's view from a given optical-frame pose."""
 
@@ -113,6 +125,7 @@ class Kinect:
         v, u = np.mgrid[0 : config.height_px, 0 : config.width_px].astype(np.int32)
         self._u = u
         self._v = v
+        self._jitter_table = _rounded_normal_table(config.lateral_noise_px)
 
     def capture(
         self, T_world_camera_true: FloatArray, stamp_s: float, T_world_camera_reported: FloatArray | None = None
@@ -167,10 +180,10 @@ class Kinect:
         return z32
 
     def _lateral_jitter(self, z: NDArray[np.float32]) -> NDArray[np.float32]:
+        """Each pixel reads a neighbour offset by round(N(0, sigma)) px in u and v, drawn as random
+        bytes through a 256-entry table (drawing normals took ~2 ms a frame at 320x240)."""
         cfg = self.config
-        offsets = self._rng.standard_normal((2, *z.shape), dtype=np.float32)
-        offsets *= cfg.lateral_noise_px
-        du, dv = np.rint(offsets, out=offsets).astype(np.int32)
+        du, dv = self._jitter_table[self._rng.integers(0, 256, (2, *z.shape), dtype=np.uint8)]
         uu = np.clip(self._u + du, 0, cfg.width_px - 1)
         vv = np.clip(self._v + dv, 0, cfg.height_px - 1)
         return z.ravel()[vv * cfg.width_px + uu]

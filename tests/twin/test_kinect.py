@@ -9,7 +9,7 @@ import pytest
 
 from finder.geometry import R_BODY_OPTICAL, make_transform, transform_points
 from finder.types import CameraIntrinsics
-from twin.kinect import Kinect, KinectCapture, KinectConfig, axial_sigma_m, quantize_disparity
+from twin.kinect import Kinect, KinectCapture, KinectConfig, _rounded_normal_table, axial_sigma_m, quantize_disparity
 from twin.scenery import add_box
 from twin.sim import SimConfig, Simulation
 
@@ -128,3 +128,14 @@ def test_both_renderers_agree_on_depth() -> None:
         == auto.frame.intrinsics
         == CameraIntrinsics.from_fov(160, 120, math.radians(57), math.radians(43))
     )
+
+
+@pytest.mark.parametrize("sigma_px", [0.5, 0.8, 1.5])
+def test_lateral_jitter_offsets_follow_a_rounded_normal_to_the_nearest_256th(sigma_px: float) -> None:
+    table = _rounded_normal_table(sigma_px)
+    assert table.shape == (256,)
+    scale = sigma_px * math.sqrt(2.0)
+    for k in range(-6, 7):
+        p = 0.5 * (math.erf((k + 0.5) / scale) - math.erf((k - 0.5) / scale))  # P(round(N(0, sigma)) = k)
+        assert abs(np.count_nonzero(table == k) / 256.0 - p) <= 1.0 / 256.0
+    assert not _rounded_normal_table(0.0).any()
