@@ -24,7 +24,7 @@ from twin.sim import Simulation
 WHEEL_JOINTS = ("wheel_left_joint", "wheel_right_joint")
 CASTER_LINKS = ("caster_front_link", "caster_back_link")
 OPTICAL_LINK = "camera_rgb_optical_frame"
-BUMPER_CENTRE_HALF_RAD = math.radians(30.0)  # the centre segment spans +-30 degrees, each side one 60 more
+BUMPER_CENTRE_HALF_RAD = math.radians(30.0)  # the centre segment spans +-30 deg, the side ones 30-90 deg
 BUMPER_SIDE_RAD = math.radians(60.0)
 # Spawned this far above the floor and settled: starting in exact zero-distance contact with every
 # wheel and caster can leave Bullet's multibody jammed (seen for some start poses).
