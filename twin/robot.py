@@ -182,10 +182,11 @@ class TurtleBot2:
     def tick(self) -> None:
         dt = self.sim.config.physics_dt_s
         for _ in range(self.sim.config.substeps_per_control):
-            applied = ramp_toward(self._applied, self._target, self.config.limits, dt)
-            if applied != self._applied:  # the motors keep their last targets otherwise
-                self._applied = applied
-                self._drive_wheels(applied)
+            if self._applied != self._target:  # once there, the motors keep their last targets
+                applied = ramp_toward(self._applied, self._target, self.config.limits, dt)
+                if applied != self._applied:
+                    self._applied = applied
+                    self._drive_wheels(applied)
             self.sim.step_physics()
             self._integrate_odometry(dt)
         touching, bumper = self._contacts()
