@@ -182,5 +182,13 @@ def test_held_back_by_unseen_space_only_names_the_unseen_cell_in_the_way() -> No
 
 
 def test_held_back_by_an_obstacle_is_not_held_by_unseen_space() -> None:
-    out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, STRAIGHT, _costmap(wall_x_m=0.25))
+    # The unseen patch of the test above, and a wall 0.25 m ahead: the faster rollouts enter the
+    # patch's margin but hit the wall anyway, so turning to look at the patch would not free them.
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(0.11, 0.16))
+    data[r0 : r0 + 3, c0 : c0 + 3] = -1
+    _, c = SPEC.world_to_cell(0.25, 0.0)
+    data[:, int(c)] = OCCUPIED
+    costmap = build_costmap(OccupancyGrid(SPEC, data), CostmapConfig(inflation_radius_m=0.0))
+    out = DynamicWindowController().compute(Pose2D(0.0, 0.0, 0.0), 0.0, 0.0, STRAIGHT, costmap)
     assert out.command.linear_mps < 0.05 and out.held_by_unseen_xy_m is None
