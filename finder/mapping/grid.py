@@ -95,6 +95,13 @@ class GridSpec:
         r1, c1 = max(min(r1, self.height_cells), r0), max(min(c1, self.width_cells), c0)
         return slice(r0, r1), slice(c0, c1)
 
+    def disc_cells(self, x_m: float, y_m: float, radius_m: float) -> tuple[IntArray, IntArray]:
+        """Rows and columns of the cells whose centres lie within ``radius_m`` of (x, y)."""
+        rows, cols = np.mgrid[self.clipped_window(x_m - radius_m, y_m - radius_m, x_m + radius_m, y_m + radius_m)]
+        x, y = self.cell_to_world(rows, cols)
+        near = np.hypot(x - x_m, y - y_m) <= radius_m
+        return rows[near].astype(np.int64), cols[near].astype(np.int64)
+
     def subgrid(self, row0: int, col0: int, rows: int, cols: int) -> GridSpec:
         """The grid of the cells [row0, row0 + rows) x [col0, col0 + cols) of this one."""
         return GridSpec(

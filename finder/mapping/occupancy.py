@@ -79,33 +79,19 @@ class OccupancyMap:
     def clear_disc(self, center: Pose2D, radius_m: float) -> None:
         """Forget obstacles within ``radius_m`` of ``center`` (a navigation recovery for stale hits,
         blind-zone guesses included): they become free until seen again."""
-        rows, cols = self._disc_cells(center, radius_m)
+        rows, cols = self.spec.disc_cells(center.x_m, center.y_m, radius_m)
         self.log_odds[rows, cols] = np.minimum(self.log_odds[rows, cols], self.config.log_odds_miss)
 
     def clear_footprint(self, pose: Pose2D) -> None:
         """The robot stands here: mark its disc (``robot_radius_m``) seen and free. The Kinect never
         sees the floor under and beside the robot, so without this the robot would start in, and
         keep beside it, unseen space that the local controller refuses to drive into."""
-        rows, cols = self._disc_cells(pose, self.config.robot_radius_m)
+        rows, cols = self.spec.disc_cells(pose.x_m, pose.y_m, self.config.robot_radius_m)
         if rows.size == 0:
             return
         self.log_odds[rows, cols] = np.minimum(self.log_odds[rows, cols], self.config.log_odds_miss)
         self.observed[rows, cols] = True
         self._grow_bounds(rows * self.spec.width_cells + cols)
-
-    def _disc_cells(self, center: Pose2D, radius_m: float) -> tuple[IntArray, IntArray]:
-        """Rows and columns of the cells whose centres lie within ``radius_m`` of ``center``."""
-        spec = self.spec
-        lo = spec.world_to_cell(center.x_m - radius_m, center.y_m - radius_m)
-        hi = spec.world_to_cell(center.x_m + radius_m, center.y_m + radius_m)
-        r0, c0 = max(int(lo[0]), 0), max(int(lo[1]), 0)
-        r1, c1 = min(int(hi[0]) + 1, spec.height_cells), min(int(hi[1]) + 1, spec.width_cells)
-        if r0 >= r1 or c0 >= c1:
-            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-        rows, cols = np.mgrid[r0:r1, c0:c1]
-        x, y = spec.cell_to_world(rows, cols)
-        near = np.hypot(x - center.x_m, y - center.y_m) <= radius_m
-        return rows[near].astype(np.int64), cols[near].astype(np.int64)
 
     def integrate(self, vis: Visibility) -> None:
         """Apply one frame's misses (seen cells) and hits (hits win where both). Blind-zone cells
