@@ -25,11 +25,12 @@ from finder.mapping.grid import OccupancyGrid
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.planning.dwa import DwaConfig, DynamicWindowController, path_progress, point_at
 from finder.planning.lines import first_blocked_segment
-from finder.planning.recovery import FACING_RAD, RecoveryConfig, RecoveryMachine, RecoveryMode, RecoveryOutput
+from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode, RecoveryOutput, turn_to_face
 from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, PlanSuccess, as_xy
 from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
 UNSEEN_WINDOW_SLACK_M = 0.5  # the robot may move this far before the unseen window is recentred
+UNSEEN_AHEAD_M = 1.5  # how far along the path a recovery looks for the unseen space to face
 
 
 class NavState(enum.Enum):
@@ -196,8 +197,9 @@ class Navigator:
             return None
         error = wrap_angle(math.atan2(self._goal[1] - pose.y_m, self._goal[0] - pose.x_m) - pose.yaw_rad)
         clear = costmap.clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0] >= self.config.dwa.robot_radius_m
-        if abs(error) > FACING_RAD and clear:
-            return VelocityCommand(0.0, math.copysign(self.config.recovery.rotate_speed_radps, error))
+        turn = turn_to_face(error, self.config.recovery.rotate_speed_radps) if clear else None
+        if turn is not None:
+            return turn
         self._faced_goal, self._plan_key = True, None  # look again at the map now in view
         return STOP if clear else None
 
@@ -222,7 +224,7 @@ class Navigator:
         if self._path is None or not self.config.dwa.avoid_unseen:
             return None
         s_now, _, _, arc = path_progress(self._path, pose.x_m, pose.y_m)
-        ahead = point_at(self._path, arc, s_now + np.arange(0.0, 1.5, costmap.spec.resolution_m))
+        ahead = point_at(self._path, arc, s_now + np.arange(0.0, UNSEEN_AHEAD_M, costmap.spec.resolution_m))
         unseen = costmap.unknown_clearance_at_xy(ahead[:, 0], ahead[:, 1]) < self.config.dwa.robot_radius_m
         if not unseen.any():
             return None
@@ -266,9 +268,10 @@ class Navigator:
         moved = centre is None or math.hypot(pose.x_m - centre[0], pose.y_m - centre[1]) > UNSEEN_WINDOW_SLACK_M
         if self._costmap is not None and key == self._map_key and not moved:
             return self._costmap, False
-        # Every use of unseen space is within 1.5 m of the robot (the path ahead, the controller's
-        # rollouts, the planner's view within unseen_blocked_within_m); distances that matter are < 0.3 m.
-        half = max(self.config.unseen_blocked_within_m, 1.5) + UNSEEN_WINDOW_SLACK_M + 0.5
+        # Every use of unseen space is near the robot (the path ahead, the controller's rollouts, the
+        # planner's view within unseen_blocked_within_m); distances that matter are < 0.3 m, so 0.5 m
+        # of margin inside the window keeps them exact.
+        half = max(self.config.unseen_blocked_within_m, UNSEEN_AHEAD_M) + UNSEEN_WINDOW_SLACK_M + 0.5
         self._unseen_centre = (pose.x_m, pose.y_m)
         costmap = build_costmap(grid, self.config.costmap, (pose.x_m, pose.y_m, half))
         changed = key != self._map_key

@@ -26,6 +26,13 @@ from finder.types import OdometryReading, VelocityCommand
 FACING_RAD = 0.15  # a turn to face something ends within this of it
 
 
+def turn_to_face(heading_error_rad: float, speed_radps: float) -> VelocityCommand | None:
+    """An in-place turn toward a heading ``heading_error_rad`` away; None once within FACING_RAD."""
+    if abs(heading_error_rad) <= FACING_RAD:
+        return None
+    return VelocityCommand(0.0, math.copysign(speed_radps, heading_error_rad))
+
+
 class RecoveryMode(enum.Enum):
     NONE = "none"
     CLEAR = "clear"  # one tick: ask the mapper to forget obstacles near the robot, then replan
@@ -169,9 +176,10 @@ class RecoveryMachine:
             self._last_yaw = odom.pose.yaw_rad
             done = self._turned_rad >= c.rotate_rad
             cmd = VelocityCommand(0.0, c.rotate_speed_radps)
-        elif self._face_yaw is not None and abs(turn := wrap_angle(self._face_yaw - odom.pose.yaw_rad)) > FACING_RAD:
-            done = False
-            cmd = VelocityCommand(0.0, math.copysign(c.rotate_speed_radps, turn))
+        elif self._face_yaw is not None and (
+            turn := turn_to_face(wrap_angle(self._face_yaw - odom.pose.yaw_rad), c.rotate_speed_radps)
+        ) is not None:
+            done, cmd = False, turn
             self._start_xy = (odom.pose.x_m, odom.pose.y_m)  # the back-up is measured from where the turn ends
         elif self._mode is RecoveryMode.LOOK:
             done, cmd = True, VelocityCommand(0.0, 0.0)
