@@ -172,12 +172,11 @@ class Kinect:
             valid = z > 0.0
             zv = z[valid]
             z[valid] = zv + self._rng.standard_normal(zv.size, dtype=np.float32) * axial_sigma_m(zv).astype(np.float32)
-        z32 = z
-        z32[(z32 < cfg.min_range_m) | (z32 > cfg.max_range_m)] = 0.0
+        z[(z < cfg.min_range_m) | (z > cfg.max_range_m)] = 0.0
         if cfg.quantize_disparity:
-            z32 = quantize_disparity(z32)
-            z32[(z32 < cfg.min_range_m) | (z32 > cfg.max_range_m)] = 0.0
-        return z32
+            z = quantize_disparity(z)
+            z[(z < cfg.min_range_m) | (z > cfg.max_range_m)] = 0.0
+        return z
 
     def _lateral_jitter(self, z: NDArray[np.float32]) -> NDArray[np.float32]:
         """Each pixel reads a neighbour offset by round(N(0, sigma)) px in u and v, drawn as random

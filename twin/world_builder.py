@@ -205,7 +205,7 @@ def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
         thresholds.append(int(pb.createVisualShape(
             pb.GEOM_BOX, halfExtents=gap, rgbaColor=BASE_FLOOR_RGBA, visualFramePosition=offset,
             visualFrameOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw)), physicsClientId=sp.cid)))  # fmt: skip
-    return static_parts_body(sp.cid, thresholds or [-1], centre, 0.0, [col] + [-1] * max(len(thresholds) - 1, 0))
+    return static_parts_body(sp.cid, thresholds or [-1], centre, 0.0, col)
 
 
 def _spawn_floor(sp: _Spawner, room: Room) -> int:
