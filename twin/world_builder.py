@@ -23,7 +23,7 @@ from worlds.assets.primitives import primitive_parts
 from worlds.assets.spec import AssetSpec
 from worlds.geometry2d import rectilinear_rectangles
 from worlds.model import PlacedObject, Room, World
-from worlds.walls import wall_pieces
+from worlds.walls import WallBox, wall_boxes
 
 Rgba = tuple[float, float, float, float]
 FLOOR_THICKNESS_M = 0.05
@@ -47,7 +47,9 @@ class BuilderConfig:
 
 @dataclass(frozen=True)
 class SpawnedWorld:
-    """What the builder created. ``objects_by_body`` maps body id -> (instance id, category)."""
+    """What the builder created. ``objects_by_body`` maps body id -> (instance id, category);
+    ``floor_body_ids`` holds the base slab, then one floor per room in ``world.rooms`` order;
+    ``wall_boxes`` the box each of ``wall_body_ids`` draws."""
 
     world: World
     objects_by_body: dict[int, tuple[str, str]]
@@ -55,6 +57,7 @@ class SpawnedWorld:
     floor_body_ids: tuple[int, ...]
     wall_body_ids: tuple[int, ...]
     real_asset_count: int
+    wall_boxes: tuple[WallBox, ...] = ()
 
 
 _Visual = list[int]  # visual shape ids, each with its offset in the object frame
@@ -171,18 +174,14 @@ class _Spawner:
         position = (obj.pose.x_m, obj.pose.y_m, obj.pose.z_m)
         return static_parts_body(self.cid, visual, position, obj.pose.yaw_rad, collision), real
 
-def _spawn_walls(sp: _Spawner, world: World, cfg: BuilderConfig) -> list[int]:
+def _spawn_walls(sp: _Spawner, world: World, cfg: BuilderConfig) -> list[tuple[int, WallBox]]:
     walls = []
     for wall in world.walls:
-        doors = [d for d in world.doors if d.wall_id == wall.wall_id]
-        (x0, y0), (x1, y1) = wall.start, wall.end
-        yaw = math.atan2(y1 - y0, x1 - x0)
-        ux, uy = math.cos(yaw), math.sin(yaw)
         rgba = cfg.exterior_wall_rgba if wall.exterior else cfg.wall_rgba
-        for a, b, z0, z1 in wall_pieces(wall, doors):
-            mid = (a + b) / 2
-            center = (x0 + ux * mid, y0 + uy * mid, (z0 + z1) / 2)
-            walls.append(sp.static_box(center, ((b - a) / 2, wall.thickness_m / 2, (z1 - z0) / 2), yaw, rgba))
+        for box in wall_boxes(wall, [d for d in world.doors if d.wall_id == wall.wall_id]):
+            center = (box.center_x_m, box.center_y_m, (box.z0_m + box.z1_m) / 2)
+            half = (box.length_m / 2, box.thickness_m / 2, (box.z1_m - box.z0_m) / 2)
+            walls.append((sp.static_box(center, half, box.yaw_rad, rgba), box))
     return walls
 
 
@@ -250,4 +249,5 @@ def spawn_world(world: World, client_id: int, config: BuilderConfig | None = Non
         floors = [_spawn_base_floor(sp, world), *room_floors]
     finally:
         pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 1, physicsClientId=client_id)
-    return SpawnedWorld(world, by_body, by_instance, tuple(floors), tuple(walls), n_real)
+    return SpawnedWorld(world, by_body, by_instance, tuple(floors), tuple(b for b, _ in walls), n_real,
+                        tuple(box for _, box in walls))

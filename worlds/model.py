@@ -151,9 +151,10 @@ class World:
         return tuple(o for o in self.objects if o.room_id == room_id)
 
 
+def signed_area(polygon: tuple[Point, ...]) -> float:
+    """The shoelace formula: positive for a counter-clockwise polygon."""
+    return sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(polygon, polygon[1:] + polygon[:1], strict=True)) / 2
+
+
 def polygon_area(polygon: tuple[Point, ...]) -> float:
-    """Signed-area magnitude by the shoelace formula."""
-    total = 0.0
-    for (x0, y0), (x1, y1) in zip(polygon, polygon[1:] + polygon[:1], strict=True):
-        total += x0 * y1 - x1 * y0
-    return abs(total) / 2.0
+    return abs(signed_area(polygon))

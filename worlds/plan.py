@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from matplotlib.axes import Axes
@@ -10,10 +9,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
-from worlds.geometry2d import rect_corners
 from worlds.model import World
 from worlds.occupancy import object_footprint
-from worlds.walls import wall_pieces
+from worlds.walls import wall_boxes
 
 ROOM_COLOURS: dict[str, str] = {
     "living room": "#f4d7a1", "lounge": "#f1c6a6", "kitchen": "#c9e4c5", "dining room": "#f7e3b5",
@@ -23,16 +21,10 @@ ROOM_COLOURS: dict[str, str] = {
 
 def _draw_walls(ax: Axes, world: World) -> None:
     for wall in world.walls:
-        doors = [d for d in world.doors if d.wall_id == wall.wall_id]
-        (x0, y0), (x1, y1) = wall.start, wall.end
-        yaw = math.atan2(y1 - y0, x1 - x0)
-        ux, uy = math.cos(yaw), math.sin(yaw)
-        for a, b, z0, _ in wall_pieces(wall, doors):
-            if z0 > 0.0:  # a lintel: the opening stays visible from above
+        for box in wall_boxes(wall, [d for d in world.doors if d.wall_id == wall.wall_id]):
+            if box.is_lintel:  # the opening stays visible from above
                 continue
-            mid = (a + b) / 2
-            corners = rect_corners(x0 + ux * mid, y0 + uy * mid, b - a, wall.thickness_m, yaw)
-            ax.add_patch(Polygon(corners, closed=True, facecolor="#333333", edgecolor="none", zorder=3))
+            ax.add_patch(Polygon(box.corners(), closed=True, facecolor="#333333", edgecolor="none", zorder=3))
     for door in world.doors:
         ax.plot(door.center_x_m, door.center_y_m, marker="o", markersize=3, color="#b03030", zorder=4)
 

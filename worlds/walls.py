@@ -7,7 +7,8 @@ import math
 from collections import defaultdict
 from dataclasses import dataclass
 
-from worlds.model import WALL_HEIGHT_M, Door, Point, Room, Wall
+from worlds.geometry2d import Corners, rect_corners
+from worlds.model import WALL_HEIGHT_M, Door, Room, Wall, signed_area
 
 _EPS = 1e-6
 
@@ -27,7 +28,7 @@ def _room_edges(room: Room) -> list[tuple[str, float, float, float, int]]:
     """Edges as (axis, line coordinate, lo, hi, side) with side = +1 if the room lies on the + side."""
     out = []
     pts = room.polygon
-    ccw = _signed_area(pts) > 0
+    ccw = signed_area(pts) > 0
     for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1], strict=True):
         if abs(x0 - x1) < _EPS:  # vertical edge: interior on the left of travel (for ccw)
             up = y1 > y0
@@ -40,10 +41,6 @@ def _room_edges(room: Room) -> list[tuple[str, float, float, float, int]]:
         else:
             raise ValueError(f"room {room.room_id} polygon is not axis-aligned")
     return out
-
-
-def _signed_area(pts: tuple[Point, ...]) -> float:
-    return sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1], strict=True)) / 2
 
 
 def build_walls(rooms: tuple[Room, ...], config: WallConfig | None = None) -> tuple[Wall, ...]:
@@ -134,3 +131,35 @@ def wall_pieces(wall: Wall, doors: list[Door]) -> list[tuple[float, float, float
     if length + ext > cursor:
         pieces.append((cursor, length + ext, 0.0, wall.height_m))
     return pieces
+
+
+@dataclass(frozen=True)
+class WallBox:
+    """One box of a wall as built: centre (m), length along the wall, thickness, bottom and top z."""
+
+    center_x_m: float
+    center_y_m: float
+    yaw_rad: float
+    length_m: float
+    thickness_m: float
+    z0_m: float
+    z1_m: float
+
+    @property
+    def is_lintel(self) -> bool:
+        return self.z0_m > 0.0
+
+    def corners(self) -> Corners:
+        return rect_corners(self.center_x_m, self.center_y_m, self.length_m, self.thickness_m, self.yaw_rad)
+
+
+def wall_boxes(wall: Wall, doors: list[Door]) -> list[WallBox]:
+    """The boxes of ``wall_pieces`` placed in the world."""
+    (x0, y0), (x1, y1) = wall.start, wall.end
+    yaw = math.atan2(y1 - y0, x1 - x0)
+    ux, uy = math.cos(yaw), math.sin(yaw)
+    boxes = []
+    for a, b, z0, z1 in wall_pieces(wall, doors):
+        mid = (a + b) / 2
+        boxes.append(WallBox(x0 + ux * mid, y0 + uy * mid, yaw, b - a, wall.thickness_m, z0, z1))
+    return boxes
