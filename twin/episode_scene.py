@@ -23,6 +23,7 @@ from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.planning.geodesic import geodesic_distance_field_m
 from finder.types import Pose2D
 from twin.episode_metrics import goal_region
+from twin.occlusion import attach_culler
 from twin.oracle import OracleRoute, oracle_route
 from twin.robot import TurtleBot2, TurtleBot2Config
 from twin.semantic_camera import SemanticCamera, SemanticCameraConfig
@@ -98,6 +99,7 @@ def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig) -> 
     robot_config = TurtleBot2Config(kinect=config.kinect, odometry_noise=config.odometry_noise)
     robot_rng = np.random.default_rng(scene.robot_seed)
     robot = TurtleBot2(sim, robot_rng, scene.start, robot_config, frozenset(spawned.floor_body_ids))
+    attach_culler(robot.kinect, spawned)
     cam_cfg = SemanticCameraConfig.perfect() if config.detector == "perfect" else SemanticCameraConfig.moderate()
     camera = SemanticCamera(spawned.objects_by_body, np.random.default_rng(scene.camera_seed), cam_cfg)
     return SpawnedScene(spawned, robot, camera)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pybullet as pb
@@ -24,6 +25,9 @@ from finder.errors import ConfigError
 from finder.geometry import FloatArray, invert_transform
 from finder.types import CameraIntrinsics, RgbdFrame
 from twin.sim import Simulation
+
+if TYPE_CHECKING:
+    from twin.occlusion import OcclusionCuller
 
 KINECT_HFOV_RAD = math.radians(57.0)
 KINECT_VFOV_RAD = math.radians(43.0)
@@ -47,6 +51,8 @@ class KinectConfig:
     segmentation: bool = True
     clip_near_m: float = 0.05  # GL clip planes, wider than the valid range
     clip_far_m: float = 12.0
+    # Skip drawing bodies in rooms no ray reaches (TinyRenderer only, see twin.occlusion): same image.
+    occlusion_culling: bool = True
 
     def __post_init__(self) -> None:
         if self.width_px < 8 or self.height_px < 8:
@@ -126,6 +132,7 @@ class Kinect:
         self._u = u
         self._v = v
         self._jitter_table = _rounded_normal_table(config.lateral_noise_px)
+        self.culler: OcclusionCuller | None = None  # set by twin.occlusion.attach_culler
 
     def capture(
         self, T_world_camera_true: FloatArray, stamp_s: float, T_world_camera_reported: FloatArray | None = None
@@ -133,6 +140,8 @@ class Kinect:
         """Render from the true optical pose; the frame carries ``T_world_camera_reported`` (default: the truth)."""
         cfg = self.config
         view = _GL_FROM_OPTICAL @ invert_transform(T_world_camera_true)
+        if self.culler is not None:
+            self.culler.before_render(T_world_camera_true, cfg.hfov_rad, cfg.vfov_rad)
         _, _, rgba, gl_depth, seg = pb.getCameraImage(
             cfg.width_px,
             cfg.height_px,

@@ -26,6 +26,7 @@ from finder.planning.geodesic import geodesic_distance_field_m
 from finder.planning.navigator import NavState
 from finder.types import Pose2D
 from twin.kinect import KinectConfig
+from twin.occlusion import attach_culler
 from twin.robot import TurtleBot2, TurtleBot2Config
 from twin.sim import SimConfig, Simulation
 from twin.world_builder import spawn_world
@@ -84,6 +85,7 @@ def run_trial(seed: int, planner_name: PlannerName = "astar", time_limit_s: floa
         robot = TurtleBot2(sim, np.random.default_rng(seed), start,
                            TurtleBot2Config(kinect=KinectConfig(width_px=320, height_px=240)),
                            frozenset(spawned.floor_body_ids))  # fmt: skip
+        attach_culler(robot.kinect, spawned)
         x0, y0, x1, y1 = world.bounds
         maps = FinderMaps(GridSpec.from_bounds(x0 - 1, y0 - 1, x1 + 1, y1 + 1, 0.05), HashingEmbedder(), ())
         nav = PlannedNavigator.build(make_planner(planner_name, np.random.default_rng(seed)),

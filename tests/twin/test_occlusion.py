@@ -1,0 +1,72 @@
+"""Occlusion culling leaves the Kinect's image, depth and segmentation exactly as they were."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as pb
+import pytest
+
+from finder.types import Pose2D
+from twin.kinect import KinectConfig
+from twin.occlusion import attach_culler
+from twin.robot import TurtleBot2, TurtleBot2Config
+from twin.sim import Simulation
+from twin.world_builder import spawn_world
+from worlds.assets.catalog import load_catalog
+from worlds.generator import generate_world
+from worlds.occupancy import ground_truth_grid
+
+
+def _poses(world_seed: int, n: int) -> list[Pose2D]:
+    """Random free poses, and every door's centre at a random heading (a camera in a doorway)."""
+    world = generate_world(world_seed, None, load_catalog("primitive"))
+    truth = ground_truth_grid(world)
+    rng = np.random.default_rng(world_seed)
+    rows, cols = np.nonzero(truth.data == 0)
+    poses = []
+    for k in rng.integers(rows.size, size=n):
+        x, y = truth.spec.cell_to_world(rows[k], cols[k])
+        poses.append(Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi))))
+    poses += [Pose2D(d.center_x_m, d.center_y_m, float(rng.uniform(-math.pi, math.pi))) for d in world.doors]
+    return poses
+
+
+@pytest.mark.parametrize("world_seed", [0, 3])
+def test_culled_frames_are_identical_to_full_ones(sim: Simulation, world_seed: int) -> None:
+    world = generate_world(world_seed, None, load_catalog("primitive"))
+    spawned = spawn_world(world, sim.client_id, catalog=load_catalog("primitive"))
+    poses = _poses(world_seed, 24)
+    kinect = KinectConfig(width_px=160, height_px=120).noiseless()
+    robot = TurtleBot2(sim, np.random.default_rng(0), poses[0], TurtleBot2Config(kinect=kinect),
+                       frozenset(spawned.floor_body_ids))  # fmt: skip
+    attach_culler(robot.kinect, spawned)
+    culler = robot.kinect.culler
+    assert culler is not None
+    colours = {b: pb.getVisualShapeData(b, physicsClientId=sim.client_id) for b in spawned.wall_body_ids}
+    hidden = []
+    for pose in poses:
+        robot.reset(pose)
+        robot.kinect.culler = culler
+        culled = robot.capture_with_truth()
+        hidden.append(culler.hidden_count)
+        culler.show_all()
+        robot.kinect.culler = None
+        full = robot.capture_with_truth()
+        assert np.array_equal(culled.frame.rgb, full.frame.rgb)
+        assert np.array_equal(culled.frame.depth_m, full.frame.depth_m)
+        assert np.array_equal(culled.body_ids, full.body_ids)
+        assert np.array_equal(culled.link_ids, full.link_ids)
+    # Not vacuous: most frames hide part of the house; every colour comes back as it was.
+    assert sum(h > 0 for h in hidden) >= len(poses) // 2
+    assert {b: pb.getVisualShapeData(b, physicsClientId=sim.client_id) for b in spawned.wall_body_ids} == colours
+
+
+def test_culling_is_off_when_the_config_asks(sim: Simulation) -> None:
+    world = generate_world(0, None, load_catalog("primitive"))
+    spawned = spawn_world(world, sim.client_id, catalog=load_catalog("primitive"))
+    config = TurtleBot2Config(kinect=KinectConfig(width_px=160, height_px=120, occlusion_culling=False))
+    robot = TurtleBot2(sim, np.random.default_rng(0), _poses(0, 1)[0], config, frozenset(spawned.floor_body_ids))
+    attach_culler(robot.kinect, spawned)
+    assert robot.kinect.culler is None
