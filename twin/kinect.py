@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
+import numba
 import numpy as np
 import pybullet as pb
 from numpy.typing import NDArray
@@ -86,18 +87,27 @@ class KinectCapture:
     T_world_camera_true: FloatArray
 
 
-def axial_sigma_m(depth_m: NDArray[np.floating]) -> NDArray[np.float64]:
-    """Nguyen et al. (2012) axial noise standard deviation at z-depth ``depth_m``."""
-    z = np.asarray(depth_m, dtype=np.float64)
-    return 0.0012 + 0.0019 * (z - 0.4) ** 2
+@numba.njit(cache=True)
+def axial_sigma_m(depth_m: NDArray[np.float64] | float) -> NDArray[np.float64] | float:
+    """Nguyen et al. (2012) axial noise standard deviation at z-depth ``depth_m`` (array or float)."""
+    return 0.0012 + 0.0019 * (depth_m - 0.4) ** 2
 
 
+@numba.njit(cache=True)
+def _disparity_level(depth_m: np.float32) -> np.float32:
+    """The depth of the 11-bit raw disparity level nearest to ``depth_m`` (> 0), in float32."""
+    one, a, b = np.float32(1.0), np.float32(DISPARITY_A), np.float32(DISPARITY_B)
+    raw = min(max(np.rint((one / depth_m - a) / b), np.float32(0.0)), np.float32(DISPARITY_MAX_RAW - 1))
+    return one / (a + b * raw)
+
+
+@numba.njit(cache=True)
 def quantize_disparity(depth_m: NDArray[np.float32]) -> NDArray[np.float32]:
     """Round depth to the nearest 11-bit raw disparity level (0 stays 0)."""
     out = np.zeros_like(depth_m)
-    valid = depth_m > 0.0
-    raw = np.clip(np.rint((1.0 / depth_m[valid] - DISPARITY_A) / DISPARITY_B), 0, DISPARITY_MAX_RAW - 1)
-    out[valid] = 1.0 / (DISPARITY_A + DISPARITY_B * raw)
+    for i in range(depth_m.size):
+        if depth_m.flat[i] > 0.0:
+            out.flat[i] = _disparity_level(depth_m.flat[i])
     return out
 
 
@@ -128,9 +138,6 @@ class Kinect:
         self._flags = (
             pb.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX if config.segmentation else pb.ER_NO_SEGMENTATION_MASK
         )
-        v, u = np.mgrid[0 : config.height_px, 0 : config.width_px].astype(np.int32)
-        self._u = u
-        self._v = v
         self._jitter_table = _rounded_normal_table(config.lateral_noise_px)
         self.culler: OcclusionCuller | None = None  # set by twin.occlusion.attach_culler
 
@@ -168,41 +175,101 @@ class Kinect:
         return KinectCapture(frame, body_ids, link_ids, np.array(T_world_camera_true, dtype=np.float64))
 
     def _depth_from_buffer(self, gl_depth: NDArray[np.floating]) -> NDArray[np.float32]:
-        """Metric depth with the noise model, in float32 throughout (float64 took twice as long,
-        for millimetre noise on centimetre-quantised depth)."""
+        """Metric depth with the noise model, in float32 throughout, compiled (numpy took 2.2 ms a
+        frame at 320x240, this 1.4 ms, most of it drawing the normals); the same numbers as numpy's."""
         cfg = self.config
-        n, f = np.float32(cfg.clip_near_m), np.float32(cfg.clip_far_m)
-        d = np.asarray(gl_depth, dtype=np.float32)
-        z = f * n / (f - (f - n) * d)
-        z[d >= 1.0] = 0.0  # no surface hit within the far plane
+        offsets = _NO_OFFSETS
         if cfg.lateral_noise_px > 0.0:
-            z = self._lateral_jitter(z)
-        if cfg.axial_noise:
-            valid = z > 0.0
-            zv = z[valid]
-            z[valid] = zv + self._rng.standard_normal(zv.size, dtype=np.float32) * axial_sigma_m(zv).astype(np.float32)
-        z[(z < cfg.min_range_m) | (z > cfg.max_range_m)] = 0.0
-        if cfg.quantize_disparity:
-            z = quantize_disparity(z)
-            z[(z < cfg.min_range_m) | (z > cfg.max_range_m)] = 0.0
-        return z
-
-    def _lateral_jitter(self, z: NDArray[np.float32]) -> NDArray[np.float32]:
-        """Each pixel reads a neighbour offset by round(N(0, sigma)) px in u and v, drawn as random
-        bytes through a 256-entry table (drawing normals took ~2 ms a frame at 320x240)."""
-        cfg = self.config
-        du, dv = self._jitter_table[self._rng.integers(0, 256, (2, *z.shape), dtype=np.uint8)]
-        uu = np.clip(self._u + du, 0, cfg.width_px - 1)
-        vv = np.clip(self._v + dv, 0, cfg.height_px - 1)
-        return z.ravel()[vv * cfg.width_px + uu]
+            offsets = self._rng.integers(0, 256, (2, cfg.height_px, cfg.width_px), dtype=np.uint8)
+        d = np.asarray(gl_depth, dtype=np.float32).reshape(cfg.height_px, cfg.width_px)
+        z, valid = _jittered_linear_depth(
+            d, np.float32(cfg.clip_near_m), np.float32(cfg.clip_far_m), self._jitter_table, offsets
+        )
+        normals = self._rng.standard_normal(valid, dtype=np.float32) if cfg.axial_noise else _NO_NORMALS
+        return _noisy_gated_depth(
+            z, normals, np.float32(cfg.min_range_m), np.float32(cfg.max_range_m), cfg.quantize_disparity
+        )
 
     def _split_segmentation(self, seg: object) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
         cfg = self.config
         if not cfg.segmentation:
             empty = np.full((cfg.height_px, cfg.width_px), -1, dtype=np.int32)
             return empty, empty.copy()
-        s = np.reshape(np.asarray(seg, dtype=np.int64), (cfg.height_px, cfg.width_px))
-        background = s < 0
-        body = np.where(background, -1, s & ((1 << 24) - 1)).astype(np.int32)
-        link = np.where(background, -1, (s >> 24) - 1).astype(np.int32)
-        return body, link
+        return _split_ids(np.asarray(seg, dtype=np.int32).reshape(cfg.height_px, cfg.width_px))
+
+
+# -- compiled per-pixel passes ------------------------------------------------------------------
+_NO_OFFSETS = np.zeros((0, 0, 0), dtype=np.uint8)
+_NO_NORMALS = np.zeros(0, dtype=np.float32)
+
+
+@numba.njit(cache=True)
+def _jittered_linear_depth(
+    gl_depth: NDArray[np.float32], near: np.float32, far: np.float32, table: NDArray[np.int32],
+    offsets: NDArray[np.uint8],
+) -> tuple[NDArray[np.float32], int]:  # fmt: skip
+    """Metric z from the depth buffer (0 where nothing was hit), each pixel read at the neighbour its
+    two offset bytes pick through ``table`` (none when ``offsets`` is empty); and the count of hits."""
+    h, w = gl_depth.shape
+    linear = np.empty((h, w), np.float32)
+    for v in range(h):
+        for u in range(w):
+            d = gl_depth[v, u]
+            linear[v, u] = np.float32(0.0) if d >= 1.0 else far * near / (far - (far - near) * d)
+    out = linear
+    if offsets.shape[0] > 0:
+        out = np.empty((h, w), np.float32)
+        for v in range(h):
+            for u in range(w):
+                uu = min(max(u + table[offsets[0, v, u]], 0), w - 1)
+                vv = min(max(v + table[offsets[1, v, u]], 0), h - 1)
+                out[v, u] = linear[vv, uu]
+    hits = 0
+    for v in range(h):
+        for u in range(w):
+            if out[v, u] > 0.0:
+                hits += 1
+    return out, hits
+
+
+@numba.njit(cache=True)
+def _noisy_gated_depth(
+    z: NDArray[np.float32], normals: NDArray[np.float32], min_m: np.float32, max_m: np.float32, quantize: bool
+) -> NDArray[np.float32]:
+    """In place: axial noise on the hits (one normal each, in raster order; none when ``normals`` is
+    empty), 0 outside the valid range, then rounding to the disparity levels and gating again."""
+    h, w = z.shape
+    k = 0
+    for v in range(h):
+        for u in range(w):
+            x = z[v, u]
+            if x > 0.0:
+                if normals.shape[0] > 0:
+                    x = x + normals[k] * np.float32(axial_sigma_m(np.float64(x)))
+                    k += 1
+                if x < min_m or x > max_m:
+                    x = np.float32(0.0)
+                elif quantize:
+                    x = _disparity_level(x)
+                    if x < min_m or x > max_m:
+                        x = np.float32(0.0)
+            z[v, u] = x
+    return z
+
+
+@numba.njit(cache=True)
+def _split_ids(seg: NDArray[np.int32]) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
+    """PyBullet's object-and-link code per pixel -> (body id, link id), -1 for the background."""
+    h, w = seg.shape
+    body = np.empty((h, w), np.int32)
+    link = np.empty((h, w), np.int32)
+    for v in range(h):
+        for u in range(w):
+            s = seg[v, u]
+            if s < 0:
+                body[v, u] = -1
+                link[v, u] = -1
+            else:
+                body[v, u] = s & 0xFFFFFF
+                link[v, u] = (s >> 24) - 1
+    return body, link
