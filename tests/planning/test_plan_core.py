@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from finder.errors import ConfigError
 from finder.mapping.grid import OCCUPIED, UNKNOWN, GridSpec, OccupancyGrid
@@ -35,6 +36,19 @@ def test_inflation_blocks_cells_within_radius_of_an_obstacle_centre() -> None:
     # Clearance: 1 cell centre-to-centre minus half a cell to the obstacle's boundary.
     assert cm.clearance_m[5, 6] == pytest.approx(0.025)
     assert cm.clearance_m[5, 5] == 0.0
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_clearance_distances_are_exactly_the_euclidean_transforms(seed: int) -> None:
+    """The transform runs in float32 (OpenCV) and is restored to scipy's float64 values exactly."""
+    rng = np.random.default_rng(seed)
+    h, w = (int(v) for v in rng.integers(1, 300, 2))
+    obstacles = rng.random((h, w)) < [0.0005, 0.01, 0.3][seed % 3]
+    obstacles[rng.integers(h), rng.integers(w)] = True
+    spec = GridSpec(0.0, 0.0, 0.05, h, w)
+    cm = build_costmap(OccupancyGrid(spec, np.where(obstacles, OCCUPIED, 0).astype(np.int8)))
+    expected = np.maximum(ndimage.distance_transform_edt(~obstacles) * 0.05 - 0.025, 0.0)
+    assert np.array_equal(cm.clearance_m, np.where(obstacles, 0.0, expected))
 
 
 def test_unknown_cells_are_free_only_when_configured() -> None:
