@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -102,37 +103,74 @@ class DepthProjector:
     def project(self, frame: RgbdFrame) -> ProjectedDepth:
         validate_frame(frame)
         self._table(frame.intrinsics)
-        depth = frame.depth_m[self._v, self._u].astype(np.float64)
-        finite = np.isfinite(depth)
-        depth = np.where(finite, depth, 0.0)
-        valid = (depth >= max(frame.min_range_m, 1e-6)) & (depth <= frame.max_range_m)
         T = np.asarray(frame.T_world_camera, dtype=np.float64)
-        R, t = T[:3, :3], T[:3, 3]
+        R, t = T[:3, :3], np.ascontiguousarray(T[:3, 3])
         yaw = camera_heading_rad(T)
         rays_world = self._rays @ R.T  # (M, 3) ray per strided pixel, world frame, at depth 1
-        pts = rays_world[valid] * depth[valid, None] + t
-        dx, dy = pts[:, 0] - t[0], pts[:, 1] - t[1]
-        invalid = ~valid & ((depth == 0.0) | (depth > frame.max_range_m))  # no return / too far
-        with np.errstate(divide="ignore", invalid="ignore"):
-            floor_depth = np.where(rays_world[:, 2] < 0.0, -t[2] / rays_world[:, 2], np.inf)
-        blind = (depth == 0.0) & (floor_depth >= frame.min_range_m) & (floor_depth <= frame.max_range_m)
+        pts, u, v, range_xy, offsets, invalid, blind = _lift(
+            frame.depth_m, self._u, self._v, rays_world, t, frame.min_range_m, frame.max_range_m
+        )
+        # Bearings by numpy's arctan2 (its SIMD version differs from libm's, which the loop would use,
+        # in the last bit of 7% of angles): the same bins as before the loop was compiled.
         return ProjectedDepth(
             points_world=pts,
-            u_px=self._u[valid],
-            v_px=self._v[valid],
-            range_xy_m=np.hypot(dx, dy),
-            bearing_rad=_wrap(np.arctan2(dy, dx) - yaw),
+            u_px=u,
+            v_px=v,
+            range_xy_m=range_xy,
+            bearing_rad=_wrap(np.arctan2(offsets[:, 1], offsets[:, 0]) - yaw),
             camera_x_m=float(t[0]),
             camera_y_m=float(t[1]),
             camera_z_m=float(t[2]),
             camera_yaw_rad=yaw,
             hfov_rad=frame.intrinsics.hfov_rad,
             max_range_m=frame.max_range_m,
-            invalid_bearings_rad=_wrap(np.arctan2(rays_world[invalid, 1], rays_world[invalid, 0]) - yaw),
+            invalid_bearings_rad=_wrap(np.arctan2(invalid[:, 1], invalid[:, 0]) - yaw),
             image_shape=(frame.intrinsics.height_px, frame.intrinsics.width_px),
-            blind_bearings_rad=_wrap(np.arctan2(rays_world[blind, 1], rays_world[blind, 0]) - yaw),
+            blind_bearings_rad=_wrap(np.arctan2(blind[:, 1], blind[:, 0]) - yaw),
             min_range_m=frame.min_range_m,
         )
+
+
+@numba.njit(cache=True)
+def _lift(
+    depth_img: NDArray[np.floating], us: IntArray, vs: IntArray, rays_world: FloatArray, t: FloatArray,
+    min_range_m: float, max_range_m: float,
+) -> tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray, FloatArray, FloatArray]:  # fmt: skip
+    """One pass over the strided pixels (compiled: the numpy version took ~1.3 ms a frame).
+
+    Valid depths become points, with their pixel, horizontal range and (x, y) offset from the
+    camera; pixels with no return (0, or not finite) or beyond the maximum range give their ray's
+    (x, y) as invalid; those with no return whose ray meets the floor inside the valid range, as blind."""
+    m = us.size
+    pts = np.empty((m, 3))
+    u_out = np.empty(m, np.int64)
+    v_out = np.empty(m, np.int64)
+    range_xy = np.empty(m)
+    offsets = np.empty((m, 2))
+    invalid = np.empty((m, 2))
+    blind = np.empty((m, 2))
+    n = n_invalid = n_blind = 0
+    lowest = max(min_range_m, 1e-6)
+    for k in range(m):
+        d = float(depth_img[vs[k], us[k]])
+        if not np.isfinite(d):
+            d = 0.0
+        rx, ry, rz = rays_world[k, 0], rays_world[k, 1], rays_world[k, 2]
+        if lowest <= d <= max_range_m:
+            px, py = rx * d + t[0], ry * d + t[1]
+            pts[n, 0], pts[n, 1], pts[n, 2] = px, py, rz * d + t[2]
+            u_out[n], v_out[n] = us[k], vs[k]
+            offsets[n, 0], offsets[n, 1] = px - t[0], py - t[1]
+            range_xy[n] = np.hypot(offsets[n, 0], offsets[n, 1])
+            n += 1
+            continue
+        if d == 0.0 or d > max_range_m:
+            invalid[n_invalid, 0], invalid[n_invalid, 1] = rx, ry
+            n_invalid += 1
+        if d == 0.0 and rz < 0.0 and min_range_m <= -t[2] / rz <= max_range_m:
+            blind[n_blind, 0], blind[n_blind, 1] = rx, ry
+            n_blind += 1
+    return pts[:n], u_out[:n], v_out[:n], range_xy[:n], offsets[:n], invalid[:n_invalid], blind[:n_blind]
 
 
 def _wrap(angle_rad: FloatArray) -> FloatArray:

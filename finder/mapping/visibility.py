@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from finder.errors import ConfigError
-from finder.geometry import FloatArray
+from finder.geometry import FloatArray, wrap_angle
 from finder.mapping.grid import GridSpec, IntArray
 from finder.mapping.projection import ProjectedDepth
 
@@ -132,6 +132,7 @@ def compute_visibility(
     """Ray-cast the FOV over the window around the camera (see the module docstring)."""
     window = Window.around(spec, proj.camera_x_m, proj.camera_y_m, proj.max_range_m)
     ranges, _ = bin_ranges(proj, obstacle, config, band_top_z_m)
+    result_window, window = window, _fov_part(spec, window, proj)
     xs, ys = window.cell_centres(spec)
     dx = xs[None, :] - proj.camera_x_m
     dy = ys[:, None] - proj.camera_y_m
@@ -145,7 +146,24 @@ def compute_visibility(
     cone = cone_weight(bearing[rr, cc], proj.hfov_rad).astype(np.float32)
     cone[np.isin(flat, hit_flat_index)] = 0.0
     blind = _blind_cells(spec, window, proj, config, in_fov, bins, r)
-    return Visibility(window, flat.astype(np.int64), cone, hit_flat_index, blind)
+    return Visibility(result_window, flat.astype(np.int64), cone, hit_flat_index, blind)
+
+
+def _fov_part(spec: GridSpec, window: Window, proj: ProjectedDepth) -> Window:
+    """The part of ``window`` round the FOV's sector (max range), one cell wider: every cell whose
+    centre the camera can see lies in it, and the ray-cast over it costs about a quarter."""
+    half = proj.hfov_rad / 2.0
+    yaw = proj.camera_yaw_rad
+    angles = [yaw - half, yaw + half]
+    angles += [k * math.pi / 2.0 for k in range(-4, 5) if abs(wrap_angle(k * math.pi / 2.0 - yaw)) < half]
+    xs = [proj.camera_x_m] + [proj.camera_x_m + proj.max_range_m * math.cos(a) for a in angles]
+    ys = [proj.camera_y_m] + [proj.camera_y_m + proj.max_range_m * math.sin(a) for a in angles]
+    (r0, r1), (c0, c1) = spec.world_to_cell(np.array([min(xs), max(xs)]), np.array([min(ys), max(ys)]))
+    row0, col0 = max(window.row0, int(r0) - 1), max(window.col0, int(c0) - 1)
+    row1 = min(window.row0 + window.rows, int(r1) + 2)
+    col1 = min(window.col0 + window.cols, int(c1) + 2)
+    return Window(row0, col0, max(0, row1 - row0), max(0, col1 - col0))
+
 
 
 def _blind_cells(
