@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
@@ -109,39 +110,81 @@ def find_frontiers(
         )
         return [_shift(f, r0, c0) for f in local]
     unknown = absorb_small_pockets(unknown, cfg.min_unknown_pocket_cells)
-    cells = frontier_cells(free, unknown)
-    labels, n = ndimage.label(cells, structure=_EIGHT)
+    labels, n = ndimage.label(frontier_cells(free, unknown), structure=_EIGHT)
     if n == 0:
         return []
-    explored = ~unknown
+    radius_cells = math.floor(spec.meters_to_cells(cfg.value_radius_m))
+    groups = _frontier_groups(labels, n, cfg.min_frontier_cells, unified, ~unknown, radius_cells)
+    cells, starts, midpoints, values = groups
     found: list[Frontier] = []
-    for index, slc in enumerate(ndimage.find_objects(labels), start=1):
-        if slc is None:
-            continue
-        rr, cc = np.nonzero(labels[slc] == index)
-        if rr.size < cfg.min_frontier_cells:
-            continue
-        rr, cc = rr + slc[0].start, cc + slc[1].start
-        k = int(np.argmin((rr - rr.mean()) ** 2 + (cc - cc.mean()) ** 2))
-        x, y = spec.cell_to_world(rr[k], cc[k])
-        value = _value_near(spec, unified, explored, int(rr[k]), int(cc[k]), cfg.value_radius_m)
+    for k in range(midpoints.shape[0]):
+        x, y = spec.cell_to_world(midpoints[k, 0], midpoints[k, 1])
         dist = math.hypot(float(x) - robot.x_m, float(y) - robot.y_m)
-        found.append(Frontier(float(x), float(y), np.stack([rr, cc], axis=1), value, dist))
+        found.append(Frontier(float(x), float(y), cells[starts[k] : starts[k + 1]], float(values[k]), dist))
     found.sort(key=lambda f: (-f.value, f.distance_m))
     return found
+
+
+@numba.njit(cache=True)
+def _frontier_groups(
+    labels: NDArray[np.int32], n: int, min_cells: int, unified: NDArray[np.float32], explored: BoolArray,
+    radius_cells: int,
+) -> tuple[IntArray, IntArray, IntArray, NDArray[np.float32]]:  # fmt: skip
+    """Per label 1..n with at least ``min_cells`` cells, in label order: its cells (row-major, as
+    rows of ``cells[starts[k]:starts[k + 1]]``), its midpoint (the cell nearest the centroid, the
+    first in row-major order on a tie) and its value (the best unified score of the explored cells
+    within ``radius_cells`` of the midpoint, else the midpoint's own). Compiled: per-group numpy
+    calls took ~1.5 ms a decision step."""
+    h, w = labels.shape
+    count = np.zeros(n + 1, np.int64)
+    sum_r = np.zeros(n + 1)
+    sum_c = np.zeros(n + 1)
+    for r in range(h):
+        for c in range(w):
+            lab = labels[r, c]
+            if lab > 0:
+                count[lab] += 1
+                sum_r[lab] += r
+                sum_c[lab] += c
+    kept = np.zeros(n + 1, np.int64)  # index among the kept groups + 1, 0 if dropped
+    n_kept = 0
+    for lab in range(1, n + 1):
+        if count[lab] >= min_cells:
+            n_kept += 1
+            kept[lab] = n_kept
+    starts = np.zeros(n_kept + 1, np.int64)
+    for lab in range(1, n + 1):
+        if kept[lab] > 0:
+            starts[kept[lab]] = starts[kept[lab] - 1] + count[lab]
+    cells = np.empty((starts[n_kept], 2), np.int64)
+    filled = starts[:-1].copy()
+    best = np.full(n_kept, np.inf)
+    midpoints = np.zeros((n_kept, 2), np.int64)
+    for r in range(h):
+        for c in range(w):
+            k = kept[labels[r, c]] - 1
+            if labels[r, c] > 0 and k >= 0:
+                cells[filled[k], 0], cells[filled[k], 1] = r, c
+                filled[k] += 1
+                lab = labels[r, c]
+                d = (r - sum_r[lab] / count[lab]) ** 2 + (c - sum_c[lab] / count[lab]) ** 2
+                if d < best[k]:
+                    best[k] = d
+                    midpoints[k, 0], midpoints[k, 1] = r, c
+    values = np.empty(n_kept, np.float32)
+    for k in range(n_kept):
+        row, col = midpoints[k, 0], midpoints[k, 1]
+        found, top = False, np.float32(0.0)
+        for r in range(max(0, row - radius_cells), min(h, row + radius_cells + 1)):
+            for c in range(max(0, col - radius_cells), min(w, col + radius_cells + 1)):
+                if (r - row) ** 2 + (c - col) ** 2 <= radius_cells * radius_cells and explored[r, c]:
+                    if not found or unified[r, c] > top:
+                        top = unified[r, c]
+                    found = True
+        values[k] = top if found else unified[row, col]
+    return cells, starts, midpoints, values
 
 
 def _shift(f: Frontier, row0: int, col0: int) -> Frontier:
     cells = f.cells_rc + np.array([row0, col0], dtype=np.int64)
     return Frontier(f.x_m, f.y_m, cells, f.value, f.distance_m)
-
-
-def _value_near(
-    spec: GridSpec, unified: NDArray[np.float32], explored: BoolArray, row: int, col: int, radius_m: float
-) -> float:
-    r = math.floor(spec.meters_to_cells(radius_m))
-    r0, r1 = max(0, row - r), min(spec.height_cells, row + r + 1)
-    c0, c1 = max(0, col - r), min(spec.width_cells, col + r + 1)
-    yy, xx = np.mgrid[r0:r1, c0:c1]
-    near = ((yy - row) ** 2 + (xx - col) ** 2 <= r * r) & explored[r0:r1, c0:c1]
-    return float(unified[r0:r1, c0:c1][near].max()) if near.any() else float(unified[row, col])
