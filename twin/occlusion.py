@@ -63,7 +63,8 @@ class OcclusionCuller:
                 continue
             self._cullable.append(_Cullable(body, links))
             corners.append(footprint)
-            members.append([i in self.visibility.rooms_touching(footprint) for i in range(len(world.rooms))])
+            touching = self.visibility.rooms_touching(footprint)
+            members.append([i in touching for i in range(len(world.rooms))])
         self._corners = np.array(corners, dtype=np.float64).reshape(-1, 4, 2)
         self._member = np.array(members, dtype=bool).reshape(-1, len(world.rooms)).T  # (rooms, bodies)
         self._hidden = np.zeros(len(self._cullable), dtype=bool)

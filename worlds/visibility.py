@@ -149,7 +149,13 @@ class RoomVisibility:
         return OUTSIDE
 
     def _touches(self, index: int, corners: Corners, pad_m: float) -> bool:
-        return any(overlap_depth(r, corners) > -pad_m for r in self._room_rects[index])
+        lo, hi = corners.min(axis=0) - pad_m - 1e-9, corners.max(axis=0) + pad_m + 1e-9
+        for rect in self._room_rects[index]:
+            # The rectangle's own axes first, as a bounding-box test (a little wide), then all four.
+            near = (rect.max(axis=0) > lo).all() and (rect.min(axis=0) < hi).all()
+            if near and overlap_depth(rect, corners) > -pad_m:
+                return True
+        return False
 
     # -- queries ------------------------------------------------------------------------------
     def rooms_touching(self, corners: Corners, pad_m: float = 0.05) -> frozenset[int]:
