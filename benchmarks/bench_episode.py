@@ -1,6 +1,6 @@
 """Decision steps per second of whole Finder episodes, by stage, and the process-pool speed-up.
 
-Run: .venv/bin/python benchmarks/bench_episode.py [--episodes 4] [--kinect 320x240] [--pool]
+Run: .venv/bin/python benchmarks/bench_episode.py [--episodes 4] [--repeats 3] [--kinect 320x240] [--pool]
 
 Stages are timed by wrapping the methods each stage runs (in this script only): render (Kinect
 capture), perception (GT semantic camera), scene scoring, maps (update), frontiers (unified map
@@ -11,6 +11,7 @@ capture), perception (GT semantic camera), scene scoring, maps (update), frontie
 from __future__ import annotations
 
 import argparse
+import statistics
 import sys
 import tempfile
 import time
@@ -59,20 +60,27 @@ def configs(episodes: int, kinect: tuple[int, int]) -> list[EpisodeConfig]:
     return [EpisodeConfig(world_seed=w, seed=0, kinect=camera) for w in range(episodes)]
 
 
-def by_stage(episodes: int, kinect: tuple[int, int]) -> None:
+def by_stage(episodes: int, kinect: tuple[int, int], repeats: int) -> None:
     totals: dict[str, float] = defaultdict(float)
     instrument(totals)
-    run_episode(configs(1, (160, 120))[0])  # warm-up: model load, asset cache, imports
+    run_episode(configs(1, (160, 120))[0])  # warm-up: model load, asset cache, imports, compilation
     totals.clear()
-    steps, wall = 0, 0.0
+    steps, wall, rates = 0, 0.0, []
     with threadpool_limits(limits=1):
-        for config in configs(episodes, kinect):
-            result = run_episode(config)
-            steps += result.decision_steps
-            wall += result.wall_time_s
+        for _ in range(repeats):
+            run_steps, run_wall = 0, 0.0
+            for config in configs(episodes, kinect):
+                result = run_episode(config)
+                run_steps += result.decision_steps
+                run_wall += result.wall_time_s
+            rates.append(run_steps / run_wall)
+            steps, wall = steps + run_steps, wall + run_wall
     print(f"Finder, {episodes} episodes, Kinect {kinect[0]}x{kinect[1]}, GT semantic camera:")
-    print(f"  {steps} decision steps in {wall:.1f} s wall: {steps / wall:.1f} decision steps/s")
-    print("  per decision step, by stage (ms):")
+    for k, rate in enumerate(rates, start=1):
+        print(f"  run {k}: {steps // repeats} decision steps, {rate:.1f} decision steps/s")
+    if repeats > 1:
+        print(f"  median {statistics.median(rates):.1f}, slowest {min(rates):.1f} decision steps/s")
+    print(f"  per decision step, by stage (ms, over all {repeats} runs):")
     for stage in STAGES:
         print(f"    {stage:14s} {1000.0 * totals[stage] / steps:7.2f}")
     other = wall - sum(totals.values())
@@ -100,12 +108,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--episodes", type=int, default=4)
     parser.add_argument("--kinect", default="320x240")
+    parser.add_argument("--repeats", type=int, default=1, help="run the episodes this many times (machine variance)")
     parser.add_argument("--pool", action="store_true", help="also measure the 2-worker pool speed-up")
     args = parser.parse_args()
     width, height = (int(v) for v in args.kinect.split("x"))
     if args.pool:
         pool_speedup(args.episodes, (width, height))  # before instrumenting: workers import afresh anyway
-    by_stage(args.episodes, (width, height))
+    by_stage(args.episodes, (width, height), max(1, args.repeats))
     sys.stdout.flush()
 
 
