@@ -10,6 +10,7 @@ of a whole 22 x 22 m grid took ~8 ms, one of a 5 m window well under 1 ms.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import cv2
@@ -66,6 +67,20 @@ class Costmap:
     def unknown_clearance_at_xy(self, x_m: FloatArray, y_m: FloatArray) -> FloatArray:
         """Distance to unseen space at world points; 0 outside the grid."""
         return self._lookup(self.unknown_clearance_m, x_m, y_m)
+
+    def clearance_at(self, x_m: float, y_m: float) -> float:
+        """``clearance_at_xy`` of one point, without arrays."""
+        return self._lookup_one(self.clearance_m, x_m, y_m)
+
+    def unknown_clearance_at(self, x_m: float, y_m: float) -> float:
+        """``unknown_clearance_at_xy`` of one point, without arrays."""
+        return self._lookup_one(self.unknown_clearance_m, x_m, y_m)
+
+    def _lookup_one(self, field: FloatArray, x_m: float, y_m: float) -> float:
+        s = self.spec
+        r = math.floor((y_m - s.origin_y_m) / s.resolution_m)  # as GridSpec.world_to_cell
+        c = math.floor((x_m - s.origin_x_m) / s.resolution_m)
+        return float(field[r, c]) if 0 <= r < s.height_cells and 0 <= c < s.width_cells else 0.0
 
     def _lookup(self, field: FloatArray, x_m: FloatArray, y_m: FloatArray) -> FloatArray:
         r, c = self.spec.world_to_cell(x_m, y_m)

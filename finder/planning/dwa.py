@@ -127,8 +127,7 @@ class DynamicWindowController:
         v = np.linspace(v_lo, min(c.max_linear_mps, max(v_mps + dv, v_lo)), c.linear_samples)
         lo, hi = max(-c.max_angular_radps, w_radps - dw), min(c.max_angular_radps, w_radps + dw)
         w = np.unique(np.concatenate((np.linspace(lo, hi, c.angular_samples), np.clip([0.0], lo, hi))))
-        vv, ww = np.meshgrid(v, w, indexing="ij")
-        return vv.ravel(), ww.ravel()
+        return np.repeat(v, w.size), np.tile(w, v.size)  # every (v, w) pair, v-major
 
     def rollout(self, pose: Pose2D, v: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Constant-twist unicycle rollouts: x, y, yaw arrays of shape (K, T) (exact arcs)."""
@@ -270,12 +269,12 @@ class DynamicWindowController:
         if not (c.avoid_unseen and unseen):
             return ok, np.ones_like(ok)
         to_unseen = costmap.unknown_clearance_at_xy(x, y).min(axis=1)
-        unseen_here = float(costmap.unknown_clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0])
+        unseen_here = costmap.unknown_clearance_at(pose.x_m, pose.y_m)
         return ok, to_unseen > min(c.robot_radius_m, unseen_here - 1e-3)
 
     @staticmethod
     def _clearance_here(costmap: Costmap, pose: Pose2D) -> float:
-        return float(costmap.clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0])
+        return costmap.clearance_at(pose.x_m, pose.y_m)
 
     def _brake(self, v_mps: float, w_radps: float) -> VelocityCommand:
         c = self.config

@@ -196,7 +196,7 @@ class Navigator:
         if not self._target_projected or self._faced_goal:
             return None
         error = wrap_angle(math.atan2(self._goal[1] - pose.y_m, self._goal[0] - pose.x_m) - pose.yaw_rad)
-        clear = costmap.clearance_at_xy(np.array([pose.x_m]), np.array([pose.y_m]))[0] >= self.config.dwa.robot_radius_m
+        clear = costmap.clearance_at(pose.x_m, pose.y_m) >= self.config.dwa.robot_radius_m
         turn = turn_to_face(error, self.config.recovery.rotate_speed_radps) if clear else None
         if turn is not None:
             return turn
