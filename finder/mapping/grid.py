@@ -22,6 +22,14 @@ FREE = 0
 OCCUPIED = 100
 
 
+def in_cells(flat_index: IntArray, cells: IntArray, n_cells: int) -> NDArray[np.bool_]:
+    """``np.isin(flat_index, cells)`` for flat indices of a grid of ``n_cells`` cells, by marking
+    the cells instead of sorting (a tenth of the time for the thousands a frame sees)."""
+    marked = np.zeros(n_cells, dtype=bool)
+    marked[cells] = True
+    return marked[flat_index]
+
+
 @dataclass(frozen=True)
 class GridSpec:
     """Geometry of a 2D grid: origin corner in metres, cell size, and shape."""

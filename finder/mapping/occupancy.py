@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from finder.errors import ConfigError
-from finder.mapping.grid import GridSpec, IntArray, OccupancyGrid
+from finder.mapping.grid import GridSpec, IntArray, OccupancyGrid, in_cells
 from finder.mapping.projection import ProjectedDepth
 from finder.mapping.visibility import Visibility, Window
 from finder.types import Pose2D
@@ -103,10 +103,10 @@ class OccupancyMap:
         lo[blind] = cfg.log_odds_hit
         seen[blind] = True
         held = vis.blind_flat_index[lo[vis.blind_flat_index] > 0.0]
-        misses = vis.flat_index[~np.isin(vis.flat_index, held)] if held.size else vis.flat_index
+        misses = vis.flat_index[~in_cells(vis.flat_index, held, lo.size)] if held.size else vis.flat_index
         lo[misses] += cfg.log_odds_miss
         lo[vis.hit_flat_index] += cfg.log_odds_hit - (
-            np.isin(vis.hit_flat_index, misses) * cfg.log_odds_miss
+            in_cells(vis.hit_flat_index, misses, lo.size) * cfg.log_odds_miss
         )
         touched = np.concatenate([vis.flat_index, vis.hit_flat_index, blind])
         lo[touched] = np.clip(lo[touched], cfg.log_odds_min, cfg.log_odds_max)

@@ -24,12 +24,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
 from finder.errors import ConfigError
 from finder.geometry import FloatArray, wrap_angle
-from finder.mapping.grid import GridSpec, IntArray
+from finder.mapping.grid import GridSpec, IntArray, in_cells
 from finder.mapping.projection import ProjectedDepth
 
 
@@ -96,13 +97,26 @@ def bin_ranges(
     n = config.n_bearing_bins
     width = proj.hfov_rad / n
     bins = _bin_of(proj.bearing_rad, proj.hfov_rad, n)
-    seen = np.zeros(n)
-    np.maximum.at(seen, bins, _proven_empty_m(proj, band_top_z_m))
+    seen = _max_per_bin(np.zeros(n), bins, _proven_empty_m(proj, band_top_z_m))
     if config.clear_invalid_to_max_range and proj.invalid_bearings_rad.size:
         seen[_bin_of(proj.invalid_bearings_rad, proj.hfov_rad, n)] = proj.max_range_m
-    blocked = np.full(n, np.inf)
-    np.minimum.at(blocked, bins[obstacle], proj.range_xy_m[obstacle])
+    blocked = _min_per_bin(np.full(n, np.inf), bins[obstacle], proj.range_xy_m[obstacle])
     return np.minimum(np.minimum(seen, blocked), proj.max_range_m), width
+
+
+# np.maximum.at and np.minimum.at, compiled (the two took ~0.3 ms a frame).
+@numba.njit(cache=True)
+def _max_per_bin(out: FloatArray, bins: IntArray, values: FloatArray) -> FloatArray:
+    for k in range(bins.size):
+        out[bins[k]] = np.maximum(out[bins[k]], values[k])
+    return out
+
+
+@numba.njit(cache=True)
+def _min_per_bin(out: FloatArray, bins: IntArray, values: FloatArray) -> FloatArray:
+    for k in range(bins.size):
+        out[bins[k]] = np.minimum(out[bins[k]], values[k])
+    return out
 
 
 def _proven_empty_m(proj: ProjectedDepth, band_top_z_m: float | None) -> FloatArray:
@@ -144,7 +158,7 @@ def compute_visibility(
     rr, cc = np.nonzero(seen)
     flat = (rr + window.row0) * spec.width_cells + (cc + window.col0)
     cone = cone_weight(bearing[rr, cc], proj.hfov_rad).astype(np.float32)
-    cone[np.isin(flat, hit_flat_index)] = 0.0
+    cone[in_cells(flat, hit_flat_index, spec.height_cells * spec.width_cells)] = 0.0
     blind = _blind_cells(spec, window, proj, config, in_fov, bins, r)
     return Visibility(result_window, flat.astype(np.int64), cone, hit_flat_index, blind)
 
