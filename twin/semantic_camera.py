@@ -120,8 +120,9 @@ def instance_masks(
 ) -> dict[InstanceKey, tuple[str, NDArray[np.bool_]]]:
     """instance -> (category, visible mask), in order of first body id; bodies of one instance merged."""
     out: dict[InstanceKey, tuple[str, NDArray[np.bool_]]] = {}
-    for body in np.unique(body_ids):
-        if int(body) < 0 or int(body) not in body_to_object:
+    hit = body_ids[body_ids >= 0]
+    for body in np.flatnonzero(np.bincount(hit.ravel())) if hit.size else ():  # the ids seen, ascending
+        if int(body) not in body_to_object:
             continue
         instance, category = body_to_object[int(body)]
         mask = body_ids == body
