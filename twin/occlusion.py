@@ -1,12 +1,14 @@
-"""Skip drawing what the Kinect cannot see: the same image, rendered faster.
+"""Skip drawing what the Kinect cannot see: the same image, rendered a little faster.
 
 TinyRenderer tests every pixel of a triangle's screen bounding box against the depth buffer, also
-for triangles hidden behind a wall (about 28 ns a pixel here, against 69 ns to shade one), so the
-rooms behind the walls cost most of a frame. Before each render the bodies of rooms the camera
-cannot see into (``worlds.visibility``) get alpha 0, which TinyRenderer skips, and get their colour
-back once a room comes into view. The image, depth and segmentation are unchanged (tested pixel for
-pixel); the robot, the base slab and anything taller than the walls are always drawn.
-"""
+for triangles hidden behind a wall (about 28 ns a pixel here, against 69 ns to shade one). Before
+each render the bodies in rooms the camera cannot see into, or outside the angles through which
+it sees them (``worlds.visibility``), get alpha 0, which TinyRenderer skips; they get their colour
+back once in view. Depth and segmentation are unchanged (tested pixel for pixel), and so is the
+image with primitive furniture. The robot, the base slab and anything taller than the walls are
+always drawn, and so are bodies of several colours: in maximal coordinates PyBullet keeps all of
+a body's visual shapes on link -1 and recolours them together, so their colours could not be
+given back (52 of 61 pieces of furniture in a generated house; ``benchmarks/bench_render.py``)."""
 
 from __future__ import annotations
 
@@ -59,7 +61,7 @@ class OcclusionCuller:
         for body, footprint in footprints.items():
             shapes = pb.getVisualShapeData(body, physicsClientId=client_id)
             links = tuple((int(s[1]), (float(s[7][0]), float(s[7][1]), float(s[7][2]), float(s[7][3]))) for s in shapes)
-            if len({link for link, _ in links}) != len(links):  # colours restore exactly only one per link
+            if len({link for link, _ in links}) != len(links):  # several colours on one link: see above
                 continue
             self._cullable.append(_Cullable(body, links))
             corners.append(footprint)
