@@ -13,13 +13,11 @@ frames here, so an RGB count there is the renderer's, not the culler's.
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 
 import numpy as np
 
-from finder.types import Pose2D
 from twin.kinect import KinectCapture, KinectConfig
 from twin.occlusion import attach_culler
 from twin.robot import TurtleBot2, TurtleBot2Config
@@ -27,7 +25,7 @@ from twin.sim import SimConfig, Simulation
 from twin.world_builder import BuilderConfig, spawn_world
 from worlds.assets.catalog import AssetSource, load_catalog
 from worlds.generator import generate_world
-from worlds.occupancy import ground_truth_grid
+from worlds.occupancy import random_free_poses
 
 
 def _same(a: KinectCapture, b: KinectCapture) -> tuple[bool, bool]:
@@ -42,13 +40,8 @@ def one_world(
     """(ms a frame off, ms a frame on, bodies hidden per frame, frames whose (depth or ids, RGB) differ)."""
     catalog = load_catalog(assets)
     world = generate_world(seed, None, catalog)
-    truth = ground_truth_grid(world)
     rng = np.random.default_rng(seed)
-    rows, cols = np.nonzero(truth.data == 0)
-    poses = []
-    for k in rng.integers(rows.size, size=n_poses):
-        x, y = truth.spec.cell_to_world(rows[k], cols[k])
-        poses.append(Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi))))
+    poses = random_free_poses(world, n_poses, rng)
     with Simulation(SimConfig(renderer="tiny")) as sim:
         spawned = spawn_world(world, sim.client_id, BuilderConfig(asset_source=assets), catalog)
         robot = TurtleBot2(sim, rng, poses[0], TurtleBot2Config(kinect=kinect), frozenset(spawned.floor_body_ids))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -11,6 +12,7 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from finder.mapping.grid import FREE, OCCUPIED, GridSpec, OccupancyGrid
+from finder.types import Pose2D
 from worlds.geometry2d import Corners, rect_corners, wall_corners
 from worlds.model import Door, PlacedObject, Room, Wall, World
 
@@ -131,3 +133,14 @@ def reachable_rooms(world: World, radius_m: float, resolution_m: float = 0.05) -
     """Rooms of ``world`` reachable by a disc of ``radius_m`` on its ground-truth grid."""
     spec = world_grid_spec(world, resolution_m)
     return ReachabilityChecker(world, spec, radius_m).reachable(world.objects)
+
+
+def random_free_poses(world: World, n: int, rng: np.random.Generator) -> list[Pose2D]:
+    """``n`` poses at the centres of random free cells of the ground-truth grid, random headings."""
+    truth = ground_truth_grid(world)
+    rows, cols = np.nonzero(truth.data == FREE)
+    poses = []
+    for k in rng.integers(rows.size, size=n):
+        x, y = truth.spec.cell_to_world(rows[k], cols[k])
+        poses.append(Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi))))
+    return poses

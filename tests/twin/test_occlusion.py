@@ -16,19 +16,14 @@ from twin.sim import Simulation
 from twin.world_builder import spawn_world
 from worlds.assets.catalog import load_catalog
 from worlds.generator import generate_world
-from worlds.occupancy import ground_truth_grid
+from worlds.occupancy import random_free_poses
 
 
 def _poses(world_seed: int, n: int) -> list[Pose2D]:
     """Random free poses, and every door's centre at a random heading (a camera in a doorway)."""
     world = generate_world(world_seed, None, load_catalog("primitive"))
-    truth = ground_truth_grid(world)
     rng = np.random.default_rng(world_seed)
-    rows, cols = np.nonzero(truth.data == 0)
-    poses = []
-    for k in rng.integers(rows.size, size=n):
-        x, y = truth.spec.cell_to_world(rows[k], cols[k])
-        poses.append(Pose2D(float(x), float(y), float(rng.uniform(-math.pi, math.pi))))
+    poses = random_free_poses(world, n, rng)
     poses += [Pose2D(d.center_x_m, d.center_y_m, float(rng.uniform(-math.pi, math.pi))) for d in world.doors]
     return poses
 
