@@ -9,7 +9,6 @@ unavailable gets the primitive of its category scaled to the object's size.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -174,6 +173,7 @@ class _Spawner:
         position = (obj.pose.x_m, obj.pose.y_m, obj.pose.z_m)
         return static_parts_body(self.cid, visual, position, obj.pose.yaw_rad, collision), real
 
+
 def _spawn_walls(sp: _Spawner, world: World, cfg: BuilderConfig) -> list[tuple[int, WallBox]]:
     walls = []
     for wall in world.walls:
@@ -197,13 +197,13 @@ def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
     walls = {w.wall_id: w for w in world.walls}
     thresholds = []
     for door in world.doors:
-        (wx0, wy0), (wx1, wy1) = walls[door.wall_id].start, walls[door.wall_id].end
-        yaw = math.atan2(wy1 - wy0, wx1 - wx0)
-        gap = (door.width_m / 2, walls[door.wall_id].thickness_m / 2, FLOOR_THICKNESS_M / 2)
+        wall = walls[door.wall_id]
+        gap = (door.width_m / 2, wall.thickness_m / 2, FLOOR_THICKNESS_M / 2)
         offset = (door.center_x_m - centre[0], door.center_y_m - centre[1], -0.002)
+        along = pb.getQuaternionFromEuler((0.0, 0.0, wall.yaw_rad))
         thresholds.append(int(pb.createVisualShape(
             pb.GEOM_BOX, halfExtents=gap, rgbaColor=BASE_FLOOR_RGBA, visualFramePosition=offset,
-            visualFrameOrientation=pb.getQuaternionFromEuler((0.0, 0.0, yaw)), physicsClientId=sp.cid)))  # fmt: skip
+            visualFrameOrientation=along, physicsClientId=sp.cid)))  # fmt: skip
     return static_parts_body(sp.cid, thresholds or [-1], centre, 0.0, col)
 
 

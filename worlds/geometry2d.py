@@ -26,8 +26,7 @@ def wall_corners(wall: Wall) -> Corners:
     """The footprint of a wall, extended by half its thickness at both ends to close corners."""
     (x0, y0), (x1, y1) = wall.start, wall.end
     length = math.hypot(x1 - x0, y1 - y0)
-    yaw = math.atan2(y1 - y0, x1 - x0)
-    return rect_corners((x0 + x1) / 2, (y0 + y1) / 2, length + wall.thickness_m, wall.thickness_m, yaw)
+    return rect_corners((x0 + x1) / 2, (y0 + y1) / 2, length + wall.thickness_m, wall.thickness_m, wall.yaw_rad)
 
 
 def _axes(corners: Corners) -> NDArray[np.float64]:

@@ -67,6 +67,11 @@ class Wall:
     def length_m(self) -> float:
         return math.dist(self.start, self.end)
 
+    @property
+    def yaw_rad(self) -> float:
+        """The direction from ``start`` to ``end``."""
+        return math.atan2(self.end[1] - self.start[1], self.end[0] - self.start[0])
+
 
 @dataclass(frozen=True)
 class Door:

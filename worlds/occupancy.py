@@ -57,9 +57,7 @@ def room_mask(room: Room, spec: GridSpec) -> BoolGrid:
 
 def door_gap_corners(door: Door, wall: Wall) -> Corners:
     """The opening a door cuts, a little thicker than its wall."""
-    (x0, y0), (x1, y1) = wall.start, wall.end
-    yaw = float(np.arctan2(y1 - y0, x1 - x0))
-    return rect_corners(door.center_x_m, door.center_y_m, door.width_m, wall.thickness_m + 0.02, yaw)
+    return rect_corners(door.center_x_m, door.center_y_m, door.width_m, wall.thickness_m + 0.02, wall.yaw_rad)
 
 
 def structure_mask(world: World, spec: GridSpec) -> BoolGrid:

@@ -155,8 +155,7 @@ class WallBox:
 
 def wall_boxes(wall: Wall, doors: list[Door]) -> list[WallBox]:
     """The boxes of ``wall_pieces`` placed in the world."""
-    (x0, y0), (x1, y1) = wall.start, wall.end
-    yaw = math.atan2(y1 - y0, x1 - x0)
+    (x0, y0), yaw = wall.start, wall.yaw_rad
     ux, uy = math.cos(yaw), math.sin(yaw)
     boxes = []
     for a, b, z0, z1 in wall_pieces(wall, doors):
