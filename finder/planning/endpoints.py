@@ -37,21 +37,17 @@ class EndpointFailure:
 def nearest_in_mask(costmap: Costmap, mask: np.ndarray, xy: XY, radius_m: float) -> tuple[int, int] | None:
     """The cell of ``mask`` whose centre is nearest to ``xy`` within ``radius_m`` (None if none)."""
     spec = costmap.spec
-    r0, c0 = (int(v) for v in spec.world_to_cell(xy[0], xy[1]))
-    k = int(np.ceil(radius_m / spec.resolution_m)) + 1
-    rlo, rhi = max(r0 - k, 0), min(r0 + k + 1, spec.height_cells)
-    clo, chi = max(c0 - k, 0), min(c0 + k + 1, spec.width_cells)
-    if rlo >= rhi or clo >= chi:
-        return None
-    rows, cols = np.nonzero(mask[rlo:rhi, clo:chi])
+    window = spec.clipped_window(xy[0] - radius_m, xy[1] - radius_m, xy[0] + radius_m, xy[1] + radius_m)
+    rows, cols = np.nonzero(mask[window])
     if len(rows) == 0:
         return None
-    x, y = spec.cell_to_world(rows + rlo, cols + clo)
+    rows, cols = rows + window[0].start, cols + window[1].start
+    x, y = spec.cell_to_world(rows, cols)
     d = np.hypot(x - xy[0], y - xy[1])
     best = int(np.argmin(d))
     if d[best] > radius_m:
         return None
-    return int(rows[best] + rlo), int(cols[best] + clo)
+    return int(rows[best]), int(cols[best])
 
 
 def resolve_endpoints(
