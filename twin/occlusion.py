@@ -8,7 +8,8 @@ back once in view. Depth and segmentation are unchanged (tested pixel for pixel)
 image with primitive furniture. The robot, the base slab and anything taller than the walls are
 always drawn, and so are bodies of several colours: in maximal coordinates PyBullet keeps all of
 a body's visual shapes on link -1 and recolours them together, so their colours could not be
-given back (52 of 61 pieces of furniture in a generated house; ``benchmarks/bench_render.py``)."""
+given back (52 of 61 pieces of furniture in a generated house; ``benchmarks/bench_render.py``).
+Bodies of one colour, whatever their number of shapes (a room floor of several rectangles), are."""
 
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ BoolArray = NDArray[np.bool_]
 @dataclass(frozen=True)
 class _Cullable:
     body_id: int
-    links: tuple[tuple[int, Rgba], ...]  # (link index, colour) of each visual shape
+    links: tuple[tuple[int, Rgba], ...]  # (link index, the one colour of its visual shapes)
 
 
 class OcclusionCuller:
@@ -60,10 +61,13 @@ class OcclusionCuller:
         corners, members = [], []
         for body, footprint in footprints.items():
             shapes = pb.getVisualShapeData(body, physicsClientId=client_id)
-            links = tuple((int(s[1]), (float(s[7][0]), float(s[7][1]), float(s[7][2]), float(s[7][3]))) for s in shapes)
-            if len({link for link, _ in links}) != len(links):  # several colours on one link: see above
+            colours: dict[int, set[Rgba]] = {}
+            for shape in shapes:
+                r, g, b, a = (float(c) for c in shape[7])
+                colours.setdefault(int(shape[1]), set()).add((r, g, b, a))
+            if any(len(c) > 1 for c in colours.values()):  # several colours on one link: see above
                 continue
-            self._cullable.append(_Cullable(body, links))
+            self._cullable.append(_Cullable(body, tuple((link, c.pop()) for link, c in colours.items())))
             corners.append(footprint)
             touching = self.visibility.rooms_touching(footprint)
             members.append([i in touching for i in range(len(world.rooms))])
@@ -77,20 +81,23 @@ class OcclusionCuller:
 
     def before_render(self, T_world_camera: FloatArray, hfov_rad: float, vfov_rad: float) -> None:
         """Hide what the camera at ``T_world_camera`` (optical frame) cannot see; show what it can."""
-        hide = np.zeros_like(self._hidden)
+        self._apply(self._hidden_from(T_world_camera, hfov_rad, vfov_rad))
+
+    def _hidden_from(self, T_world_camera: FloatArray, hfov_rad: float, vfov_rad: float) -> BoolArray:
         cone = view_cone(T_world_camera[:3, :3], hfov_rad, vfov_rad)
-        view = None
-        if cone is not None:
-            x, y, z = (float(v) for v in T_world_camera[:3, 3])
-            view = self.visibility.visible_rooms(x, y, z, cone[0], cone[1])
-        if view is not None and cone is not None:
-            lo, hi, behind = self._angular_extents(x, y, cone[0])
-            shown = np.zeros_like(hide)
-            for room, spans in view.items():
-                for a, b in spans:
-                    shown |= self._member[room] & (lo <= b) & (hi >= a)
-            hide = ~shown | behind
-        self._apply(hide)
+        if cone is None:
+            return np.zeros_like(self._hidden)
+        yaw, half = cone
+        x, y, z = (float(v) for v in T_world_camera[:3, 3])
+        view = self.visibility.visible_rooms(x, y, z, yaw, half)
+        if view is None:
+            return np.zeros_like(self._hidden)
+        lo, hi, behind = self._angular_extents(x, y, yaw)
+        shown = np.zeros_like(self._hidden)
+        for room, spans in view.items():
+            for a, b in spans:
+                shown |= self._member[room] & (lo <= b) & (hi >= a)
+        return ~shown | behind
 
     def show_all(self) -> None:
         self._apply(np.zeros_like(self._hidden))
