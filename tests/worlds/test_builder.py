@@ -16,6 +16,7 @@ from twin.sim import SimConfig, Simulation
 from twin.world_builder import BuilderConfig, spawn_world
 from worlds.assets.cache import AssetCacheConfig, read_attribution
 from worlds.assets.catalog import DEFAULT_FURNITURE_DIR, load_catalog
+from worlds.assets.primitives import primitive_parts
 from worlds.generator import generate_world
 from worlds.model import Door, Wall, World
 from worlds.walls import wall_pieces
@@ -44,12 +45,17 @@ def test_spawn_maps_bodies_to_instances_and_places_them(tmp_path: Path) -> None:
         assert len(spawned.objects_by_body) == len(world.objects)
         assert len(spawned.floor_body_ids) == len(world.rooms) + 1  # a floor per room and the slab under the house
         assert set(spawned.objects_by_body.values()) == {(o.instance_id, o.category) for o in world.objects}
+        for o in world.objects:  # every body at its pose
+            position, orientation = pb.getBasePositionAndOrientation(spawned.body_by_instance[o.instance_id],
+                                                                     physicsClientId=sim.client_id)  # fmt: skip
+            assert np.allclose(position, (o.pose.x_m, o.pose.y_m, o.pose.z_m), atol=1e-6)
+            assert math.remainder(pb.getEulerFromQuaternion(orientation)[2] - o.pose.yaw_rad, 2 * math.pi) == \
+                pytest.approx(0.0, abs=1e-6)
+        # ... and of its size: getAABB reports the base part only (maximal coordinates, the parts are
+        # not links), so the check takes a one-part object, axis-aligned, on the floor.
         obj = next(o for o in world.objects if abs(math.remainder(o.pose.yaw_rad, math.pi / 2)) < 1e-6
-                   and o.support_id is None)
-        body = spawned.body_by_instance[obj.instance_id]
-        boxes = [pb.getAABB(body, link, physicsClientId=sim.client_id)
-                 for link in range(-1, pb.getNumJoints(body, physicsClientId=sim.client_id))]  # fmt: skip
-        lo, hi = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+                   and o.support_id is None and len(primitive_parts(o.category)) == 1)
+        lo, hi = pb.getAABB(spawned.body_by_instance[obj.instance_id], -1, physicsClientId=sim.client_id)
         w, d, h = obj.size_m
         if abs(math.sin(obj.pose.yaw_rad)) > 0.5:
             w, d = d, w
