@@ -134,7 +134,7 @@ def _frontier_groups(
     rows of ``cells[starts[k]:starts[k + 1]]``), its midpoint (the cell nearest the centroid, the
     first in row-major order on a tie) and its value (the best unified score of the explored cells
     within ``radius_cells`` of the midpoint, else the midpoint's own). Compiled: per-group numpy
-    calls took ~1.5 ms a decision step."""
+    calls took ~1.2 ms a decision step."""
     h, w = labels.shape
     count = np.zeros(n + 1, np.int64)
     sum_r = np.zeros(n + 1)
