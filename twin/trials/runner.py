@@ -14,6 +14,7 @@ function or a ``functools.partial`` of one).
 from __future__ import annotations
 
 import multiprocessing
+import socket
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -35,7 +36,8 @@ Backend = Literal["serial", "process", "ray"]
 @dataclass(frozen=True)
 class RunnerConfig:
     backend: Backend = "serial"
-    workers: int = 2
+    workers: int = 2  # pool size; on Ray: the CPUs of a local runtime (ignored when joining a cluster)
+    address: str | None = None  # Ray only: "auto", "HOST:6379" or "ray://HOST:10001"; None = a local runtime
     timeout_s: float | None = None  # per episode; None = no limit
     hard_timeout_grace_s: float = 10.0  # pool watchdog: a worker silent this long past the timeout is killed
     start_method: Literal["spawn", "forkserver"] = "spawn"
@@ -50,6 +52,8 @@ class RunnerConfig:
             raise ConfigError(f"RunnerConfig.workers must be >= 1, got {self.workers}")
         if self.timeout_s is not None and not self.timeout_s > 0:
             raise ConfigError(f"RunnerConfig.timeout_s must be > 0 or None, got {self.timeout_s}")
+        if self.address is not None and self.backend != "ray":
+            raise ConfigError(f"RunnerConfig.address is for the ray backend only, got backend {self.backend!r}")
         if self.start_method not in ("spawn", "forkserver"):
             raise ConfigError(f"RunnerConfig.start_method must be spawn or forkserver, got {self.start_method!r}")
 
@@ -182,21 +186,76 @@ def _requeue(
 
 
 def _run_ray(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink) -> None:
+    """One Ray task per episode (1 CPU each), rows written as they finish.
+
+    Ray keeps its worker processes between tasks, so what a process caches (the text embedder, see
+    ``twin.episode.resources``) loads once per worker. As in the pool, no more tasks are in flight
+    than there are CPUs, so a task's submit time is about its start time; one silent past its timeout
+    plus the grace is cancelled by force (its worker is killed) and recorded as failed.
+    """
     try:
         import ray
     except ImportError as exc:
         raise BackendUnavailableError(
-            "the 'ray' backend needs the ray package (pip install ray); use backend 'process' instead"
+            "the 'ray' backend needs the ray package (pip install 'finder-twin[ray]'); use backend 'process' instead"
         ) from exc
-    if not ray.is_initialized():
-        ray.init(num_cpus=config.workers, include_dashboard=False)
-    remote = ray.remote(execute)
-    pending = {remote.remote(run_fn, task, config.timeout_s): task for task in todo}
-    while pending:
-        ready, _ = ray.wait(list(pending), num_returns=1)
+    started_here = not ray.is_initialized()
+    if started_here:
+        if config.address is not None:
+            _check_reachable(config.address)  # ray.init retries an unreachable head for minutes
+        try:
+            if config.address is None:
+                ray.init(num_cpus=config.workers, include_dashboard=False, log_to_driver=False)
+            else:
+                ray.init(address=config.address, log_to_driver=False)
+        except Exception as exc:  # no cluster at that address, a version mismatch, ...
+            raise BackendUnavailableError(f"cannot start or join Ray at {config.address or 'local'}: {exc}") from exc
+    try:
+        capacity = max(1, int(ray.cluster_resources().get("CPU", config.workers)))
+        _drain_ray(ray, todo, run_fn, config, sink, capacity)
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """A TCP connection to a ``HOST:PORT`` or ``ray://HOST:PORT`` address (``auto`` finds a local head itself)."""
+    if address == "auto":
+        return
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise BackendUnavailableError(f"Ray address must be 'auto', HOST:PORT or ray://HOST:PORT, got {address!r}")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise BackendUnavailableError(f"cannot reach a Ray head at {address}: {exc}") from exc
+
+
+def _drain_ray(ray: Any, todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink,
+               capacity: int) -> None:  # fmt: skip
+    remote = ray.remote(num_cpus=1, max_retries=1)(execute)  # a worker that dies is retried once
+    hard_limit = None if config.timeout_s is None else config.timeout_s + config.hard_timeout_grace_s
+    queue = list(reversed(todo))
+    running: dict[Any, tuple[TrialTask, float]] = {}
+    while queue or running:
+        while queue and len(running) < capacity:
+            task = queue.pop()
+            running[remote.remote(run_fn, task, config.timeout_s)] = (task, time.monotonic())
+        ready, _ = ray.wait(list(running), num_returns=1, timeout=0.5)
         for ref in ready:
-            task = pending.pop(ref)
+            task, _started = running.pop(ref)
             try:
                 sink(ray.get(ref))
-            except Exception as exc:  # a dead Ray worker
-                sink(EpisodeRow.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}"))
+            except Exception as exc:  # the worker died twice, or the result did not deserialise
+                sink(EpisodeRow.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}",
+                                        0.0, task.num_targets))  # fmt: skip
+        now = time.monotonic()
+        for ref, (task, started) in list(running.items()):
+            if hard_limit is not None and now - started > hard_limit:
+                running.pop(ref)
+                ray.cancel(ref, force=True)
+                sink(EpisodeRow.crashed(
+                    task.episode_id, task.method,
+                    f"EpisodeTimeoutError: worker unresponsive {now - started:.1f} s (hard timeout)",
+                    now - started, task.num_targets,
+                ))

@@ -1,0 +1,90 @@
+"""The Ray backend on a local runtime: same rows as the process backend, failures and hangs handled.
+
+One local Ray runtime (2 CPUs) serves the whole module; the runner does not shut down a runtime it
+did not start.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from tests.trials.tasks import demo_run_fn
+from twin.evaluation.row import EpisodeRow
+from twin.trials.errors import BackendUnavailableError
+from twin.trials.execution import TrialTask
+from twin.trials.runner import RunnerConfig, run_trials
+
+ray = pytest.importorskip("ray")
+
+QUIET = RunnerConfig(show_progress=False, fsync=False)
+RAY = dataclasses.replace(QUIET, backend="ray", workers=2)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def local_ray() -> Iterator[None]:
+    root = str(Path(__file__).resolve().parents[2])  # workers import tests.trials.tasks from the checkout
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             runtime_env={"env_vars": {"PYTHONPATH": root}})  # fmt: skip
+    yield
+    ray.shutdown()
+
+
+def _tasks(n: int, payloads: dict[int, str]) -> list[TrialTask]:
+    return [TrialTask(f"ep{i:03d}", "finder", seed=i, num_targets=3, payload=payloads.get(i)) for i in range(n)]
+
+
+def _without_wall_time(rows: tuple[EpisodeRow, ...]) -> set[EpisodeRow]:
+    return {dataclasses.replace(r, wall_time_s=0.0, error=(r.error or "").split(":")[0] or None) for r in rows}
+
+
+def test_ray_rows_equal_serial_rows_with_failures_and_timeouts(tmp_path: Path) -> None:
+    tasks = _tasks(5, {1: "raise", 3: "sleep"})
+    serial = run_trials(tasks, demo_run_fn, tmp_path / "serial.jsonl", dataclasses.replace(QUIET, timeout_s=1.0))
+    on_ray = run_trials(tasks, demo_run_fn, tmp_path / "ray.jsonl", dataclasses.replace(RAY, timeout_s=1.0))
+    assert on_ray.ran == 5 and on_ray.failed == serial.failed == 2
+    assert _without_wall_time(on_ray.rows) == _without_wall_time(serial.rows)
+    assert "EpisodeTimeoutError" in (next(r for r in on_ray.rows if r.episode_id == "ep003").error or "")
+
+
+def test_ray_cancels_a_task_that_ignores_its_timeout(tmp_path: Path) -> None:
+    config = dataclasses.replace(RAY, timeout_s=0.2, hard_timeout_grace_s=3.0)
+    report = run_trials(_tasks(3, {0: "hang"}), demo_run_fn, tmp_path / "r.jsonl", config)
+    assert len(report.rows) == 3
+    failed = {r.episode_id: r.error or "" for r in report.rows if r.failed}
+    assert list(failed) == ["ep000"] and "hard timeout" in failed["ep000"]
+
+
+def test_ray_resumes_a_results_file(tmp_path: Path) -> None:
+    path = tmp_path / "r.jsonl"
+    run_trials(_tasks(2, {}), demo_run_fn, path, RAY)
+    again = run_trials(_tasks(3, {}), demo_run_fn, path, RAY)
+    assert again.ran == 1 and again.skipped == 2 and len(again.rows) == 3
+
+
+def test_two_twin_episodes_on_ray_equal_the_process_backend(tmp_path: Path) -> None:
+    """The CI check of the cluster path: real episodes, every field but wall time identical."""
+    from twin.commands.bench import suite_tasks
+    from twin.trials.twin_tasks import run_twin_episode
+
+    tasks = suite_tasks("smoke", 1, "semantic", 25, 0, ("finder", "vlfm"), (80, 60))
+    pool = run_trials(tasks, run_twin_episode, tmp_path / "pool.jsonl",
+                      dataclasses.replace(QUIET, backend="process", workers=2))  # fmt: skip
+    on_ray = run_trials(tasks, run_twin_episode, tmp_path / "ray.jsonl", RAY)
+    assert pool.failed == on_ray.failed == 0
+    assert _without_wall_time(on_ray.rows) == _without_wall_time(pool.rows)
+
+
+def test_an_unreachable_cluster_is_a_clear_error(tmp_path: Path) -> None:
+    ray.shutdown()  # the runner must start Ray itself to try the address
+    try:
+        config = dataclasses.replace(RAY, address="127.0.0.1:1")
+        with pytest.raises(BackendUnavailableError, match=r"127\.0\.0\.1:1"):
+            run_trials(_tasks(1, {}), demo_run_fn, tmp_path / "r.jsonl", config)
+    finally:
+        root = str(Path(__file__).resolve().parents[2])
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {"PYTHONPATH": root}})  # fmt: skip
