@@ -14,6 +14,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "twin.commands.demo",
     "twin.commands.world",
     "twin.commands.bench",
+    "twin.commands.dataset",
     "twin.commands.rehearse",
     "twin.commands.config",
     "twin.commands.view",

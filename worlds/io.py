@@ -18,6 +18,7 @@ Categories may be written as synonyms ("couch"); they are stored canonical ("sof
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 from typing import Any
@@ -47,6 +48,12 @@ def world_to_dict(world: World) -> dict[str, Any]:
                      "pose": {"x_m": o.pose.x_m, "y_m": o.pose.y_m, "yaw_rad": o.pose.yaw_rad, "z_m": o.pose.z_m},
                      "size_m": list(o.size_m), "support": o.support_id} for o in world.objects],
     }
+
+
+def world_digest(world: World) -> str:
+    """16 hex digits of SHA-256 over the world's canonical JSON: equal digests, equal worlds."""
+    canonical = json.dumps(world_to_dict(world), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
 
 
 def save_world(world: World, path: Path) -> None:

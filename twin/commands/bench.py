@@ -1,11 +1,13 @@
 """``finder bench``: the paper's comparisons measured in the twin.
 
 Suites: ``table1`` (Table I methods), ``ablation`` (Table II), ``scale`` (Fig. 5a: Finder with 1-8
-targets), ``smoke`` (every method, a couple of short episodes: the CI check). Each episode is one
-generated house of a split (``--split val``: seeds 0-9999, tuned on; ``test``: 10000-19999, for reporting; world
-seed = the split's first + ``--seed`` + i) with a seeded start and targets drawn from the HM3D
-ObjectNav categories (the scale suite adds the paper's real-world targets to reach 8); every method
-runs the same episodes, so rows pair by episode id. Results are appended to ``OUT/results_<layout>.jsonl``
+targets), ``smoke`` (every method, a couple of short episodes: the CI check). ``table1`` and
+``ablation`` run the episodes of an episode dataset (``--dataset``; default the shipped
+``houses-v1-<layout>``): episodes ``--seed`` .. ``--seed + --episodes - 1`` of its ``--split``
+(``val``: tune here; ``test``: report here). ``scale`` and ``smoke`` draw theirs from the split's
+house seeds (world seed = the split's first + ``--seed`` + i) with targets from the HM3D ObjectNav
+categories (the scale suite adds the paper's real-world targets to reach 8). Every method runs the
+same episodes, so rows pair by episode id. Results are appended to ``OUT/results_<layout>.jsonl``
 (shared by the suites, so Table I and Table II reuse each other's Finder rows; a rerun resumes), then
 the tables, statistics and figures of the suite are written to ``OUT/<suite>/``.
 """
@@ -22,9 +24,12 @@ from twin.config_files import add_config_argument, episode_config, override
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
+    from twin.trials.dataset import EpisodeDataset
     from twin.trials.execution import TrialTask
 
 SUITES = ("table1", "ablation", "scale", "smoke")
+DATASET_SUITES = ("table1", "ablation")  # K = 3 episodes from an episode dataset
+DEFAULT_DATASET = "houses-v1"
 LAYOUTS = ("semantic", "shuffled")
 
 
@@ -32,7 +37,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser = subparsers.add_parser("bench", help="run a benchmark suite and write tables, statistics and figures")
     parser.add_argument("--suite", choices=SUITES, default="table1", help="which comparison to run")
     parser.add_argument("--episodes", type=int, default=30, help="episodes (houses) per method (per K for scale)")
-    parser.add_argument("--workers", type=int, default=2, help="parallel worker processes (1 = in-process)")
+    parser.add_argument("--workers", type=int, default=2,
+                        help="parallel workers: processes, or the CPUs of a local Ray runtime (1 = in-process)")
+    parser.add_argument("--backend", choices=("serial", "process", "ray"), default=None,
+                        help="where episodes run (default: process with --workers > 1, else serial)")
+    parser.add_argument("--address", default=None,
+                        help="with --backend ray: the cluster to join ('auto', HOST:6379 or ray://HOST:10001)")
     parser.add_argument("--out", type=Path, default=Path("out/bench"), help="output directory")
     parser.add_argument("--layout", choices=(*LAYOUTS, "both"), default="semantic",
                         help="furnishing layout; 'both' reports semantic and shuffled side by side")
@@ -40,7 +50,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="decision-step budget per episode (default: the config's, 500)")
     parser.add_argument("--split", choices=("val", "test"), default="val",
                         help="houses to run: val (seeds 0-9999, tuned on) or test (10000-19999, report only)")
-    parser.add_argument("--seed", type=int, default=0, help="first house within the split (an offset)")
+    parser.add_argument("--seed", type=int, default=0, help="first episode within the split (an offset)")
+    parser.add_argument("--dataset", default=None, metavar="NAME|FILE",
+                        help="episode dataset of table1/ablation: a file, or a shipped name (default houses-v1, "
+                             "whose -semantic / -shuffled file follows --layout)")
     parser.add_argument("--methods", nargs="*", help="override the suite's methods")
     parser.add_argument("--kinect", default=None, metavar="WxH",
                         help="Kinect resolution the agent sees (default: the config's, 320x240)")
@@ -69,14 +82,28 @@ def parse_resolution(text: str) -> tuple[int, int]:
     return width, height
 
 
+def dataset_for(name: str | None, layout: str) -> EpisodeDataset:
+    """The dataset file or shipped name; a bare shipped family (``houses-v1``) takes the layout's file."""
+    from twin.trials.dataset import SHIPPED_DIR, load_dataset
+
+    name = name or DEFAULT_DATASET
+    family_file = SHIPPED_DIR / f"{name}-{layout}.json"
+    dataset = load_dataset(family_file if family_file.exists() else name)
+    if dataset.layout != layout:
+        raise ConfigError(
+            f"dataset {dataset.name!r} holds {dataset.layout} houses: run it with --layout {dataset.layout}"
+        )
+    return dataset
+
+
 def suite_tasks(suite: str, episodes: int, layout: str, steps: int | None, first_seed: int, methods: Sequence[str],
                 kinect_px: tuple[int, int] | None = None, base: EpisodeConfig | None = None, split: str = "val",
-                ) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
+                dataset: str | None = None) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
     """The suite's ``TrialTask`` list: one house per episode, the same episodes for every method."""
     from finder.vocabulary import HM3D_TARGETS, PAPER_TARGETS
     from twin.episode.config import EpisodeConfig
     from twin.trials.splits import split_seeds
-    from twin.trials.twin_tasks import twin_tasks
+    from twin.trials.twin_tasks import episode_tasks, twin_tasks
 
     changes: dict[str, object] = {"world.generator.layout": layout}
     if steps is not None:
@@ -84,19 +111,23 @@ def suite_tasks(suite: str, episodes: int, layout: str, steps: int | None, first
     if kinect_px is not None:
         changes["robot.turtlebot.kinect.width_px"], changes["robot.turtlebot.kinect.height_px"] = kinect_px
     base = override(base if base is not None else EpisodeConfig(), changes)
+    if suite in DATASET_SUITES:
+        return episode_tasks(dataset_for(dataset, layout).configs(split, base, episodes, first_seed), methods)
+    if dataset is not None:
+        raise ConfigError(
+            f"the {suite} suite draws its own episodes from house seeds; --dataset is for table1 and ablation"
+        )
     worlds = split_seeds(split, episodes, first_seed)
     if suite == "smoke":
         base = override(base, {"task.max_decision_steps": min(base.task.max_decision_steps, 40)})
         return twin_tasks(worlds, 1, methods, n_targets=1, base_config=base)
-    if suite == "scale":
-        base = override(base, {"task.target_pool": HM3D_TARGETS + PAPER_TARGETS})
-        return [t for k in range(1, 9) for t in twin_tasks(worlds, 1, methods, n_targets=k, base_config=base)]
-    return twin_tasks(worlds, 1, methods, n_targets=3, base_config=base)
+    base = override(base, {"task.target_pool": HM3D_TARGETS + PAPER_TARGETS})  # the scale suite
+    return [t for k in range(1, 9) for t in twin_tasks(worlds, 1, methods, n_targets=k, base_config=base)]
 
 
 def run(args: argparse.Namespace) -> int:
     from twin.trials.report import write_report
-    from twin.trials.runner import RunnerConfig, run_trials
+    from twin.trials.runner import Backend, RunnerConfig, run_trials
     from twin.trials.twin_tasks import run_twin_episode
 
     if args.episodes < 1 or args.workers < 1 or (args.steps is not None and args.steps < 1):
@@ -105,13 +136,21 @@ def run(args: argparse.Namespace) -> int:
     base = episode_config(args.config)
     methods = tuple(args.methods) if args.methods else suite_methods(args.suite)
     layouts = LAYOUTS if args.layout == "both" else (args.layout,)
+    backend: Backend = args.backend or ("process" if args.workers > 1 else "serial")
+    if args.address is not None and backend != "ray":
+        raise ConfigError("--address joins a Ray cluster: give --backend ray with it")
+    runner = RunnerConfig(backend=backend, workers=args.workers, address=args.address, timeout_s=args.timeout)
+    # every argument is checked before a file is written
+    tasks_by_layout = {layout: suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
+                                           kinect_px, base, args.split, args.dataset)
+                       for layout in layouts}  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
-    runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers,
-                          timeout_s=args.timeout)  # fmt: skip
     datasets = {}
-    for layout in layouts:
-        tasks = suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
-                            kinect_px, base, args.split)  # fmt: skip
+    for layout, tasks in tasks_by_layout.items():
+        first = tasks[0].payload
+        if first is not None:
+            print(f"{layout}: {len(tasks)} episodes x methods, budget {first.task.max_decision_steps} decision steps "
+                  f"= {first.budget_s:.0f} s simulated, on {backend}")  # fmt: skip
         results = args.out / f"results_{layout}.jsonl"  # shared by the suites: rows are keyed by (episode, method)
         report = run_trials(tasks, run_twin_episode, results, runner)
         print(f"{layout}: ran {report.ran}, skipped {report.skipped} already done, {report.failed} failed -> {results}")

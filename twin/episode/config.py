@@ -33,6 +33,7 @@ class WorldConfig:
     generator: GeneratorConfig = field(default_factory=GeneratorConfig)
     preset: Literal["lab"] | None = None  # a hand-made world instead of the generated house
     assets: AssetSource = "primitive"  # "auto": real Sweet Home 3D furniture where installed (other world sizes)
+    digest: str | None = None  # the world an episode dataset recorded (worlds.io.world_digest); checked when built
 
 
 @dataclass(frozen=True)
@@ -98,3 +99,8 @@ class EpisodeConfig:
         """The id the benchmark gives an episode: world, episode seed and number of targets."""
         k = self.task.n_targets if self.task.targets is None else len(self.task.targets)
         return f"w{self.world.seed}-e{self.task.seed:03d}-k{k}"
+
+    @property
+    def budget_s(self) -> float:
+        """The decision-step budget in simulated seconds (decisions run at ``method.agent.decision_hz``)."""
+        return self.task.max_decision_steps / self.method.agent.decision_hz

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from finder.errors import ConfigError
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.types import Pose2D
 from twin.evaluation.found import FoundJudge
@@ -31,6 +32,7 @@ from twin.sim.simulation import Simulation
 from twin.sim.world_builder import BuilderConfig, SpawnedWorld, spawn_world
 from worlds.assets.catalog import AssetCatalog, load_catalog
 from worlds.generator import generate_world
+from worlds.io import world_digest
 from worlds.model import World
 from worlds.occupancy import ground_truth_grid
 from worlds.presets.lab import lab_world
@@ -88,6 +90,12 @@ def build_scene(config: EpisodeConfig) -> EpisodeScene:
         world = lab_world(catalog)
     else:
         world = generate_world(config.world.seed, config.world.generator, catalog)
+    if config.world.digest is not None and world_digest(world) != config.world.digest:
+        raise ConfigError(
+            f"world {config.world.seed} is not the one its episode dataset recorded (digest {world_digest(world)}, "
+            f"dataset {config.world.digest}): the generator, its settings or the assets differ, so the episode "
+            "would not compare; run the dataset's version or make a new dataset"
+        )
     seeds = np.random.SeedSequence([config.world.seed, config.task.seed]).spawn(6)
     start_seq, target_seq, robot_seq, camera_seq, planner_seq, method_seq = seeds
     truth = ground_truth_grid(world)

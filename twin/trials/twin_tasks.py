@@ -29,13 +29,20 @@ def twin_tasks(
     from twin.episode.config import EpisodeConfig
 
     base = base_config if base_config is not None else EpisodeConfig()
+    episodes = [override(base, {"world.seed": world_seed, "task.seed": n, "task.n_targets": n_targets})
+                for world_seed in world_seeds for n in range(episodes_per_world)]  # fmt: skip
+    return episode_tasks(episodes, methods)
+
+
+def episode_tasks(episodes: Sequence[EpisodeConfig], methods: Sequence[str]) -> list[TrialTask[EpisodeConfig]]:
+    """One task per (episode, method), episode-major: every method runs an episode before the next one starts,
+    so a batch stopped early still pairs its rows."""
     tasks: list[TrialTask[EpisodeConfig]] = []
-    for world_seed in world_seeds:
-        for n in range(episodes_per_world):
-            for method in methods:
-                config = override(base, {"world.seed": world_seed, "task.seed": n, "task.n_targets": n_targets,
-                                         "method.name": method})  # fmt: skip
-                tasks.append(TrialTask(config.episode_id, method, seed=n, num_targets=n_targets, payload=config))
+    for episode in episodes:
+        k = episode.task.n_targets if episode.task.targets is None else len(episode.task.targets)
+        for method in methods:
+            config = override(episode, {"method.name": method})
+            tasks.append(TrialTask(config.episode_id, method, seed=config.task.seed, num_targets=k, payload=config))
     return tasks
 
 

@@ -1,0 +1,55 @@
+"""``finder dataset``: make or inspect an episode dataset (the fixed episodes of a benchmark).
+
+Examples::
+
+    finder dataset --show houses-v1-semantic
+    finder dataset --make houses-v2 --layout shuffled --val 100 --test 500 --out my-houses.json
+
+``finder bench --dataset FILE`` runs a dataset's episodes; see ``twin.trials.dataset``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from finder.errors import ConfigError
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser("dataset", help="make or inspect an episode dataset (fixed val/test episodes)",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    action = p.add_mutually_exclusive_group(required=True)
+    action.add_argument("--show", metavar="NAME|FILE", help="summarise a dataset (a shipped name or a file)")
+    action.add_argument("--make", metavar="NAME", help="draw a new dataset with this name")
+    p.add_argument("--layout", choices=["semantic", "shuffled"], default="semantic")
+    p.add_argument("--val", type=int, default=100, help="episodes of the val split (houses 0, 1, ...)")
+    p.add_argument("--test", type=int, default=200, help="episodes of the test split (houses 10000, 10001, ...)")
+    p.add_argument("--targets", type=int, default=3, help="targets per episode (K)")
+    p.add_argument("--out", type=Path, help="where --make writes the dataset")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from twin.trials.dataset import load_dataset, make_dataset, save_dataset
+
+    if args.show:
+        dataset = load_dataset(args.show)
+        print(f"{dataset.name}: layout {dataset.layout}")
+        for split, episodes in dataset.splits.items():
+            seeds = [e.world_seed for e in episodes]
+            print(f"  {split}: {len(episodes)} episodes, houses {min(seeds)}-{max(seeds)}, "
+                  f"K = {sorted({len(e.targets) for e in episodes})}")  # fmt: skip
+        return 0
+    if args.out is None:
+        raise ConfigError("--make needs --out FILE")
+    if min(args.val, args.test) < 0 or args.val + args.test < 1 or args.targets < 1:
+        raise ConfigError("--val and --test must be >= 0 (one of them > 0) and --targets >= 1")
+    sizes = {split: n for split, n in (("val", args.val), ("test", args.test)) if n > 0}
+    dataset, skipped = make_dataset(args.make, args.layout, sizes, args.targets)
+    for line in skipped:
+        print(f"skipped {line}")
+    save_dataset(dataset, args.out)
+    print(f"wrote {args.out}: " + ", ".join(f"{s} {len(e)}" for s, e in dataset.splits.items()))
+    return 0

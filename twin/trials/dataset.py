@@ -1,0 +1,206 @@
+"""Episode datasets: the fixed episodes of a benchmark, so results compare across versions and machines.
+
+A dataset file (JSON, ``format: finder-episodes``, ``version: 1``) names its furnishing layout and,
+per split, a list of episodes. Each episode is a generated house (``world_seed``), the episode seed
+(``task_seed``: sensor noise, detector and method streams), the start pose and the targets, and the
+digest of the house as generated when the dataset was made (``worlds.io.world_digest``). Running an
+episode checks the digest: a house the generator now builds differently is an error, never a silently
+different benchmark.
+
+The shipped datasets live in ``worlds/episodes/`` (``houses-v1-semantic``, ``houses-v1-shuffled``):
+``val`` holds houses 0-99 of the val seeds (tune here), ``test`` houses 10000-10199 (report here,
+never tune). ``make_dataset`` draws the episodes with the twin's own sampler, so an episode of the
+dataset is the episode ``finder bench --split`` runs from the same seeds, step for step.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from finder.errors import ConfigError
+from finder.types import Pose2D
+from twin.config_files import override
+from twin.trials.splits import SPLITS
+
+if TYPE_CHECKING:
+    from twin.episode.config import EpisodeConfig
+
+DATASET_FORMAT = "finder-episodes"
+DATASET_VERSION = 1
+SHIPPED_DIR = Path(__file__).resolve().parents[2] / "worlds" / "episodes"
+MAX_EPISODES = 100_000  # per split: a bound on what a file may ask us to hold
+LAYOUTS = ("semantic", "shuffled")
+
+
+class DatasetFileError(ConfigError):
+    """An episode dataset file is unreadable or malformed; the message names the field."""
+
+
+@dataclass(frozen=True)
+class DatasetEpisode:
+    world_seed: int
+    task_seed: int
+    start: Pose2D
+    targets: tuple[str, ...]
+    world_digest: str
+
+
+@dataclass(frozen=True)
+class EpisodeDataset:
+    name: str
+    layout: str
+    splits: Mapping[str, tuple[DatasetEpisode, ...]]
+
+    def episodes(self, split: str, count: int | None = None, offset: int = 0) -> tuple[DatasetEpisode, ...]:
+        """Episodes ``offset .. offset + count - 1`` of ``split`` (all from ``offset`` when ``count`` is None)."""
+        if split not in self.splits:
+            raise ConfigError(f"dataset {self.name!r} has no split {split!r}; splits: {', '.join(self.splits)}")
+        episodes = self.splits[split]
+        end = len(episodes) if count is None else offset + count
+        if offset < 0 or end > len(episodes) or end <= offset:
+            raise ConfigError(f"dataset {self.name!r} split {split!r} holds {len(episodes)} episodes; "
+                              f"asked for {count} from {offset}")  # fmt: skip
+        return episodes[offset:end]
+
+    def configs(self, split: str, base: EpisodeConfig, count: int | None = None, offset: int = 0,
+                ) -> list[EpisodeConfig]:  # fmt: skip
+        """``base`` set to each episode: house, layout, recorded digest, seed, start and targets."""
+        return [
+            override(base, {"world.seed": e.world_seed, "world.generator.layout": self.layout,
+                            "world.digest": e.world_digest, "task.seed": e.task_seed, "task.start": e.start,
+                            "task.targets": e.targets, "task.n_targets": len(e.targets)})
+            for e in self.episodes(split, count, offset)
+        ]  # fmt: skip
+
+
+def make_dataset(name: str, layout: str, split_sizes: Mapping[str, int], n_targets: int = 3,
+                 base: EpisodeConfig | None = None) -> tuple[EpisodeDataset, list[str]]:  # fmt: skip
+    """Draw ``split_sizes[split]`` episodes per split from the split's seeds in order (task seed 0), with
+    the twin's sampler; houses that cannot hold an episode (too few reachable targets) are skipped and
+    reported in the second value."""
+    from twin.episode.config import EpisodeConfig
+    from twin.episode.scene import build_scene
+    from worlds.io import world_digest
+
+    if layout not in LAYOUTS:
+        raise ConfigError(f"layout must be one of {LAYOUTS}, got {layout!r}")
+    base = override(base or EpisodeConfig(), {"world.generator.layout": layout, "task.n_targets": n_targets,
+                                              "evaluation.compute_optimal": False})  # fmt: skip
+    splits: dict[str, tuple[DatasetEpisode, ...]] = {}
+    skipped: list[str] = []
+    for split, size in split_sizes.items():
+        if split not in SPLITS:
+            raise ConfigError(f"unknown split {split!r}; splits: {', '.join(SPLITS)}")
+        episodes: list[DatasetEpisode] = []
+        for seed in SPLITS[split]:
+            if len(episodes) == size:
+                break
+            try:
+                scene = build_scene(override(base, {"world.seed": seed}))
+            except ConfigError as error:
+                skipped.append(f"{split} house {seed}: {error}")
+                continue
+            episodes.append(DatasetEpisode(seed, 0, scene.start, scene.targets, world_digest(scene.world)))
+        splits[split] = tuple(episodes)
+    return EpisodeDataset(name, layout, splits), skipped
+
+
+def dataset_to_dict(dataset: EpisodeDataset) -> dict[str, Any]:
+    return {
+        "format": DATASET_FORMAT, "version": DATASET_VERSION, "name": dataset.name, "layout": dataset.layout,
+        "splits": {split: [{"world_seed": e.world_seed, "task_seed": e.task_seed,
+                            "start": [e.start.x_m, e.start.y_m, e.start.yaw_rad],
+                            "targets": list(e.targets), "world_digest": e.world_digest} for e in episodes]
+                   for split, episodes in dataset.splits.items()},
+    }  # fmt: skip
+
+
+def save_dataset(dataset: EpisodeDataset, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(dataset_to_dict(dataset), indent=1) + "\n", encoding="utf-8")
+
+
+def resolve_dataset_path(name_or_path: str | Path) -> Path:
+    """A path as given, or the name of a shipped dataset (``houses-v1-semantic``)."""
+    path = Path(name_or_path)
+    if path.suffix == ".json" or path.exists():
+        return path
+    shipped = SHIPPED_DIR / f"{name_or_path}.json"
+    if shipped.exists():
+        return shipped
+    names = sorted(p.stem for p in SHIPPED_DIR.glob("*.json"))
+    raise DatasetFileError(f"no dataset file {str(name_or_path)!r}; shipped datasets: {', '.join(names)}")
+
+
+def load_dataset(name_or_path: str | Path) -> EpisodeDataset:
+    path = resolve_dataset_path(name_or_path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as error:
+        raise DatasetFileError(f"{path}: cannot read: {error}") from error
+    except json.JSONDecodeError as error:
+        raise DatasetFileError(f"{path}: not JSON: {error}") from error
+    return dataset_from_dict(data, str(path))
+
+
+def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
+    def fail(field: str, message: str) -> DatasetFileError:
+        return DatasetFileError(f"{source}: {field}: {message}")
+
+    if not isinstance(data, dict):
+        raise fail("(top)", f"expected an object, got {type(data).__name__}")
+    if data.get("format") != DATASET_FORMAT:
+        raise fail("format", f"expected {DATASET_FORMAT!r}, got {data.get('format')!r}")
+    if data.get("version") != DATASET_VERSION:
+        raise fail("version", f"this build reads version {DATASET_VERSION}, got {data.get('version')!r}")
+    name, layout, splits = data.get("name"), data.get("layout"), data.get("splits")
+    if not isinstance(name, str) or not name:
+        raise fail("name", "expected a non-empty string")
+    if layout not in LAYOUTS:
+        raise fail("layout", f"expected one of {LAYOUTS}, got {layout!r}")
+    if not isinstance(splits, dict) or not splits:
+        raise fail("splits", "expected an object of split name -> episode list")
+    parsed: dict[str, tuple[DatasetEpisode, ...]] = {}
+    for split, episodes in splits.items():
+        if split not in SPLITS:
+            raise fail(f"splits.{split}", f"unknown split; splits: {', '.join(SPLITS)}")
+        if not isinstance(episodes, list) or not 0 < len(episodes) <= MAX_EPISODES:
+            raise fail(f"splits.{split}", f"expected a list of 1..{MAX_EPISODES} episodes")
+        parsed[split] = tuple(_episode(e, split, f"splits.{split}[{i}]", fail) for i, e in enumerate(episodes))
+        seen = [(e.world_seed, e.task_seed) for e in parsed[split]]
+        if len(set(seen)) != len(seen):
+            raise fail(f"splits.{split}", "an episode (world_seed, task_seed) appears twice")
+    return EpisodeDataset(name, layout, parsed)
+
+
+def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
+    if not isinstance(raw, dict):
+        raise fail(field, "expected an object")
+    seed, task_seed = raw.get("world_seed"), raw.get("task_seed")
+    seeds = SPLITS[split]
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed not in seeds:
+        raise fail(f"{field}.world_seed",
+                   f"expected an integer seed of split {split!r} ({seeds.start}-{seeds.stop - 1}), got {seed!r}")
+    if not isinstance(task_seed, int) or isinstance(task_seed, bool) or not 0 <= task_seed < 2**32:
+        raise fail(f"{field}.task_seed", f"expected an integer in [0, 2^32), got {task_seed!r}")
+    start = raw.get("start")
+    if not (isinstance(start, list) and len(start) == 3 and all(_is_finite(v) for v in start)):
+        raise fail(f"{field}.start", f"expected [x_m, y_m, yaw_rad] of finite numbers, got {start!r}")
+    targets = raw.get("targets")
+    if not (isinstance(targets, list) and 0 < len(targets) <= 16 and all(isinstance(t, str) and t for t in targets)
+            and len(set(targets)) == len(targets)):  # fmt: skip
+        raise fail(f"{field}.targets", f"expected 1-16 distinct category names, got {targets!r}")
+    digest = raw.get("world_digest")
+    if not (isinstance(digest, str) and len(digest) == 16 and all(c in "0123456789abcdef" for c in digest)):
+        raise fail(f"{field}.world_digest", f"expected 16 lowercase hex digits, got {digest!r}")
+    return DatasetEpisode(seed, task_seed, Pose2D(*(float(v) for v in start)), tuple(targets), digest)
+
+
+def _is_finite(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
