@@ -31,7 +31,9 @@ FIELDS = ("targets", "found", "false_claims", "success", "progress", "path_lengt
           "ppl", "decision_steps", "stop_reason", "sim_time_s")  # fmt: skip
 
 PINNED: dict[str, EpisodeConfig] = {
-    **{f"finder-w{w}": override(EpisodeConfig(), {"world.seed": w}) for w in range(4)},
+    # 500 steps: the budget these were pinned at (the default is now 1000; a longer run adds nothing to check)
+    **{f"finder-w{w}": override(EpisodeConfig(), {"world.seed": w, "task.max_decision_steps": 500})
+       for w in range(4)},
     **{f"{m}-w0": override(EpisodeConfig(), {"task.seed": 1, "method.name": m, "task.max_decision_steps": 120})
        for m in ("oracle", "random_walk", "vlfm", "l3mvn", "cow")},
 }  # fmt: skip

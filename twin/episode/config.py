@@ -44,7 +44,9 @@ class TaskConfig:
     target_pool: tuple[str, ...] | None = HM3D_TARGETS  # None: any category present in the world
     start: Pose2D | None = None  # None: drawn from the free space of the world (seeded)
     start_clearance_m: float = TURTLEBOT2.start_clearance_m  # 0.35 m: room to turn at the start
-    max_decision_steps: int = 500
+    # 1000 steps of 0.4 s = 400 s at <= 0.3 m/s: at most 120 m, the travel of Habitat's 500 actions of
+    # 0.25 m (125 m), the paper's budget. See ``budget_s`` and the README's SR-by-budget table.
+    max_decision_steps: int = 1000
 
     def __post_init__(self) -> None:
         if self.n_targets < 1 or self.max_decision_steps < 1:
