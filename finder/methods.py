@@ -20,6 +20,8 @@ Table I (paper V-A) and Table II (ablations) are suites of these names. One line
 - ``finder``: the full method: all targets at once, unified map of Eq. 6, Eq. 3 read as its ref.
   [23] (VLFM) computes it.
 - ``finder_eq3_literal``: Finder with Eq. 3 read as printed ((C^t)^2 S in the numerator).
+- ``finder_plus``: Finder+ (beyond the paper): Finder's maps, each frontier's value traded against
+  the geodesic travel to it (:mod:`finder.agent.travel`).
 - ``oracle``: given ground-truth approach points in the optimal order, drives to them with the
   navigator and declares each found on arrival (upper bound).
 """
@@ -43,6 +45,7 @@ from finder.agent.frontier_selection import (
 from finder.agent.navigation import GoalNavigator, PlannedNavigator, PlannerName, make_planner, turtlebot2_navigation
 from finder.agent.search import FinderAgent
 from finder.agent.state import AgentConfig, AgentStatus, FoundTarget, MotionPolicy, TargetSwitchHook
+from finder.agent.travel import TravelAwareScorer, TravelConfig, finder_plus_profile
 from finder.baselines.l3mvn import L3mvnScorer
 from finder.baselines.oracle import OracleAgent
 from finder.baselines.random_walk import RandomWalkPolicy
@@ -62,7 +65,7 @@ from finder.planning.ompl_planner import OmplConfig
 from finder.robot import Robot
 
 Suite = Literal["table1", "ablation"]
-FrontierScoring = Literal["unified", "nearest", "l3mvn"]
+FrontierScoring = Literal["unified", "nearest", "l3mvn", "travel"]
 Motion = Literal["frontier", "random_walk", "oracle"]
 XY = tuple[float, float]
 
@@ -104,6 +107,8 @@ _ALL = (
     MethodSpec("finder_eq3_literal", "Finder (Eq. 3 as printed)", _AB, "Finder with (C^t)^2 S in Eq. 3's numerator",
           profile=eq3_literal_profile),
     MethodSpec("finder", "Finder", _T1 | _AB, "StO + OtO unified map, all targets at once"),
+    MethodSpec("finder_plus", "Finder+ (travel-aware)", frozenset(), "Finder's maps, frontier value minus travel cost",
+          frontier_scoring="travel", profile=finder_plus_profile),
     MethodSpec("oracle", "Oracle", _T1, "ground-truth optimal route; upper bound", motion="oracle",
           needs_oracle_waypoints=True),
 
@@ -156,6 +161,7 @@ class MethodConfig:
     planner: PlannerName = "astar"
     ompl: OmplConfig = field(default_factory=OmplConfig)  # with planner "ompl"
     selector: FrontierSelectorConfig = field(default_factory=FrontierSelectorConfig)
+    travel: TravelConfig = field(default_factory=TravelConfig)  # Finder+'s travel cost (finder_plus only)
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     scene_prompt: str | None = None  # the scene scorer's target prompt; None: the scorer's own
 
@@ -224,16 +230,20 @@ def build_method(
         agent_cfg = replace(agent_cfg, look_around_rad=0.0)
         motion = RandomWalkPolicy(method_rng)
     hook: TargetSwitchHook | None = SceneMapReset(maps) if m.reset_sto_on_switch else None
-    selector = FrontierSelector(_frontier_scorer(m.frontier_scoring, maps, embedder), config.selector)
+    selector = FrontierSelector(_frontier_scorer(m.frontier_scoring, maps, embedder, config), config.selector)
     return FinderAgent(
         robot, detector, scene_scorer if m.use_scene_to_object else NullSceneScorer(), maps, planned(maps), selector,
         targets, agent_cfg, tracker=TargetTracker(config.tracker), motion=motion, on_target_switch=hook,
     )  # fmt: skip
 
 
-def _frontier_scorer(kind: FrontierScoring, maps: FinderMaps, embedder: TextEmbedder) -> FrontierScorer:
+def _frontier_scorer(kind: FrontierScoring, maps: FinderMaps, embedder: TextEmbedder,
+                     config: MethodConfig) -> FrontierScorer:  # fmt: skip
     if kind == "nearest":
         return NearestFrontierScorer()
     if kind == "l3mvn":
         return L3mvnScorer(maps, embedder)
+    if kind == "travel":
+        return TravelAwareScorer(maps, config.navigator.costmap, config.travel)
     return UnifiedValueScorer()
+

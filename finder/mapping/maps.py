@@ -77,6 +77,11 @@ class FinderMaps:
         self.scene.set_targets(targets)
         self._priorities = {t: float(prio.get(t, self._priorities.get(t, 1.0))) for t in self.targets}
 
+    def unified_max(self) -> float:
+        """The most a cell of the unified map can hold: every fused channel at 1, times its target's weight."""
+        channels = int(self.config.fusion.use_scene_to_object) + int(self.config.fusion.use_object_to_object)
+        return channels * sum(self._priorities.values())
+
     def drop_target(self, name: str) -> None:
         """A found target leaves every channel (paper: O_tgt <- O_tgt minus {o})."""
         self.scene.drop_target(name)

@@ -62,8 +62,13 @@ _DIAGONAL_SIDES = ((0, 2), (0, 3), (1, 2), (1, 3))  # the straight moves beside 
 
 
 @numba.njit(cache=True)
-def _search(free: np.ndarray, mult: np.ndarray, start: int, goal: int, wp: int) -> tuple[np.ndarray, bool]:
-    """A* over the flat padded grid (row stride ``wp``): (parent of every cell, goal reached).
+def _search(
+    free: np.ndarray, mult: np.ndarray, start: int, goal: int, wp: int
+) -> tuple[np.ndarray, bool, np.ndarray]:
+    """A* over the flat padded grid (row stride ``wp``): (parent of every cell, goal reached, g).
+
+    ``goal`` -1 makes it Dijkstra (h = 0) over every cell reachable from ``start``: ``g`` is then
+    the distance field in cells (inf where unreachable).
 
     Compiled: the same search in plain Python took ~80 ms per query on a 20 x 20 m house at 5 cm,
     and was the largest cost of a decision step after rendering. Ties in f go to the node nearer
@@ -81,7 +86,7 @@ def _search(free: np.ndarray, mult: np.ndarray, start: int, goal: int, wp: int) 
         if closed[node]:
             continue
         if node == goal:
-            return parent, True
+            return parent, True, g
         closed[node] = True
         straight = (free[node - wp], free[node + wp], free[node + 1], free[node - 1])
         for move in _MOVES:
@@ -96,10 +101,12 @@ def _search(free: np.ndarray, mult: np.ndarray, start: int, goal: int, wp: int) 
             if cost < g[nb]:
                 g[nb] = cost
                 parent[nb] = node
-                dr, dc = abs(nb // wp - gr), abs(nb % wp - gc)
-                h = dr + dc + (_SQRT2 - 2.0) * min(dr, dc)
+                h = 0.0
+                if goal >= 0:
+                    dr, dc = abs(nb // wp - gr), abs(nb % wp - gc)
+                    h = dr + dc + (_SQRT2 - 2.0) * min(dr, dc)
                 heapq.heappush(heap, (cost + h, h, nb))
-    return parent, False
+    return parent, False, g
 
 
 def astar_cells(
@@ -112,7 +119,7 @@ def astar_cells(
     mult = 1.0 + np.pad(penalty, 1, constant_values=0.0).ravel()
     start = (start_rc[0] + 1) * wp + start_rc[1] + 1
     goal = (goal_rc[0] + 1) * wp + goal_rc[1] + 1
-    parent, found = _search(free, mult, start, goal, wp)
+    parent, found, _g = _search(free, mult, start, goal, wp)
     if not found:
         return None
     cells = []
@@ -122,6 +129,17 @@ def astar_cells(
         cells.append((r - 1, c - 1))
         node = parent[node]
     return cells[::-1]
+
+
+def distance_field_cells(blocked: np.ndarray, start_rc: tuple[int, int]) -> np.ndarray:
+    """8-connected shortest distance (in cells, no corner cutting) from ``start_rc`` to every cell of
+    ``blocked``'s grid; inf where unreachable or blocked. The A* search run without a goal."""
+    h, w = blocked.shape
+    wp = w + 2
+    free = np.pad(~blocked, 1, constant_values=False).ravel()
+    start = (start_rc[0] + 1) * wp + start_rc[1] + 1
+    _parent, _found, g = _search(free, np.ones(free.size), start, -1, wp)
+    return np.asarray(g.reshape(h + 2, wp)[1:-1, 1:-1])
 
 
 class AStarPlanner:
