@@ -1,0 +1,105 @@
+"""Where a method's simulated time goes: each decision step of its episodes classified by what the robot did.
+
+Run: .venv/bin/python benchmarks/where_time_goes.py [--method finder] [--episodes 10] [--steps 1000]
+
+Episodes are the first N of the ``val`` split of the shipped dataset (houses-v1-semantic), at the
+README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s) counts as
+- ``look-around``: the agent's spin in place (at the start); ``backing off``: a bumper recovery;
+- ``driving``: the base moved >= 4 cm (>= 0.1 m/s), ``turning``: it turned >= 0.1 rad and moved less,
+  ``still``: neither (waiting on a plan, a back-off's pause, a stop);
+per phase (to a frontier or to a target). Printed: the share of time per class, the mean speed while
+driving, the number of goal changes per episode, and the path length against l.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections import Counter
+from typing import Any
+
+from threadpoolctl import threadpool_limits
+
+from twin.config_files import override
+from twin.episode.config import EpisodeConfig
+from twin.episode.run import run_episode_traced
+from twin.trials.dataset import load_dataset
+
+MOVED_M = 0.04
+TURNED_RAD = 0.1
+
+
+def classify(episode: EpisodeConfig) -> tuple[Counter[str], dict[str, float], Any]:
+    steps: Counter[str] = Counter()
+    stats = {"driving_m": 0.0, "goal_changes": 0.0}
+    last: dict[str, Any] = {"pose": None, "goal": None}
+
+    def observe(agent: Any, frame: Any) -> None:
+        pose = agent.robot.odometry().pose
+        phase = getattr(agent, "phase", None)
+        name = getattr(phase, "value", "policy")
+        prev = last["pose"]
+        last["pose"] = pose
+        if prev is None:
+            return
+        moved = math.hypot(pose.x_m - prev.x_m, pose.y_m - prev.y_m)
+        turned = abs(math.remainder(pose.yaw_rad - prev.yaw_rad, 2 * math.pi))
+        driver = getattr(agent, "driver", None)
+        if name == "look_around":
+            steps["look-around"] += 1
+        elif driver is not None and driver.backing_off:
+            steps["backing off (bumper)"] += 1
+        elif moved >= MOVED_M:
+            steps[f"driving ({name})"] += 1
+            stats["driving_m"] += moved
+        elif turned >= TURNED_RAD:
+            steps[f"turning ({name})"] += 1
+        else:
+            steps[f"still ({name})"] += 1
+        goal = getattr(agent, "goal", None)
+        if goal is not None and goal != last["goal"] and (last["goal"] is None or goal.xy_m != last["goal"].xy_m):
+            stats["goal_changes"] += 1.0
+        last["goal"] = goal
+
+    row, _trace = run_episode_traced(episode, observer=observe)
+    return steps, stats, row
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--method", default="finder")
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--steps", type=int, default=1000)
+    args = parser.parse_args()
+    base = override(EpisodeConfig(), {"method.name": args.method, "task.max_decision_steps": args.steps,
+                                      "robot.turtlebot.kinect.width_px": 160,
+                                      "robot.turtlebot.kinect.height_px": 120})  # fmt: skip
+    total: Counter[str] = Counter()
+    sums = {"driving_m": 0.0, "goal_changes": 0.0}
+    paths, optimal, successes = 0.0, 0.0, 0
+    with threadpool_limits(limits=1):
+        for config in load_dataset("houses-v1-semantic").configs("val", base, args.episodes):
+            steps, stats, row = classify(config)
+            total.update(steps)
+            sums = {k: v + stats[k] for k, v in sums.items()}
+            successes += int(row.success)
+            if row.success:
+                paths += row.path_length_m
+                optimal += row.optimal_length_m
+            print(f"{row.episode_id}: success {row.success} found {len(row.found)}/{row.num_targets} "
+                  f"steps {row.decision_steps} path {row.path_length_m:.1f} m (l {row.optimal_length_m:.1f} m)")
+    n_steps = sum(total.values())
+    print(f"\n{args.method}, {args.episodes} val episodes, {n_steps} decision steps ({n_steps * 0.4:.0f} s simulated)")
+    for name, count in total.most_common():
+        print(f"  {name:28s} {100 * count / n_steps:5.1f}%")
+    driving = sum(c for k, c in total.items() if k.startswith("driving"))
+    if driving:
+        print(f"  mean speed while driving: {sums['driving_m'] / (driving * 0.4):.2f} m/s")
+    print(f"  goal changes per episode: {sums['goal_changes'] / args.episodes:.1f}")
+    if successes:
+        print(f"  successes {successes}: path / l = {paths / optimal:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
