@@ -28,7 +28,8 @@ SHAPING_ONLY = RewardWeights(found=0.0, shaping_per_m=1.0, step_cost=0.0, bump=0
 def small_env(
     episode: EpisodeConfig = EPISODE, budget_steps: int = 30, reward: RewardWeights | None = None
 ) -> FinderSearchEnv:
-    config = FinderSearchEnvConfig(episode=episode, budget_steps=budget_steps, reward=reward or RewardWeights())
+    episode = override(episode, {"task.max_decision_steps": budget_steps})
+    config = FinderSearchEnvConfig(episode=episode, reward=reward or RewardWeights())
     return FinderSearchEnv(config, render_mode="rgb_array")
 
 

@@ -15,14 +15,15 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 from finder.errors import ConfigError  # noqa: E402
 from finder.vocabulary import VOCABULARY  # noqa: E402
 from tests.gym.helpers import EPISODE, small_env  # noqa: E402
+from twin.config_files import override  # noqa: E402
 from twin.gym.env import ENV_ID, FinderSearchEnv, FinderSearchEnvConfig  # noqa: E402
 
 pytestmark = pytest.mark.sim
 
 
 def test_check_env_passes_through_make() -> None:
-    env = gymnasium.make(ENV_ID, config=FinderSearchEnvConfig(episode=EPISODE, budget_steps=10),
-                         render_mode="rgb_array")  # fmt: skip
+    config = FinderSearchEnvConfig(episode=override(EPISODE, {"task.max_decision_steps": 10}))
+    env = gymnasium.make(ENV_ID, config=config, render_mode="rgb_array")
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # advice only: non-normalised action Box, unbounded odometry

@@ -47,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--layout", choices=(*LAYOUTS, "both"), default="semantic",
                         help="furnishing layout; 'both' reports semantic and shuffled side by side")
     parser.add_argument("--steps", type=int, default=None,
-                        help="decision-step budget per episode (default: the config's, 500)")
+                        help="decision-step budget per episode (default: the config's, 1000 = 400 s)")
     parser.add_argument("--split", choices=("val", "test"), default="val",
                         help="houses to run: val (seeds 0-9999, tuned on) or test (10000-19999, report only)")
     parser.add_argument("--seed", type=int, default=0, help="first episode within the split (an offset)")
@@ -149,8 +149,8 @@ def run(args: argparse.Namespace) -> int:
     for layout, tasks in tasks_by_layout.items():
         first = tasks[0].payload
         if first is not None:
-            print(f"{layout}: {len(tasks)} episodes x methods, budget {first.task.max_decision_steps} decision steps "
-                  f"= {first.budget_s:.0f} s simulated, on {backend}")  # fmt: skip
+            print(f"{layout}: {len(tasks) // len(methods)} episodes x {len(methods)} methods, budget "
+                  f"{first.task.max_decision_steps} decision steps = {first.budget_s:.0f} s simulated, on {backend}")
         results = args.out / f"results_{layout}.jsonl"  # shared by the suites: rows are keyed by (episode, method)
         report = run_trials(tasks, run_twin_episode, results, runner)
         print(f"{layout}: ran {report.ran}, skipped {report.skipped} already done, {report.failed} failed -> {results}")

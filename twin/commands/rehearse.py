@@ -33,7 +33,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--seed", type=int, default=0, help="first trial seed (start pose and targets)")
     parser.add_argument("--latency", type=float, default=0.4, help="perception latency of the rehearsal (s)")
     parser.add_argument("--steps", type=int, default=None,
-                        help="decision-step budget per trial (default: the config's, 500)")
+                        help="decision-step budget per trial (default: the config's, 1000 = 400 s)")
     add_config_argument(parser)
     parser.set_defaults(func=run)
 

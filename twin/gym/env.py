@@ -45,13 +45,12 @@ class RewardWeights:
 class FinderSearchEnvConfig:
     episode: EpisodeConfig = field(default_factory=EpisodeConfig)  # world, seeds, targets, Kinect, renderer
     ticks_per_step: int = 4  # control ticks per env step: 4 at 10 Hz control = 2.5 Hz decisions
-    budget_steps: int = 500
     reward: RewardWeights = field(default_factory=RewardWeights)
     min_visible_px: int = 1  # segmentation pixels of an instance for it to count as seen
 
     def __post_init__(self) -> None:
-        if self.ticks_per_step < 1 or self.budget_steps < 1 or self.min_visible_px < 1:
-            raise ConfigError("FinderSearchEnvConfig: ticks_per_step, budget_steps and min_visible_px must be >= 1")
+        if self.ticks_per_step < 1 or self.min_visible_px < 1:
+            raise ConfigError("FinderSearchEnvConfig: ticks_per_step and min_visible_px must be >= 1")
         unknown = [t for t in self.episode.task.targets or () if t not in _CATEGORY_INDEX]
         if unknown:
             raise ConfigError(f"FinderSearchEnvConfig: targets {unknown} are not vocabulary categories")
@@ -82,10 +81,10 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
     re-measured against the new remaining set, so finding a target never costs shaping. The
     shaping term is 0 when a distance is not finite.
 
-    ``terminated`` when every target is found; ``truncated`` at ``budget_steps`` steps. ``info``:
-    progress, found, remaining, targets, path_length_m (true), success, optimal_length_m (l of
-    MSPL, None when ``compute_optimal`` is off), bumps (steps with a bump), sim_time_s,
-    goal_distance_m, world_seed, episode_seed.
+    ``terminated`` when every target is found; ``truncated`` at the episode's budget
+    (``task.max_decision_steps``, one env step each). ``info``: progress, found, remaining, targets,
+    path_length_m (true), success, optimal_length_m (l of MSPL, None when ``compute_optimal`` is off),
+    bumps (steps with a bump), sim_time_s, goal_distance_m, world_seed, episode_seed.
 
     ``reset(seed=s)`` runs episode seed ``s`` (the ``seed`` of ``EpisodeConfig``) in world
     ``config.episode.world.seed``; without a seed the episode seed is drawn from ``np_random``,
@@ -145,7 +144,7 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
         shaping = w.shaping_per_m * progress_m if math.isfinite(progress_m) else 0.0
         reward = w.found * len(outcome.found_now) + shaping - w.step_cost - w.bump * float(outcome.bumped)
         terminated = not run.remaining
-        truncated = not terminated and run.steps >= self.config.budget_steps
+        truncated = not terminated and run.steps >= self.config.episode.task.max_decision_steps
         return self._observation(run), float(reward), terminated, truncated, self._info(run)
 
     def render(self) -> np.ndarray | None:
