@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -138,3 +140,30 @@ def test_splits_keep_tuning_and_reporting_houses_apart() -> None:
         split_seeds("train", 1)
     with pytest.raises(ConfigError, match="has 10000 houses"):
         split_seeds("test", 2, 9_999)
+
+
+def test_mcnemar_exact_counts_the_discordant_episodes() -> None:
+    from twin.trials.stats import mcnemar_exact
+
+    assert mcnemar_exact([True, True, True, False], [False, False, True, True]) == (2, 1, 1.0)
+    assert mcnemar_exact([True] * 7 + [False], [False] * 8) == (7, 0, pytest.approx(2 * 0.5**7))
+    assert mcnemar_exact([True, False], [True, False]) == (0, 0, 1.0)
+
+
+def test_power_statements() -> None:
+    from twin.trials.stats import detectable_sr_gap, min_discordant
+
+    assert min_discordant(0.05) == 6  # 2 / 2^5 = 0.0625, 2 / 2^6 = 0.031
+    assert min_discordant(0.05 / 4) == 8  # 2 / 2^7 = 0.0156 >= 0.0125, 2 / 2^8 = 0.0078
+    # n = (1.96 sqrt(.3) + 0.8416 sqrt(.3 - g^2))^2 / g^2: g = 0.150 needs 102.3 pairs, g = 0.155 needs 95.6
+    assert detectable_sr_gap(100, 0.3, 0.05) == pytest.approx(0.155)
+    assert math.isnan(detectable_sr_gap(5, 0.1, 0.05))
+
+
+def test_results_digest_ignores_wall_time_and_order() -> None:
+    from twin.trials.results_io import results_digest
+
+    a, b = r(1, "finder", True, 0.5), r(2, "finder", False, 0.0)
+    slower = dataclasses.replace(a, wall_time_s=a.wall_time_s + 9.0)
+    assert results_digest([a, b]) == results_digest([b, slower])
+    assert results_digest([a, b]) != results_digest([a, dataclasses.replace(b, path_length_m=1.0)])

@@ -7,6 +7,7 @@ before appending, so every complete earlier row survives. Damage anywhere else i
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Iterable
@@ -109,3 +110,10 @@ class ResultsWriter:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def results_digest(rows: Iterable[EpisodeRow]) -> str:
+    """16 hex digits of SHA-256 over the rows (order-free), every field but wall time: two runs whose
+    episodes came out the same have the same digest, on any machine."""
+    payload = sorted(json.dumps({**r.to_json_dict(), "wall_time_s": None}, sort_keys=True) for r in rows)
+    return hashlib.sha256("\n".join(payload).encode("utf-8")).hexdigest()[:16]

@@ -152,3 +152,32 @@ def wilcoxon_vs_reference(
         PairwiseResult(r.reference, r.method, r.statistic, r.p_value, min(1.0, r.p_value * m), r.mean_difference, r.n)
         for r in out
     ]
+
+
+def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> tuple[int, int, float]:
+    """Paired successes: (episodes only ``a`` solved, only ``b`` solved, two-sided exact p), the
+    binomial test on the discordant episodes."""
+    only_a = sum(x and not y for x, y in zip(a, b, strict=True))
+    only_b = sum(y and not x for x, y in zip(a, b, strict=True))
+    n = only_a + only_b
+    return only_a, only_b, 1.0 if n == 0 else float(sps.binomtest(only_a, n, 0.5).pvalue)
+
+
+def min_discordant(alpha: float) -> int:
+    """The fewest discordant episodes, all one way, whose two-sided exact p is below ``alpha``."""
+    d = 1
+    while 2.0 * 0.5**d >= alpha:
+        d += 1
+    return d
+
+
+def detectable_sr_gap(n: int, discordance: float, alpha: float, power: float = 0.8) -> float:
+    """The smallest SR difference (in 0.005 steps) that McNemar's test detects at ``alpha`` with ``power``
+    over ``n`` paired episodes of which a share ``discordance`` differ (normal approximation,
+    n = (z_a sqrt(p_d) + z_b sqrt(p_d - gap^2))^2 / gap^2); NaN when none up to ``discordance`` is."""
+    za, zb = float(sps.norm.ppf(1 - alpha / 2)), float(sps.norm.ppf(power))
+    for step in range(1, int(discordance / 0.005 + 1e-9) + 1):
+        gap = 0.005 * step
+        if (za * math.sqrt(discordance) + zb * math.sqrt(max(discordance - gap**2, 0.0))) ** 2 / gap**2 <= n:
+            return gap
+    return math.nan
