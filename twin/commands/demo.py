@@ -29,7 +29,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="seed of the generated house (default: the config's, or 4 without one)")
     parser.add_argument("--seed", type=int, default=None, help="seed of start, targets and sensor noise")
     parser.add_argument("--targets", type=int, default=None, help="number of targets (default 3)")
-    parser.add_argument("--steps", type=int, default=None, help="decision-step budget (default: the config's, 1000 = 400 s)")
+    parser.add_argument("--steps", type=int, default=None,
+                        help="decision-step budget (default: the config's, 1000 = 400 s)")
     add_config_argument(parser)
     parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
                         help="also write an MCAP recording of every decision step (opens in Foxglove)")
