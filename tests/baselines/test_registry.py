@@ -6,6 +6,7 @@ import pytest
 
 from finder.agent.frontier_selection import NearestFrontierScorer, UnifiedValueScorer
 from finder.agent.search import FinderAgent
+from finder.agent.travel import TravelAwareScorer
 from finder.baselines.l3mvn import L3mvnScorer
 from finder.baselines.oracle import OracleAgent
 from finder.baselines.random_walk import RandomWalkPolicy
@@ -17,7 +18,7 @@ from tests.baselines.helpers import make
 
 NAMES = (
     "random_walk", "nearest_frontier", "cow", "vlfm", "l3mvn", "finder_no_sto", "finder_no_oto", "finder_eq3_literal",
-    "finder", "oracle",
+    "finder", "finder_plus", "oracle",
 )  # fmt: skip
 
 
@@ -58,7 +59,7 @@ def test_parts_follow_the_spec(name: str) -> None:
     assert isinstance(agent.motion, RandomWalkPolicy) is (name == "random_walk")
     assert isinstance(agent.on_target_switch, SceneMapReset) is (name == "vlfm")
     scorer = {"nearest": NearestFrontierScorer, "unified": UnifiedValueScorer,
-              "l3mvn": L3mvnScorer}[spec.frontier_scoring]  # fmt: skip
+              "l3mvn": L3mvnScorer, "travel": TravelAwareScorer}[spec.frontier_scoring]  # fmt: skip
     assert isinstance(agent.selector.scorer, scorer)
 
 

@@ -31,6 +31,7 @@ from twin.trials.progress import ProgressBar
 from twin.trials.results_io import ResultsWriter, latest_rows, read_results
 
 Backend = Literal["serial", "process", "ray"]
+RAY_START_TIMEOUT_S = 120.0  # for the Ray workers to come up
 
 
 @dataclass(frozen=True)
@@ -186,12 +187,13 @@ def _requeue(
 
 
 def _run_ray(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink) -> None:
-    """One Ray task per episode (1 CPU each), rows written as they finish.
+    """One Ray actor per CPU (1 CPU each, ``_RayWorker``), one episode at a time each, rows written as
+    they finish.
 
-    Ray keeps its worker processes between tasks, so what a process caches (the text embedder, see
-    ``twin.episode.resources``) loads once per worker. As in the pool, no more tasks are in flight
-    than there are CPUs, so a task's submit time is about its start time; one silent past its timeout
-    plus the grace is cancelled by force (its worker is killed) and recorded as failed.
+    A worker lives for the whole batch, so what its process caches (the text embedder, see
+    ``twin.episode.resources``) loads once per worker. One silent past its timeout plus the grace is
+    killed, its task recorded as failed and a fresh worker takes its place; a worker that dies runs its
+    task once more on a fresh one, as in the pool.
     """
     try:
         import ray
@@ -231,31 +233,60 @@ def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
         raise BackendUnavailableError(f"cannot reach a Ray head at {address}: {exc}") from exc
 
 
+class _RayWorker:
+    """A Ray actor: one long-lived worker process that runs one task at a time. The runner starts them
+    (and waits until each is up) before handing out tasks, so a task's hard timeout counts from when
+    it starts, not from a worker's start-up."""
+
+    def ready(self) -> bool:
+        return True
+
+    def run(self, run_fn: RunFn, task: TrialTask, timeout_s: float | None) -> EpisodeRow:
+        return execute(run_fn, task, timeout_s)
+
+
 def _drain_ray(ray: Any, todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink,
                capacity: int) -> None:  # fmt: skip
-    remote = ray.remote(num_cpus=1, max_retries=1)(execute)  # a worker that dies is retried once
+    actor = ray.remote(num_cpus=1)(_RayWorker)
+
+    def start(n: int) -> list[Any]:
+        workers = [actor.remote() for _ in range(n)]
+        try:
+            ray.get([w.ready.remote() for w in workers], timeout=RAY_START_TIMEOUT_S)
+        except Exception as exc:
+            raise BackendUnavailableError(f"Ray workers did not start within {RAY_START_TIMEOUT_S:g} s: {exc}") from exc
+        return workers
+
     hard_limit = None if config.timeout_s is None else config.timeout_s + config.hard_timeout_grace_s
     queue = list(reversed(todo))
-    running: dict[Any, tuple[TrialTask, float]] = {}
+    idle = start(min(capacity, len(todo)))
+    running: dict[Any, tuple[TrialTask, Any, float]] = {}
+    attempts: dict[tuple[str, str], int] = {}
     while queue or running:
-        while queue and len(running) < capacity:
-            task = queue.pop()
-            running[remote.remote(run_fn, task, config.timeout_s)] = (task, time.monotonic())
+        while queue and idle:
+            task, worker = queue.pop(), idle.pop()
+            running[worker.run.remote(run_fn, task, config.timeout_s)] = (task, worker, time.monotonic())
         ready, _ = ray.wait(list(running), num_returns=1, timeout=0.5)
         for ref in ready:
-            task, _started = running.pop(ref)
+            task, worker, _started = running.pop(ref)
             try:
                 sink(ray.get(ref))
-            except Exception as exc:  # the worker died twice, or the result did not deserialise
+                idle.append(worker)
+            except ray.exceptions.RayActorError:  # the worker process died: once more on a fresh one
+                _requeue(task, attempts, queue, sink, "Ray worker died")
+                idle.extend(start(1))
+            except Exception as exc:  # e.g. a result that did not deserialise
                 sink(EpisodeRow.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}",
                                         0.0, task.num_targets))  # fmt: skip
+                idle.append(worker)
         now = time.monotonic()
-        for ref, (task, started) in list(running.items()):
+        for ref, (task, worker, started) in list(running.items()):
             if hard_limit is not None and now - started > hard_limit:
                 running.pop(ref)
-                ray.cancel(ref, force=True)
+                ray.kill(worker)
                 sink(EpisodeRow.crashed(
                     task.episode_id, task.method,
                     f"EpisodeTimeoutError: worker unresponsive {now - started:.1f} s (hard timeout)",
                     now - started, task.num_targets,
                 ))
+                idle.extend(start(1))
