@@ -49,7 +49,11 @@ def main() -> int:
     methods = args.methods or list(dict.fromkeys(r.method for r in rows))
     by = {m: {r.episode_id: r for r in rows if r.method == m} for m in methods}
     crashed = sum(r.failed for m in methods for r in by[m].values())
+    if not methods:
+        raise SystemExit("no rows in the results files")
     common = sorted(set.intersection(*(set(e for e, r in by[m].items() if not r.failed) for m in methods)))
+    if not common:
+        raise SystemExit(f"no episode has a row of every method {methods}")
     counted = [by[m][e] for m in methods for e in common]
     print(f"{len(common)} paired episodes, {len(methods)} methods ({crashed} crashed rows left out); "
           f"digest {results_digest(counted)}\n")  # fmt: skip

@@ -104,6 +104,7 @@ EP = ("splits", "val", 0)
 @pytest.mark.parametrize(("path", "value", "field"), [
     (("format",), "finder-world", "format"),
     (("version",), 2, "version"),
+    (("version",), True, "version"),
     (("name",), "", "name"),
     (("layout",), "gothic", "layout"),
     (("splits",), {}, "splits"),
@@ -117,6 +118,7 @@ EP = ("splits", "val", 0)
     ((*EP, "start"), [0.0, float("nan"), 0.0], "splits.val[0].start"),
     ((*EP, "start"), [0.0, 1e400, 0.0], "splits.val[0].start"),
     ((*EP, "start"), [0.0, 0.0], "splits.val[0].start"),
+    ((*EP, "start"), [0.0, 10**400, 0.0], "splits.val[0].start"),
     ((*EP, "targets"), [], "splits.val[0].targets"),
     ((*EP, "targets"), ["tv", "tv"], "splits.val[0].targets"),
     ((*EP, "targets"), ["tv", 3], "splits.val[0].targets"),

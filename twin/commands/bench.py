@@ -144,6 +144,12 @@ def run(args: argparse.Namespace) -> int:
     tasks_by_layout = {layout: suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
                                            kinect_px, base, args.split, args.dataset)
                        for layout in layouts}  # fmt: skip
+    if args.suite in DATASET_SUITES:  # a dataset the generator no longer matches: one error, not a failed row each
+        from twin.episode.scene import build_scene
+
+        for tasks in tasks_by_layout.values():
+            if tasks[0].payload is not None:
+                build_scene(tasks[0].payload)
     args.out.mkdir(parents=True, exist_ok=True)
     datasets = {}
     for layout, tasks in tasks_by_layout.items():

@@ -143,7 +143,7 @@ def load_dataset(name_or_path: str | Path) -> EpisodeDataset:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as error:
         raise DatasetFileError(f"{path}: cannot read: {error}") from error
-    except json.JSONDecodeError as error:
+    except ValueError as error:  # not JSON, or an integer too long to read
         raise DatasetFileError(f"{path}: not JSON: {error}") from error
     return dataset_from_dict(data, str(path))
 
@@ -156,7 +156,7 @@ def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
         raise fail("(top)", f"expected an object, got {type(data).__name__}")
     if data.get("format") != DATASET_FORMAT:
         raise fail("format", f"expected {DATASET_FORMAT!r}, got {data.get('format')!r}")
-    if data.get("version") != DATASET_VERSION:
+    if type(data.get("version")) is not int or data.get("version") != DATASET_VERSION:
         raise fail("version", f"this build reads version {DATASET_VERSION}, got {data.get('version')!r}")
     name, layout, splits = data.get("name"), data.get("layout"), data.get("splits")
     if not isinstance(name, str) or not name:
@@ -202,5 +202,10 @@ def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
 
 
 def _is_finite(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond a float
+        return False
 

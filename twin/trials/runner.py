@@ -195,6 +195,8 @@ def _run_ray(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sin
     killed, its task recorded as failed and a fresh worker takes its place; a worker that dies runs its
     task once more on a fresh one, as in the pool.
     """
+    if not todo:
+        return
     try:
         import ray
     except ImportError as exc:
@@ -213,7 +215,7 @@ def _run_ray(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sin
         except Exception as exc:  # no cluster at that address, a version mismatch, ...
             raise BackendUnavailableError(f"cannot start or join Ray at {config.address or 'local'}: {exc}") from exc
     try:
-        capacity = max(1, int(ray.cluster_resources().get("CPU", config.workers)))
+        capacity = max(1, int(ray.available_resources().get("CPU", config.workers)))  # free CPUs: a shared cluster
         _drain_ray(ray, todo, run_fn, config, sink, capacity)
     finally:
         if started_here:
@@ -262,6 +264,17 @@ def _drain_ray(ray: Any, todo: Sequence[TrialTask], run_fn: RunFn, config: Runne
     idle = start(min(capacity, len(todo)))
     running: dict[Any, tuple[TrialTask, Any, float]] = {}
     attempts: dict[tuple[str, str], int] = {}
+    try:
+        _drain_actors(ray, run_fn, config, sink, queue, idle, running, attempts, start, hard_limit)
+    finally:  # tasks still in flight (an error, Ctrl-C) have no row yet: a rerun resumes them
+        for worker in idle + [w for _task, w, _started in running.values()]:
+            ray.kill(worker)
+
+
+def _drain_actors(ray: Any, run_fn: RunFn, config: RunnerConfig, sink: Sink, queue: list[TrialTask],
+                  idle: list[Any], running: dict[Any, tuple[TrialTask, Any, float]],
+                  attempts: dict[tuple[str, str], int], start: Callable[[int], list[Any]],
+                  hard_limit: float | None) -> None:  # fmt: skip
     while queue or running:
         while queue and idle:
             task, worker = queue.pop(), idle.pop()
@@ -272,9 +285,11 @@ def _drain_ray(ray: Any, todo: Sequence[TrialTask], run_fn: RunFn, config: Runne
             try:
                 sink(ray.get(ref))
                 idle.append(worker)
-            except ray.exceptions.RayActorError:  # the worker process died: once more on a fresh one
+            except ray.exceptions.RayActorError:  # died or unreachable: its task once more on a fresh one
+                ray.kill(worker)
                 _requeue(task, attempts, queue, sink, "Ray worker died")
-                idle.extend(start(1))
+                if queue:
+                    idle.extend(start(1))
             except Exception as exc:  # e.g. a result that did not deserialise
                 sink(EpisodeRow.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}",
                                         0.0, task.num_targets))  # fmt: skip
@@ -289,4 +304,5 @@ def _drain_ray(ray: Any, todo: Sequence[TrialTask], run_fn: RunFn, config: Runne
                     f"EpisodeTimeoutError: worker unresponsive {now - started:.1f} s (hard timeout)",
                     now - started, task.num_targets,
                 ))
-                idle.extend(start(1))
+                if queue:
+                    idle.extend(start(1))

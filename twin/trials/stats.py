@@ -174,10 +174,11 @@ def min_discordant(alpha: float) -> int:
 def detectable_sr_gap(n: int, discordance: float, alpha: float, power: float = 0.8) -> float:
     """The smallest SR difference (in 0.005 steps) that McNemar's test detects at ``alpha`` with ``power``
     over ``n`` paired episodes of which a share ``discordance`` differ (normal approximation,
-    n = (z_a sqrt(p_d) + z_b sqrt(p_d - gap^2))^2 / gap^2); NaN when none up to ``discordance`` is."""
+    n = (z_a sqrt(p_d) + z_b sqrt(p_d - gap^2))^2 / gap^2), and never below what the exact test can
+    reach (``min_discordant`` episodes all one way); NaN when no gap up to ``discordance`` is detectable."""
     za, zb = float(sps.norm.ppf(1 - alpha / 2)), float(sps.norm.ppf(power))
     for step in range(1, int(discordance / 0.005 + 1e-9) + 1):
         gap = 0.005 * step
         if (za * math.sqrt(discordance) + zb * math.sqrt(max(discordance - gap**2, 0.0))) ** 2 / gap**2 <= n:
-            return gap
+            return max(gap, min_discordant(alpha) / n)
     return math.nan
