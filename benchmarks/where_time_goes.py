@@ -3,7 +3,7 @@
 Run: .venv/bin/python benchmarks/where_time_goes.py [--method finder] [--episodes 10] [--steps 1000]
 
 Episodes are the first N of the ``val`` split of the shipped dataset (houses-v1-semantic), at the
-README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s) counts as
+README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s at 2.5 Hz) counts as
 - ``look-around``: the agent's spin in place (at the start); ``backing off``: a bumper recovery;
 - ``driving``: the base moved >= 4 cm (>= 0.1 m/s), ``turning``: it turned >= 0.1 rad and moved less,
   ``still``: neither (waiting on a plan, a back-off's pause, a stop);
@@ -74,6 +74,7 @@ def main() -> int:
     base = override(EpisodeConfig(), {"method.name": args.method, "task.max_decision_steps": args.steps,
                                       "robot.turtlebot.kinect.width_px": 160,
                                       "robot.turtlebot.kinect.height_px": 120})  # fmt: skip
+    period_s = 1.0 / base.method.agent.decision_hz
     total: Counter[str] = Counter()
     sums = {"driving_m": 0.0, "goal_changes": 0.0}
     paths, optimal, successes = 0.0, 0.0, 0
@@ -89,12 +90,13 @@ def main() -> int:
             print(f"{row.episode_id}: success {row.success} found {len(row.found)}/{row.num_targets} "
                   f"steps {row.decision_steps} path {row.path_length_m:.1f} m (l {row.optimal_length_m:.1f} m)")
     n_steps = sum(total.values())
-    print(f"\n{args.method}, {args.episodes} val episodes, {n_steps} decision steps ({n_steps * 0.4:.0f} s simulated)")
+    print(f"\n{args.method}, {args.episodes} val episodes, {n_steps} decision steps "
+          f"({n_steps * period_s:.0f} s simulated)")
     for name, count in total.most_common():
         print(f"  {name:28s} {100 * count / n_steps:5.1f}%")
     driving = sum(c for k, c in total.items() if k.startswith("driving"))
     if driving:
-        print(f"  mean speed while driving: {sums['driving_m'] / (driving * 0.4):.2f} m/s")
+        print(f"  mean speed while driving: {sums['driving_m'] / (driving * period_s):.2f} m/s")
     print(f"  goal changes per episode: {sums['goal_changes'] / args.episodes:.1f}")
     if successes:
         print(f"  successes {successes}: path / l = {paths / optimal:.2f}")
