@@ -8,9 +8,10 @@ episode checks the digest: a house the generator now builds differently is an er
 different benchmark.
 
 The shipped datasets live in ``worlds/episodes/`` (``houses-v1-semantic``, ``houses-v1-shuffled``):
-``val`` holds houses 0-99 of the val seeds (tune here), ``test`` houses 10000-10199 (report here,
-never tune). ``make_dataset`` draws the episodes with the twin's own sampler, so an episode of the
-dataset is the episode ``finder bench --split`` runs from the same seeds, step for step.
+``val`` holds the first 100 val houses that can hold an episode (0-99 semantic, 0-102 shuffled; tune
+here), ``test`` the first 200 test houses (10000-10199 and 10000-10214; report here, never
+tune); a house that cannot hold three reachable targets is skipped. ``make_dataset`` draws the
+episodes with the twin's own sampler, so a dataset episode is the episode its seeds draw, step for step.
 """
 
 from __future__ import annotations
