@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from finder.errors import ConfigError
 from tests.trials.tasks import demo_run_fn
 from twin.evaluation.row import EpisodeRow
 from twin.trials.errors import BackendUnavailableError, ResultsFileError
@@ -115,9 +116,45 @@ def test_torn_last_line_is_tolerated_and_earlier_rows_kept(tmp_path: Path) -> No
     with path.open("ab") as fh:
         fh.write(b'{"episode_id": "ep001", "meth')  # crash mid-write
     assert [r.key for r in read_results(path)] == [t.key for t in tasks[:2]]
-    report = run_trials(tasks, demo_run_fn, path, QUIET)
+    stream = io.StringIO()
+    report = run_trials(tasks, demo_run_fn, path, QUIET, stream=stream)
     assert report.ran == 2 and report.skipped == 2
     assert len(read_results(path)) == 4 and path.read_bytes().endswith(b"}\n")
+    assert "last line was half-written (29 bytes" in stream.getvalue()  # reported, not silently dropped
+
+
+def test_rows_carry_the_configuration_hash_and_code_version(tmp_path: Path) -> None:
+    path = tmp_path / "r.jsonl"
+    tasks = [dataclasses.replace(t, config_hash=f"h{t.seed}") for t in make_tasks(2)]
+    tasks[1] = dataclasses.replace(tasks[1], payload="raise")  # a failed row carries them too
+    run_trials(tasks, demo_run_fn, path, QUIET)
+    rows = {r.key: r for r in read_results(path)}
+    assert [rows[t.key].config_hash for t in tasks] == ["h0", "h0", "h1", "h1"]
+    assert rows[tasks[1].key].failed and all(r.code_version and r.code_version.startswith("0.") for r in rows.values())
+
+
+def test_resuming_with_another_configuration_is_refused(tmp_path: Path) -> None:
+    """Rows of another budget or setting under the same episode ids would pass for this run's: refused, and the
+    file is left as it was."""
+    path = tmp_path / "r.jsonl"
+    tasks = [dataclasses.replace(t, config_hash="aaaa") for t in make_tasks(2)]
+    run_trials(tasks[:2], demo_run_fn, path, QUIET)
+    before = path.read_bytes()
+    changed = [dataclasses.replace(t, config_hash="bbbb") for t in tasks]
+    with pytest.raises(ConfigError, match="2 of these episodes run with another configuration"):
+        run_trials(changed, demo_run_fn, path, QUIET)
+    assert path.read_bytes() == before
+    assert run_trials(tasks, demo_run_fn, path, QUIET).ran == 2  # the same configuration resumes
+
+
+@pytest.mark.parametrize("field, value", [("success", "yes"), ("decision_steps", 1.5), ("targets", "tv"),
+                                          ("mspl", "0.3"), ("stop_reason", "bored"), ("episode_id", 7),
+                                          ("world_seed", True), ("found", [1, 2])])  # fmt: skip
+def test_a_mistyped_row_names_its_field(field: str, value: object) -> None:
+    good = demo_run_fn(make_tasks(1)[0]).to_json_dict()
+    with pytest.raises(ValueError, match=repr(field)):
+        EpisodeRow.from_json_dict({**good, field: value})
+    assert EpisodeRow.from_json_dict(good) == demo_run_fn(make_tasks(1)[0])
 
 
 def test_damage_before_the_last_line_is_an_error(tmp_path: Path) -> None:

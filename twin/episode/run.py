@@ -39,6 +39,7 @@ from worlds.model import World
 
 if TYPE_CHECKING:
     from twin.recording.mcap_writer import McapRecorder
+    from twin.sim.robot import TurtleBot2
 
 ORACLE_APPROACH_MARGIN_M = 0.4  # navigator goal tolerance (0.25 m) + cell rounding + margin
 
@@ -98,7 +99,8 @@ def run_episode_traced(
                     hook()
 
             outcome = _run_agent(agent, truth, scene.judge, config.task.max_decision_steps, after_step)
-            row = _row(config, scene, outcome, truth.true_path, sim.time_s, time.perf_counter() - wall_start)
+            row = _row(config, scene, outcome, truth.true_path, sim.time_s, time.perf_counter() - wall_start,
+                       spawned.robot)
             if recorder is not None:
                 recorder.record_metrics(row, robot.now_s())
     trace = EpisodeTrace(scene.world, scene.start, tuple(truth.true_path), outcome.found_at, agent.maps, agent)
@@ -168,7 +170,7 @@ def _run_agent(
 
 def _row(
     config: EpisodeConfig, scene: EpisodeScene, outcome: _Outcome, path: Sequence[Pose2D], sim_time_s: float,
-    wall_time_s: float,
+    wall_time_s: float, body: TurtleBot2 | None = None,
 ) -> EpisodeRow:  # fmt: skip
     """The results row: the evaluator's metrics (:mod:`twin.evaluation.metrics`) of the outcome."""
     k, n_found = len(scene.targets), len(outcome.found)
@@ -182,6 +184,7 @@ def _row(
         config.episode_id, config.method.name, success, progress(n_found, k), mspl, ppl_value, length, optimal,
         outcome.decision_steps, sim_time_s, wall_time_s, None, k, scene.targets, outcome.found, outcome.false_claims,
         outcome.stop_reason, config.world.seed, config.task.seed,
+        contacts=body.contacts if body else 0, contact_s=body.contact_ticks * body.control_period_s if body else 0.0,
     )  # fmt: skip
 
 

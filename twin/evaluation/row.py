@@ -13,7 +13,7 @@ batch runner reruns rows of an older schema rather than average two definitions.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
@@ -44,6 +44,10 @@ class EpisodeRow:
     world_seed: int | None = None
     seed: int | None = None
     schema: int = 2  # ROW_SCHEMA; rows read without the field are schema 1
+    contacts: int = 0  # separate contacts of the robot's body with anything but the floor
+    contact_s: float = 0.0  # simulated time spent touching
+    config_hash: str | None = None  # of the episode's whole configuration (twin.trials.twin_tasks.config_hash)
+    code_version: str | None = None  # the package version and git commit that ran it (twin.trials.provenance)
 
     @property
     def key(self) -> tuple[str, str]:
@@ -77,7 +81,10 @@ class EpisodeRow:
 
     @classmethod
     def from_json_dict(cls, data: Mapping[str, Any]) -> EpisodeRow:
-        """Inverse of ``to_json_dict``; unknown keys are rejected, ``None`` floats become NaN."""
+        """Inverse of ``to_json_dict``; unknown keys and mistyped values are rejected (``ValueError`` naming the
+        field), ``None`` floats become NaN."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"a row is a JSON object, got {type(data).__name__}")
         names = {f.name for f in fields(cls)}
         unknown = set(data) - names
         if unknown:
@@ -85,16 +92,64 @@ class EpisodeRow:
         for name in ("episode_id", "method", "success", "decision_steps"):
             if name not in data:
                 raise ValueError(f"EpisodeRow field {name!r} is missing")
-        values = dict(data)
-        for name in ("progress", "mspl", "ppl", "path_length_m", "optimal_length_m", "sim_time_s", "wall_time_s"):
-            if name in values:
-                values[name] = math.nan if values[name] is None else float(values[name])
-        for name in ("targets", "found", "false_claims"):
-            if name in values:
-                values[name] = tuple(values[name])
-        if values.get("stop_reason") is not None:
-            values["stop_reason"] = StopReason(values["stop_reason"])
+        values = {name: _READERS[name](name, value) for name, value in data.items()}
         values.setdefault("schema", 1)
-        values["success"] = bool(values["success"])
-        values["decision_steps"] = int(values["decision_steps"])
         return cls(**values)
+
+
+def _bad(name: str, what: str, value: Any) -> ValueError:
+    return ValueError(f"EpisodeRow field {name!r} must be {what}, got {value!r:.80}")
+
+
+def _float(name: str, value: Any) -> float:
+    if value is None:
+        return math.nan
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _bad(name, "a number or null", value)
+    return float(value)
+
+
+def _int(name: str, value: Any, optional: bool = False) -> int | None:
+    if (value is None and optional) or (isinstance(value, int) and not isinstance(value, bool)):
+        return value
+    raise _bad(name, "an integer", value)
+
+
+def _str(name: str, value: Any, optional: bool = False) -> str | None:
+    if (value is None and optional) or isinstance(value, str):
+        return value
+    raise _bad(name, "a string", value)
+
+
+def _bool(name: str, value: Any) -> bool:
+    if isinstance(value, bool):
+        return value
+    raise _bad(name, "true or false", value)
+
+
+def _labels(name: str, value: Any) -> tuple[str, ...]:
+    if isinstance(value, list) and all(isinstance(v, str) for v in value):
+        return tuple(value)
+    raise _bad(name, "a list of strings", value)
+
+
+def _stop_reason(name: str, value: Any) -> StopReason | None:
+    if value is None:
+        return None
+    try:
+        return StopReason(value)
+    except ValueError:
+        raise ValueError(f"EpisodeRow field 'stop_reason': unknown stop reason {value!r:.80}") from None
+
+
+def _maybe(read: Callable[..., Any]) -> Callable[[str, Any], Any]:
+    return lambda name, value: read(name, value, optional=True)
+
+
+_READERS: dict[str, Callable[[str, Any], Any]] = {
+    "episode_id": _str, "method": _str, "success": _bool, "progress": _float, "mspl": _float, "ppl": _float,
+    "path_length_m": _float, "optimal_length_m": _float, "decision_steps": _int, "sim_time_s": _float,
+    "wall_time_s": _float, "error": _maybe(_str), "num_targets": _int, "targets": _labels, "found": _labels,
+    "false_claims": _labels, "stop_reason": _stop_reason, "world_seed": _maybe(_int), "seed": _maybe(_int),
+    "schema": _int, "contacts": _int, "contact_s": _float, "config_hash": _maybe(_str), "code_version": _maybe(_str),
+}  # fmt: skip

@@ -104,7 +104,9 @@ class TurtleBot2:
         self._T_footprint_optical = self._mount_transform()
         self._target = self._applied = VelocityCommand(0.0, 0.0)
         self._bumper, self._bumper_bearing = False, 0.0
-        self.contact_ticks = 0
+        self.contact_ticks = 0  # control ticks spent touching anything but the floor
+        self.contacts = 0  # separate contacts: ticks that touch after one that did not
+        self._touching = False
         self.kinect = Kinect(sim, self.config.kinect, np.random.default_rng(rng.integers(2**63)))
         self._odometry_rng = np.random.default_rng(rng.integers(2**63))
         self.reset(start)
@@ -192,6 +194,8 @@ class TurtleBot2:
         touching, bumper = self._contacts()
         self._bumper, self._bumper_bearing = bumper is not None, bumper or 0.0
         self.contact_ticks += int(touching)
+        self.contacts += int(touching and not self._touching)
+        self._touching = touching
 
     # -- twin-only accessors (evaluator, tests) ----------------------------------------------
     def capture_with_truth(self) -> KinectCapture:
@@ -227,7 +231,8 @@ class TurtleBot2:
         self._gyro_yaw = pose.yaw_rad
         self._odometry = WheelOdometry(self.config.wheels, self.config.odometry_noise, self._odometry_rng, pose)
         self._bumper, self._bumper_bearing = False, 0.0
-        self.contact_ticks = 0
+        self.contact_ticks = self.contacts = 0
+        self._touching = False
 
     # -- internals -----------------------------------------------------------------------------
     def _drive_wheels(self, command: VelocityCommand) -> None:

@@ -8,6 +8,7 @@ in the parent for code that never returns to the interpreter.
 
 from __future__ import annotations
 
+import dataclasses
 import signal
 import threading
 import time
@@ -19,6 +20,7 @@ from types import FrameType
 from typing import Any, Generic, TypeVar
 
 from twin.evaluation.row import EpisodeRow
+from twin.trials.provenance import code_version
 
 PayloadT = TypeVar("PayloadT")
 
@@ -33,6 +35,7 @@ class TrialTask(Generic[PayloadT]):
     seed: int = 0
     num_targets: int = 0
     payload: PayloadT | None = None
+    config_hash: str | None = None  # of the payload: a stored row of another configuration is not this task's
 
     @property
     def key(self) -> tuple[str, str]:
@@ -76,19 +79,20 @@ def describe_error(exc: BaseException) -> str:
 
 
 def execute(run_fn: RunFn, task: TrialTask, timeout_s: float | None = None) -> EpisodeRow:
-    """``run_fn(task)``, or a failed row when it raises, times out or returns a row for another task."""
+    """``run_fn(task)``, or a failed row when it raises, times out or returns a row for another task; either
+    stamped with the task's configuration hash and the code version."""
     start = time.perf_counter()
     try:
         with _deadline(timeout_s):
             row = run_fn(task)
     except Exception as exc:  # an episode's failure must not stop the batch
-        return EpisodeRow.crashed(
+        row = EpisodeRow.crashed(
             task.episode_id, task.method, describe_error(exc), time.perf_counter() - start, task.num_targets
         )
     if not isinstance(row, EpisodeRow) or row.key != task.key:
         got = row.key if isinstance(row, EpisodeRow) else type(row).__name__
-        return EpisodeRow.crashed(
+        row = EpisodeRow.crashed(
             task.episode_id, task.method, f"run_fn returned {got} for task {task.key}",
             time.perf_counter() - start, task.num_targets,
         )
-    return row
+    return dataclasses.replace(row, config_hash=task.config_hash, code_version=code_version())

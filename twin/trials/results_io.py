@@ -54,13 +54,14 @@ def latest_rows(rows: Iterable[EpisodeRow]) -> list[EpisodeRow]:
     return list(by_key.values())
 
 
-def _trim_torn_tail(path: Path) -> None:
-    """Cut a last line that is incomplete (no newline, or not parseable) so appends start on a clean line."""
+def _trim_torn_tail(path: Path) -> bytes:
+    """Cut a last line that is incomplete (not parseable) so appends start on a clean line; complete it with a
+    newline when only that is missing. Returns what was cut (empty when nothing was)."""
     if not path.exists():
-        return
+        return b""
     data = path.read_bytes()
     if not data:
-        return
+        return b""
     body = data.rstrip(b"\n")
     cut = body.rfind(b"\n") + 1  # start of the last non-empty line
     tail = body[cut:]
@@ -71,7 +72,7 @@ def _trim_torn_tail(path: Path) -> None:
         ok = False
     keep = len(body) if ok else cut
     if keep == len(data) - 1 and data.endswith(b"\n") and ok:
-        return
+        return b""
     with path.open("r+b") as fh:
         fh.truncate(keep)
         if ok:
@@ -79,6 +80,7 @@ def _trim_torn_tail(path: Path) -> None:
             fh.write(b"\n")
         fh.flush()
         os.fsync(fh.fileno())
+    return b"" if ok else tail
 
 
 class ResultsWriter:
@@ -87,7 +89,7 @@ class ResultsWriter:
     def __init__(self, path: Path | str, *, fsync: bool = True) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        _trim_torn_tail(self.path)
+        self.torn_tail = _trim_torn_tail(self.path)  # a half-written last row cut off (a run killed mid-write)
         self._fsync = fsync
         self._fh: IO[bytes] | None = self.path.open("ab")
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import multiprocessing
 import socket
+import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -76,11 +77,22 @@ def pending_tasks(
     tasks: Sequence[TrialTask], existing: Iterable[EpisodeRow], retry_failed: bool
 ) -> list[TrialTask]:
     """Tasks without a current stored row: none, one of an older schema (see ``EpisodeRow.schema``), or
-    one that failed, with ``retry_failed``."""
+    one that failed, with ``retry_failed``. A stored row of the same pair but another configuration hash
+    (another budget, resolution, method setting or world file) is refused: the file belongs to another run."""
     keys = [t.key for t in tasks]
     if len(set(keys)) != len(keys):
         raise ConfigError("tasks contain duplicate (episode_id, method) pairs")
-    done = {r.key for r in latest_rows(existing) if r.schema == ROW_SCHEMA and not (retry_failed and r.failed)}
+    stored = {r.key: r for r in latest_rows(existing) if r.schema == ROW_SCHEMA}
+    clashes = [t for t in tasks if t.key in stored and None not in (t.config_hash, stored[t.key].config_hash)
+               and t.config_hash != stored[t.key].config_hash]  # fmt: skip
+    if clashes:
+        first = clashes[0]
+        raise ConfigError(
+            f"the results file holds {len(clashes)} of these episodes run with another configuration (e.g. "
+            f"{first.episode_id} / {first.method}: stored {stored[first.key].config_hash}, now {first.config_hash}): "
+            "write to another --out, or remove the file to start over"
+        )
+    done = {key for key, r in stored.items() if not (retry_failed and r.failed)}
     return [t for t in tasks if t.key not in done]
 
 
@@ -99,6 +111,9 @@ def run_trials(
     bar = ProgressBar(len(todo), stream=stream, enabled=config.show_progress)
     failed = 0
     with ResultsWriter(results_path, fsync=config.fsync) as writer:
+        if writer.torn_tail:
+            print(f"{results_path}: its last line was half-written ({len(writer.torn_tail)} bytes, a run killed "
+                  "mid-write): cut off, and that episode runs again", file=stream or sys.stderr)
 
         def sink(row: EpisodeRow) -> None:
             nonlocal failed

@@ -16,6 +16,7 @@ from finder.errors import ConfigError
 from twin.config_files import override
 from twin.evaluation.row import EpisodeRow
 from twin.trials.execution import TrialTask
+from twin.trials.provenance import config_hash
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
@@ -42,7 +43,8 @@ def episode_tasks(episodes: Sequence[EpisodeConfig], methods: Sequence[str]) -> 
         k = episode.task.n_targets if episode.task.targets is None else len(episode.task.targets)
         for method in methods:
             config = override(episode, {"method.name": method})
-            tasks.append(TrialTask(config.episode_id, method, seed=config.task.seed, num_targets=k, payload=config))
+            tasks.append(TrialTask(config.episode_id, method, seed=config.task.seed, num_targets=k, payload=config,
+                                   config_hash=config_hash(config)))
     return tasks
 
 
