@@ -10,6 +10,10 @@ categories (the scale suite adds the paper's real-world targets to reach 8). Eve
 same episodes, so rows pair by episode id. Results are appended to ``OUT/results_<layout>.jsonl``
 (shared by the suites, so Table I and Table II reuse each other's Finder rows; a rerun resumes), then
 the tables, statistics and figures of the suite are written to ``OUT/<suite>/``.
+
+``--world FILE.json|DIR`` runs table1 / ablation in given world files instead (your building, e.g.
+from ``finder world --from-ros-map``): ``--episodes`` episodes in each (episode seeds ``--seed`` ..),
+3 targets drawn from the HM3D categories each world holds, rows in ``OUT/results_world.jsonl``.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
+from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument, episode_config, override
 
 if TYPE_CHECKING:
@@ -36,7 +41,8 @@ LAYOUTS = ("semantic", "shuffled")
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser("bench", help="run a benchmark suite and write tables, statistics and figures")
     parser.add_argument("--suite", choices=SUITES, default="table1", help="which comparison to run")
-    parser.add_argument("--episodes", type=int, default=30, help="episodes (houses) per method (per K for scale)")
+    parser.add_argument("--episodes", type=int, default=30,
+                        help="episodes (houses) per method (per K for scale; per world file with --world)")
     parser.add_argument("--workers", type=int, default=2,
                         help="parallel workers: processes, or the CPUs of a local Ray runtime (1 = in-process)")
     parser.add_argument("--backend", choices=("serial", "process", "ray"), default=None,
@@ -54,6 +60,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--dataset", default=None, metavar="NAME|FILE",
                         help="episode dataset of table1/ablation: a file, or a shipped name (default houses-v1, "
                              "whose -semantic / -shuffled file follows --layout)")
+    add_world_argument(parser, folder=True)
     parser.add_argument("--methods", nargs="*", help="override the suite's methods")
     parser.add_argument("--kinect", default=None, metavar="WxH",
                         help="Kinect resolution the agent sees (default: the config's, 320x240)")
@@ -125,7 +132,31 @@ def suite_tasks(suite: str, episodes: int, layout: str, steps: int | None, first
     return [t for k in range(1, 9) for t in twin_tasks(worlds, 1, methods, n_targets=k, base_config=base)]
 
 
+def world_tasks(files: Sequence[Path], episodes: int, first_seed: int, steps: int | None, methods: Sequence[str],
+                kinect_px: tuple[int, int] | None = None, base: EpisodeConfig | None = None,
+                ) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
+    """``episodes`` episodes (seeds ``first_seed`` ..) in each world file, the same for every method. Each
+    episode records its file's digest, so a file edited between a run and its resume is refused."""
+    from twin.episode.config import EpisodeConfig
+    from twin.trials.twin_tasks import episode_tasks
+    from worlds.io import load_world, world_digest
+
+    changes: dict[str, object] = {"world.preset": None}
+    if steps is not None:
+        changes["task.max_decision_steps"] = steps
+    if kinect_px is not None:
+        changes["robot.turtlebot.kinect.width_px"], changes["robot.turtlebot.kinect.height_px"] = kinect_px
+    base = override(base if base is not None else EpisodeConfig(), changes)
+    configs = [override(base, {"world.file": str(f), "world.digest": world_digest(load_world(f)), "task.seed": s})
+               for f in files for s in range(first_seed, first_seed + episodes)]  # fmt: skip
+    names = [Path(f).stem for f in files]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"--world: two world files share a name ({sorted(names)}): episodes are named by it")
+    return episode_tasks(configs, methods)
+
+
 def run(args: argparse.Namespace) -> int:
+    from twin.commands.world_files import world_files
     from twin.trials.report import write_report
     from twin.trials.runner import Backend, RunnerConfig, run_trials
     from twin.trials.twin_tasks import run_twin_episode
@@ -141,15 +172,24 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--address joins a Ray cluster: give --backend ray with it")
     runner = RunnerConfig(backend=backend, workers=args.workers, address=args.address, timeout_s=args.timeout)
     # every argument is checked before a file is written
-    tasks_by_layout = {layout: suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
-                                           kinect_px, base, args.split, args.dataset)
-                       for layout in layouts}  # fmt: skip
-    if args.suite in DATASET_SUITES:  # a dataset the generator no longer matches: one error, not a failed row each
-        from twin.episode.scene import build_scene
+    if args.world is not None:
+        if args.suite not in DATASET_SUITES or args.dataset is not None:
+            raise ConfigError("--world runs the table1 or ablation suite in world files, without --dataset")
+        files = world_files(args.world, folder=True)
+        tasks_by_layout = {"world": world_tasks(files, args.episodes, args.seed, args.steps, methods, kinect_px, base)}
+        firsts = [t for i, t in enumerate(tasks_by_layout["world"]) if i % (args.episodes * len(methods)) == 0]
+    else:
+        tasks_by_layout = {layout: suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
+                                               kinect_px, base, args.split, args.dataset)
+                           for layout in layouts}  # fmt: skip
+        firsts = [tasks[0] for tasks in tasks_by_layout.values()] if args.suite in DATASET_SUITES else []
+    # a dataset the generator no longer matches, a world without three reachable targets: one error, not a
+    # failed row for each of its episodes
+    from twin.episode.scene import build_scene
 
-        for tasks in tasks_by_layout.values():
-            if tasks[0].payload is not None:
-                build_scene(tasks[0].payload)
+    for task in firsts:
+        if task.payload is not None:
+            build_scene(override(task.payload, {"evaluation.compute_optimal": False}))
     args.out.mkdir(parents=True, exist_ok=True)
     datasets = {}
     for layout, tasks in tasks_by_layout.items():

@@ -1,4 +1,4 @@
-"""``finder demo``: one Finder episode on a generated house with 3 targets, drawn to a PNG.
+"""``finder demo``: one Finder episode on a generated house (or ``--world FILE.json``) with 3 targets, drawn to a PNG.
 
 The picture: the house from above (walls, objects, targets highlighted), the robot's true path,
 where targets were declared found, the final frontiers, and the agent's unified score map.
@@ -12,7 +12,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from finder.errors import ConfigError
 from finder.mapping.fusion import minmax_normalise
+from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument
 
 if TYPE_CHECKING:
@@ -23,10 +25,11 @@ if TYPE_CHECKING:
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    parser = subparsers.add_parser("demo", help="run Finder for one episode on a generated house and draw it")
+    parser = subparsers.add_parser("demo", help="one Finder episode in a generated house or a world file, drawn")
     parser.add_argument("--out", type=Path, default=Path("out/demo"), help="output directory")
     parser.add_argument("--world-seed", type=int, default=None,
                         help="seed of the generated house (default: the config's, or 4 without one)")
+    add_world_argument(parser)
     parser.add_argument("--seed", type=int, default=None, help="seed of start, targets and sensor noise")
     parser.add_argument("--targets", type=int, default=None, help="number of targets (default 3)")
     parser.add_argument("--steps", type=int, default=None,
@@ -39,11 +42,16 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def run(args: argparse.Namespace) -> int:
+    from twin.commands.world_files import world_files
     from twin.config_files import episode_config
     from twin.episode.run import run_episode_traced
 
-    world_seed = 4 if args.world_seed is None and args.config is None else args.world_seed  # the demo's house
-    config = episode_config(args.config, {"world.seed": world_seed, "task.seed": args.seed,
+    if args.world is not None and args.world_seed is not None:
+        raise ConfigError("--world runs in a world file: give it or --world-seed, not both")
+    world_file = None if args.world is None else str(world_files(args.world)[0])
+    default_house = args.world_seed is None and args.config is None and world_file is None
+    world_seed = 4 if default_house else args.world_seed  # the demo's house
+    config = episode_config(args.config, {"world.seed": world_seed, "world.file": world_file, "task.seed": args.seed,
                                           "task.n_targets": args.targets, "task.max_decision_steps": args.steps})
     watcher = _Watcher(keep_frames=args.gif)
     result, trace = run_episode_traced(config, args.record, watcher)

@@ -12,6 +12,7 @@ a value by its dotted path.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Literal
 
 from finder.errors import ConfigError
@@ -25,15 +26,34 @@ from twin.sim.robot import TurtleBot2Config
 from twin.sim.simulation import SimConfig
 from worlds.assets.catalog import AssetSource
 from worlds.generator import GeneratorConfig
+from worlds.presets import PRESETS
 
 
 @dataclass(frozen=True)
 class WorldConfig:
+    """Which world: the generated house of ``seed``, or a world file (``file``, or the shipped ``preset``).
+
+    ``seed`` also seeds the episode's random streams with ``task.seed``, whichever the world."""
+
     seed: int = 0  # the generated house
     generator: GeneratorConfig = field(default_factory=GeneratorConfig)
-    preset: Literal["lab"] | None = None  # a hand-made world instead of the generated house
+    preset: Literal["lab"] | None = None  # a shipped world file (worlds/presets/<preset>.json)
+    file: str | None = None  # a world file (worlds.io format, e.g. from `finder world --from-ros-map`)
     assets: AssetSource = "primitive"  # "auto": real Sweet Home 3D furniture where installed (other world sizes)
     digest: str | None = None  # the world an episode dataset recorded (worlds.io.world_digest); checked when built
+
+    def __post_init__(self) -> None:
+        if self.preset is not None and self.file is not None:
+            raise ConfigError("WorldConfig: give a preset or a world file, not both")
+        if self.preset not in (None, *PRESETS):
+            raise ConfigError(f"WorldConfig.preset: unknown preset {self.preset!r}; presets: {', '.join(PRESETS)}")
+
+    @property
+    def name(self) -> str:
+        """How episodes name the world: ``w<seed>`` for a generated house, else the file's stem."""
+        if self.file is not None:
+            return Path(self.file).stem
+        return self.preset or f"w{self.seed}"
 
 
 @dataclass(frozen=True)
@@ -100,7 +120,7 @@ class EpisodeConfig:
     def episode_id(self) -> str:
         """The id the benchmark gives an episode: world, episode seed and number of targets."""
         k = self.task.n_targets if self.task.targets is None else len(self.task.targets)
-        return f"w{self.world.seed}-e{self.task.seed:03d}-k{k}"
+        return f"{self.world.name}-e{self.task.seed:03d}-k{k}"
 
     @property
     def budget_s(self) -> float:

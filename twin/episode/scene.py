@@ -15,6 +15,7 @@ import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -32,14 +33,14 @@ from twin.sim.simulation import Simulation
 from twin.sim.world_builder import BuilderConfig, SpawnedWorld, spawn_world
 from worlds.assets.catalog import AssetCatalog, load_catalog
 from worlds.generator import generate_world
-from worlds.io import world_digest
+from worlds.io import load_world, world_digest
 from worlds.model import World
 from worlds.occupancy import ground_truth_grid
-from worlds.presets.lab import lab_world
+from worlds.presets import preset_path
 
 if TYPE_CHECKING:
     from finder.mapping.grid import OccupancyGrid
-    from twin.episode.config import EpisodeConfig
+    from twin.episode.config import EpisodeConfig, WorldConfig
 
 
 @dataclass(frozen=True)
@@ -84,26 +85,35 @@ class SpawnedScene:
     camera: SemanticCamera
 
 
-def build_scene(config: EpisodeConfig) -> EpisodeScene:
-    catalog = load_catalog(config.world.assets)
-    if config.world.preset == "lab":
-        world = lab_world(catalog)
+def episode_world(config: WorldConfig, catalog: AssetCatalog) -> World:
+    """The world of an episode: its file (or the shipped preset's), else the generated house of its seed."""
+    if config.file is not None or config.preset is not None:
+        world = load_world(Path(config.file) if config.file is not None else preset_path(str(config.preset)))
     else:
-        world = generate_world(config.world.seed, config.world.generator, catalog)
-    if config.world.digest is not None and world_digest(world) != config.world.digest:
+        world = generate_world(config.seed, config.generator, catalog)
+    if config.digest is not None and world_digest(world) != config.digest:
         raise ConfigError(
-            f"world {config.world.seed} is not the one its episode dataset recorded (digest {world_digest(world)}, "
-            f"dataset {config.world.digest}): the generator, its settings or the assets differ, so the episode "
+            f"world {config.name} is not the one its episode dataset recorded (digest {world_digest(world)}, "
+            f"dataset {config.digest}): the generator, its settings, the file or the assets differ, so the episode "
             "would not compare; run the dataset's version or make a new dataset"
         )
+    return world
+
+
+def build_scene(config: EpisodeConfig) -> EpisodeScene:
+    catalog = load_catalog(config.world.assets)
+    world = episode_world(config.world, catalog)
     seeds = np.random.SeedSequence([config.world.seed, config.task.seed]).spawn(6)
     start_seq, target_seq, robot_seq, camera_seq, planner_seq, method_seq = seeds
     truth = ground_truth_grid(world)
     costmap = build_costmap(truth, CostmapConfig(inflation_radius_m=config.method.navigator.costmap.inflation_radius_m))
     task, evaluation = config.task, config.evaluation
     start = task.start or draw_start(costmap, task.start_clearance_m, np.random.default_rng(start_seq))
+    if task.start is not None and not _free(costmap, start):
+        raise ConfigError(f"the start ({start.x_m:.2f}, {start.y_m:.2f}) lies in an obstacle, within "
+                          f"{costmap.config.inflation_radius_m} m of one or outside world {config.world.name}")
     reachable = reachable_instances(world, costmap, start, evaluation.success_distance_m)
-    world_name = "the lab" if config.world.preset == "lab" else f"world {config.world.seed}"
+    world_name = f"world {config.world.name}"
     targets = draw_targets(reachable, task.n_targets, task.targets, task.target_pool,
                            np.random.default_rng(target_seq), world_name)  # fmt: skip
     route = None
@@ -113,6 +123,11 @@ def build_scene(config: EpisodeConfig) -> EpisodeScene:
         world, catalog, truth, costmap, start, targets, reachable, route, evaluation.success_distance_m,
         robot_seq, camera_seq, planner_seq, method_seq,
     )  # fmt: skip
+
+
+def _free(costmap: Costmap, pose: Pose2D) -> bool:
+    row, col = costmap.spec.world_to_cell(pose.x_m, pose.y_m)
+    return not bool(costmap.blocked_at_cells(row, col))
 
 
 def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig) -> SpawnedScene:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any, SupportsFloat
 
@@ -25,9 +26,10 @@ from finder.vocabulary import VOCABULARY
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig
 from twin.gym.run import ObsDict, SearchRun
+from worlds.io import load_world
 
 ENV_ID = "twin/FinderSearch-v0"
-RESET_OPTIONS = ("world_seed", "n_targets")
+RESET_OPTIONS = ("world_seed", "n_targets", "world_file")
 _CATEGORY_INDEX = MappingProxyType({c.name: i for i, c in enumerate(VOCABULARY)})  # read-only
 
 
@@ -54,6 +56,17 @@ class FinderSearchEnvConfig:
         unknown = [t for t in self.episode.task.targets or () if t not in _CATEGORY_INDEX]
         if unknown:
             raise ConfigError(f"FinderSearchEnvConfig: targets {unknown} are not vocabulary categories")
+
+
+def _world_file_option(value: Any) -> str | None:
+    """The ``world_file`` reset option: a readable world file (checked here, before the reset changes
+    anything), or None for the generated house."""
+    if value is None:
+        return None
+    if not isinstance(value, str | Path):
+        raise ConfigError(f"reset option 'world_file' must be a path, got {value!r}")
+    load_world(Path(value))  # a bad file: WorldFileError naming the field
+    return str(Path(value).resolve())
 
 
 class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
@@ -84,12 +97,13 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
     ``terminated`` when every target is found; ``truncated`` at the episode's budget
     (``task.max_decision_steps``, one env step each). ``info``: progress, found, remaining, targets,
     path_length_m (true), success, optimal_length_m (l of MSPL, None when ``compute_optimal`` is off),
-    bumps (steps with a bump), sim_time_s, goal_distance_m, world_seed, episode_seed.
+    bumps (steps with a bump), sim_time_s, goal_distance_m, world (its name), world_seed, episode_seed.
 
     ``reset(seed=s)`` runs episode seed ``s`` (the ``seed`` of ``EpisodeConfig``) in world
     ``config.episode.world.seed``; without a seed the episode seed is drawn from ``np_random``,
     itself seeded from ``config.episode.task.seed`` at construction, so a fresh env is reproducible too.
-    ``options`` may override ``world_seed`` and ``n_targets`` for that reset.
+    ``options`` may override ``world_seed``, ``n_targets`` and ``world_file`` (a world JSON, e.g. your
+    building from ``finder world --from-ros-map``; ``None`` goes back to the generated house) for that reset.
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 2.5}  # noqa: RUF012 (Gymnasium API)
@@ -172,8 +186,12 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
         unknown = sorted(set(options) - set(RESET_OPTIONS))
         if unknown:
             raise ConfigError(f"unknown reset options {unknown}; known: {list(RESET_OPTIONS)}")
-        for key, value in options.items():
-            if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        changes: dict[str, Any] = {}
+        if "world_file" in options:
+            changes["world.file"] = _world_file_option(options["world_file"])
+        for key in ("world_seed", "n_targets"):
+            value = options.get(key)
+            if key in options and (isinstance(value, bool) or not isinstance(value, int | np.integer)):
                 raise ConfigError(f"reset option {key!r} must be an int, got {value!r}")
         task = episode.task
         n_targets = int(options.get("n_targets", task.n_targets))
@@ -181,8 +199,9 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
             raise ConfigError(f"reset option n_targets={n_targets} conflicts with the fixed targets {task.targets}")
         if n_targets < 1 or int(options.get("world_seed", 0)) < 0:
             raise ConfigError(f"reset options need n_targets >= 1 and world_seed >= 0, got {options}")
-        world_seed = int(options.get("world_seed", episode.world.seed))
-        return override(episode, {"world.seed": world_seed, "task.n_targets": n_targets})
+        changes["world.seed"] = int(options.get("world_seed", episode.world.seed))
+        changes["task.n_targets"] = n_targets
+        return override(episode, changes)
 
     def _require_run(self) -> SearchRun:
         if self._run is None:
@@ -220,6 +239,7 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
             "bumps": run.bumps,
             "sim_time_s": run.sim.time_s,
             "goal_distance_m": run.goal_distance_m,
+            "world": run.episode.world.name,
             "world_seed": run.episode.world.seed,
             "episode_seed": run.episode.task.seed,
         }

@@ -6,6 +6,10 @@ laptop, shoes, backpack, lamp and umbrella. Here: a 13.5 m x 9 m floor; the loun
 west 6 m, the study the north-east and the fireplace area the south-east, joined by 1.2 m
 openings. Furniture is hand placed against named walls so that it adapts to the asset sizes
 of either library (real or primitive).
+
+This module builds the world; episodes load the shipped file ``worlds/presets/lab.json``, which
+``python -m worlds.presets.lab`` rewrites (furnished from the real models where installed; without
+them an episode draws each object as a primitive of the recorded size).
 """
 
 from __future__ import annotations
@@ -158,3 +162,19 @@ def lab_world(catalog: AssetCatalog | None = None) -> World:
     world = World(ROOMS, walls, tuple(doors), tuple(builder.objects), meta)
     validate_world(world)
     return world
+
+
+def main() -> None:
+    from worlds.assets.catalog import load_catalog
+    from worlds.io import save_world
+    from worlds.presets import preset_path
+
+    catalog = load_catalog("auto")
+    if not catalog.has_real_assets:
+        raise SystemExit("the lab file is built from the real models: install sweethome3d-furniture first")
+    save_world(lab_world(catalog), preset_path("lab"))
+    print(f"wrote {preset_path('lab')}")
+
+
+if __name__ == "__main__":
+    main()
