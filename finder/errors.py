@@ -1,5 +1,7 @@
 """User-facing errors: the CLI prints their message as one sentence, without a traceback."""
 
+from reprlib import Repr
+
 
 class FinderError(Exception):
     """Base class of errors caused by bad input or an impossible request, not by a bug."""
@@ -7,3 +9,19 @@ class FinderError(Exception):
 
 class ConfigError(FinderError, ValueError):
     """A configuration value is invalid (the message names the field)."""
+
+
+def short_repr(value: object, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters, safe for any value an input file can hold (an integer
+    of 10000 digits, a list of a million items, a list that holds itself): messages quote what they refuse."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 128:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    if isinstance(value, list | tuple | dict | set) and len(value) > 8:
+        return f"a {type(value).__name__} of {len(value)} items"
+    bounded = Repr()  # bounded work for nested or huge values
+    bounded.maxlevel, bounded.maxstring, bounded.maxother = 3, 50, 50
+    try:
+        text = bounded.repr(value)
+    except (ValueError, RecursionError):
+        return f"a {type(value).__name__}"
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
+import math
 import types
 import typing
 from collections.abc import Mapping
@@ -19,7 +21,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import yaml
 
-from finder.errors import ConfigError
+from finder.errors import ConfigError, FinderError, short_repr
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
@@ -27,32 +29,85 @@ if TYPE_CHECKING:
 T = TypeVar("T")
 
 
+MAX_CONFIG_BYTES = 1024 * 1024  # a config file is a few hundred lines; beyond 1 MB it is not one
+MAX_CONFIG_VALUES = 100_000  # values of a file counted as a tree (YAML aliases repeat a value: "billion laughs")
+MAX_INT = 2**63 - 1  # an int field holds a 64-bit integer
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's safe loader when installed: faster, bounded nesting
+
+
 def load_config(path: Path, cls: type[T]) -> T:
     """The ``cls`` instance a YAML file describes (see the module docstring)."""
     try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        size = Path(path).stat().st_size
+        if size > MAX_CONFIG_BYTES:
+            raise ConfigError(f"config file {path} holds {size} bytes, more than the {MAX_CONFIG_BYTES} a config may")
+        raw = Path(path).read_bytes()
     except OSError as error:
         raise ConfigError(f"cannot read config file {path}: {error.strerror}") from error
+    return config_from_yaml(raw, cls, f"config file {path}")
+
+
+def config_from_yaml(raw: bytes | str, cls: type[T], source: str = "the config") -> T:
+    """The ``cls`` instance YAML text describes; any fault is a ConfigError naming the field (or the place)."""
+    if len(raw) > MAX_CONFIG_BYTES:
+        raise ConfigError(f"{source} holds {len(raw)} bytes, more than the {MAX_CONFIG_BYTES} a config may")
+    try:
+        text = raw.decode("utf-8") if isinstance(raw, bytes) else raw
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{source} is not UTF-8 text (byte {error.start} cannot be decoded)") from error
+    try:
+        data = yaml.load(text, Loader=_LOADER)
     except yaml.YAMLError as error:
-        raise ConfigError(f"config file {path} is not valid YAML: {error}") from error
+        raise ConfigError(f"{source} is not valid YAML: {_one_line(error)}") from error
+    except Exception as error:  # the YAML constructors raise ValueError, KeyError, RecursionError, ... on odd input
+        raise ConfigError(f"{source} is not valid YAML: {type(error).__name__}: {_one_line(error)}") from error
+    _check_size(data, source)
     return from_mapping(cls, {} if data is None else data, "")
+
+
+def _one_line(error: Exception, limit: int = 300) -> str:
+    return " ".join(str(error).split())[:limit]
+
+
+def _check_size(data: Any, source: str) -> None:
+    """Refuse data of more than ``MAX_CONFIG_VALUES`` values counted as a tree (YAML aliases make a small file
+    stand for an exponentially large, or endless, one)."""
+    stack, count = [data], 0
+    while stack:
+        item = stack.pop()
+        count += 1
+        if count > MAX_CONFIG_VALUES:
+            raise ConfigError(f"{source} holds more than {MAX_CONFIG_VALUES} values (aliases repeating aliases?)")
+        if isinstance(item, dict):
+            stack.extend(item.values())
+        elif isinstance(item, list):
+            stack.extend(item)
+
+
+@functools.cache
+def _hints(cls: Any) -> dict[str, Any]:
+    """The resolved field types of a dataclass (the classes are fixed: computed once)."""
+    return typing.get_type_hints(cls)
 
 
 def from_mapping(cls: type[T], data: Any, where: str) -> T:
     if not isinstance(data, dict):
-        raise ConfigError(f"{where or 'the config'} must be a mapping of {cls.__name__} fields")
+        raise ConfigError(f"{where or 'the config'} must be a mapping of {cls.__name__} fields, "
+                          f"got {short_repr(data)}")
     fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-    hints = typing.get_type_hints(cls)
+    hints = _hints(cls)  # type: ignore[arg-type]
     values = {}
     for key, value in data.items():
         path = f"{where}.{key}" if where else str(key)
-        if key not in fields:
-            raise ConfigError(f"unknown config key {path!r}; {cls.__name__} has: {', '.join(fields)}")
+        if not isinstance(key, str) or key not in fields:
+            raise ConfigError(f"unknown config key {short_repr(path)}; {cls.__name__} has: {', '.join(fields)}")
         values[key] = _convert(hints[key], value, path)
     try:
         return cls(**values)
-    except (TypeError, ValueError) as error:
+    except FinderError as error:  # the dataclass's own checks (ConfigError, UnknownMethodError, ...)
         raise ConfigError(f"{where or cls.__name__}: {error}") from error
+    except (TypeError, ValueError, ArithmeticError, LookupError, AttributeError) as error:  # a check meeting odd values
+        raise ConfigError(f"{where or cls.__name__}: {_one_line(error)}") from error
 
 
 def _convert(hint: Any, value: Any, path: str) -> Any:
@@ -64,30 +119,54 @@ def _convert(hint: Any, value: Any, path: str) -> Any:
         if value is None and type(None) in args:
             return None
         options = [a for a in args if a is not type(None)]
-        return _convert(options[0], value, path) if len(options) == 1 else value
+        if len(options) != 1:
+            raise ConfigError(f"{path}: cannot read a value of type {hint} from a file")
+        return _convert(options[0], value, path)
     if origin is tuple:
-        if not isinstance(value, list | tuple):
-            raise ConfigError(f"{path} must be a list")
-        item = args[0] if len(args) == 2 and args[1] is Ellipsis else None
-        if item is None:
-            return tuple(value)
-        return tuple(_convert(item, v, f"{path}[{i}]") for i, v in enumerate(value))
+        return _convert_tuple(args, value, path)
     if isinstance(hint, type) and issubclass(hint, enum.Enum):
         try:
             return hint(value)
-        except ValueError:
+        except (ValueError, TypeError):
             known = ", ".join(repr(m.value) for m in hint)
-            raise ConfigError(f"{path} must be one of {known}, got {value!r}") from None
+            raise ConfigError(f"{path} must be one of {known}, got {short_repr(value)}") from None
     if origin is typing.Literal:
-        if value not in args:
-            raise ConfigError(f"{path} must be one of {', '.join(map(repr, args))}, got {value!r}")
+        if not any(type(value) is type(a) and value == a for a in args):
+            raise ConfigError(f"{path} must be one of {', '.join(map(repr, args))}, got {short_repr(value)}")
         return value
-    if hint is float and isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    if hint in (int, float, str, bool) and not isinstance(value, hint):
-        raise ConfigError(f"{path} must be a {hint.__name__}, got {value!r}")
+    return _convert_scalar(hint, value, path)
+
+
+def _convert_tuple(args: tuple[Any, ...], value: Any, path: str) -> tuple[Any, ...]:
+    if not isinstance(value, list | tuple):
+        raise ConfigError(f"{path} must be a list, got {short_repr(value)}")
+    if len(args) == 2 and args[1] is Ellipsis:
+        return tuple(_convert(args[0], v, f"{path}[{i}]") for i, v in enumerate(value))
+    if len(value) != len(args):
+        raise ConfigError(f"{path} must be a list of {len(args)} values, got {short_repr(value)}")
+    return tuple(_convert(a, v, f"{path}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True)))
+
+
+def _convert_scalar(hint: Any, value: Any, path: str) -> Any:
+    if hint is float:
+        number = value if isinstance(value, int | float) and not isinstance(value, bool) else None
+        try:
+            number = None if number is None else float(number)
+        except OverflowError:  # an integer beyond a float
+            number = None
+        if number is None or not math.isfinite(number):
+            raise ConfigError(f"{path} must be a finite number, got {short_repr(value)}")
+        return number
+    if hint is int and (not isinstance(value, int) or isinstance(value, bool) or abs(value) > MAX_INT):
+        raise ConfigError(f"{path} must be an int (of at most 64 bits), got {short_repr(value)}")
+    if hint in (str, bool) and not isinstance(value, hint):
+        raise ConfigError(f"{path} must be a {hint.__name__}, got {short_repr(value)}")
     if hint is Path:
+        if not isinstance(value, str) or not value or "\0" in value:
+            raise ConfigError(f"{path} must be a path (a non-empty string), got {short_repr(value)}")
         return Path(value)
+    if hint not in (int, str, bool):
+        raise ConfigError(f"{path}: cannot read a value of type {hint} from a file")
     return value
 
 

@@ -87,19 +87,19 @@ def segment_intersects_rect(p0: Point, p1: Point, corners: Corners) -> bool:
 
 
 def rectilinear_rectangles(polygon: tuple[Point, ...]) -> list[tuple[float, float, float, float]]:
-    """Split an axis-aligned polygon into (x0, y0, x1, y1) rectangles: one per x slab and y run."""
+    """Split a simple axis-aligned polygon into (x0, y0, x1, y1) rectangles: one per x slab (between
+    consecutive vertex xs) and run of inside y. A slab's runs lie between consecutive pairs of the y at
+    which the polygon's edges cross the slab's middle: O(slabs x edges), vectorised per slab."""
+    pts = np.asarray(polygon, dtype=np.float64)
+    nxt = np.roll(pts, -1, axis=0)
+    spans = nxt[:, 0] != pts[:, 0]  # edges with an x extent (vertical ones never cross a slab's middle)
+    x0, y0, x1, y1 = pts[spans, 0], pts[spans, 1], nxt[spans, 0], nxt[spans, 1]
+    lo, hi = np.minimum(x0, x1), np.maximum(x0, x1)
     xs = sorted({p[0] for p in polygon})
-    ys = sorted({p[1] for p in polygon})
     out: list[tuple[float, float, float, float]] = []
     for xa, xb in itertools.pairwise(xs):
-        run_start: float | None = None
-        for ya, yb in itertools.pairwise(ys):
-            inside = point_in_polygon((xa + xb) / 2, (ya + yb) / 2, polygon)
-            if inside and run_start is None:
-                run_start = ya
-            if not inside and run_start is not None:
-                out.append((xa, run_start, xb, ya))
-                run_start = None
-        if run_start is not None:
-            out.append((xa, run_start, xb, ys[-1]))
+        xm = (xa + xb) / 2
+        crossing = (lo < xm) & (xm < hi)
+        ys = np.sort(y0[crossing] + (xm - x0[crossing]) * (y1[crossing] - y0[crossing]) / (x1[crossing] - x0[crossing]))
+        out.extend((xa, float(ya), xb, float(yb)) for ya, yb in zip(ys[0::2], ys[1::2], strict=False))
     return out

@@ -23,12 +23,24 @@ import json
 from pathlib import Path
 from typing import Any
 
+from finder.errors import short_repr
 from finder.vocabulary import canonical_name
+from worlds.limits import (
+    MAX_DOORS,
+    MAX_FILE_BYTES,
+    MAX_OBJECTS,
+    MAX_POLYGON_VERTICES,
+    MAX_ROOMS,
+    MAX_WALLS,
+    WorldFileError,
+)
 from worlds.model import Door, ObjectPose, PlacedObject, Room, Wall, World, WorldMetadata
-from worlds.validation import WorldFileError, validate_world
+from worlds.validation import validate_world
 
 FORMAT_NAME = "finder-world"
 FORMAT_VERSION = 1
+MAX_INT_DIGITS = 400  # an integer literal longer than this is refused while parsing (a float tops out at 309)
+MAX_ITEMS = {"rooms": MAX_ROOMS, "walls": MAX_WALLS, "doors": MAX_DOORS, "objects": MAX_OBJECTS}
 
 
 def world_to_dict(world: World) -> dict[str, Any]:
@@ -63,19 +75,54 @@ def save_world(world: World, path: Path) -> None:
 def load_world(path: Path) -> World:
     """Read, parse and validate a world file; :class:`WorldFileError` names what is wrong."""
     try:
-        text = path.read_text(encoding="utf-8")
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise WorldFileError(f"{path}: {size} bytes, more than the {MAX_FILE_BYTES} a world file may hold")
+        raw = path.read_bytes()
     except OSError as error:
         raise WorldFileError(f"cannot read world file {path}: {error.strerror}") from error
-    return world_from_json(text, str(path))
+    return world_from_json(raw, str(path))
 
 
-def world_from_json(text: str, source: str = "<string>") -> World:
+def world_from_json(text: str | bytes, source: str = "<string>") -> World:
+    """Parse and validate the text (or UTF-8 bytes) of a world file. Strict JSON: the literals NaN and
+    Infinity are refused, and a number too large for a float is reported with the field it is in."""
+    if len(text) > MAX_FILE_BYTES:
+        raise WorldFileError(f"{source}: {len(text)} bytes, more than the {MAX_FILE_BYTES} a world file may hold")
     try:
-        data = json.loads(text)
+        if isinstance(text, bytes):
+            text = text.decode("utf-8")
+        data = json.loads(text, parse_constant=_refuse_constant, parse_int=_bounded_int)
+    except UnicodeDecodeError as error:
+        raise WorldFileError(f"{source}: not UTF-8 text (byte {error.start} cannot be decoded)") from error
+    except WorldFileError as error:
+        raise WorldFileError(f"{source}: {error}") from error
     except json.JSONDecodeError as error:
         raise WorldFileError(f"{source}: malformed JSON at line {error.lineno} column {error.colno}: "
                              f"{error.msg}") from error
+    except (ValueError, RecursionError) as error:  # e.g. lists nested thousands deep
+        raise WorldFileError(f"{source}: malformed JSON ({type(error).__name__})") from error
     return world_from_dict(data)
+
+
+def _refuse_constant(name: str) -> Any:
+    raise WorldFileError(f"the JSON literal {name} is not a number a world file may hold (numbers must be finite)")
+
+
+def _bounded_int(digits: str) -> int:
+    if len(digits.lstrip("-")) > MAX_INT_DIGITS:
+        raise WorldFileError(f"an integer of {len(digits)} digits is more than a world file may hold")
+    return int(digits)
+
+
+def _as_float(value: Any) -> float | None:
+    """``float(value)`` for an int or float (not a bool), or None (also for an integer beyond a float)."""
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        return None
+    try:
+        return float(value)
+    except OverflowError:
+        return None
 
 
 class _Reader:
@@ -92,24 +139,29 @@ class _Reader:
                 raise WorldFileError(f"{self.path}.{key}: missing field")
             return default
         value = self.data[key]
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if not isinstance(value, kind) or (isinstance(value, bool) and kind in (float, int)):
-            raise WorldFileError(f"{self.path}.{key}: expected {_kind_name(kind)}, got {value!r}")
+        kinds = kind if isinstance(kind, tuple) else (kind,)
+        if float in kinds and isinstance(value, int) and not isinstance(value, bool):
+            as_float = _as_float(value)
+            if as_float is None:
+                raise WorldFileError(f"{self.path}.{key}: expected a finite number, got {short_repr(value)}")
+            value = as_float
+        if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
+            raise WorldFileError(f"{self.path}.{key}: expected {_kind_name(kind)}, got {short_repr(value)}")
         return value
 
     def floats(self, key: str, n: int | None = None) -> tuple[float, ...]:
         raw = self.get(key, list)
         if n is not None and len(raw) != n:
             raise WorldFileError(f"{self.path}.{key}: expected {n} numbers, got {len(raw)}")
-        if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in raw):
-            raise WorldFileError(f"{self.path}.{key}: expected numbers, got {raw!r}")
-        return tuple(float(v) for v in raw)
+        values = [_as_float(v) for v in raw]
+        if any(v is None for v in values):
+            raise WorldFileError(f"{self.path}.{key}: expected numbers, got {short_repr(raw)}")
+        return tuple(v for v in values if v is not None)
 
     def strings(self, key: str) -> tuple[str, ...]:
         raw = self.get(key, list)
         if not all(isinstance(v, str) for v in raw):
-            raise WorldFileError(f"{self.path}.{key}: expected a list of strings, got {raw!r}")
+            raise WorldFileError(f"{self.path}.{key}: expected a list of strings, got {short_repr(raw)}")
         return tuple(raw)
 
 
@@ -121,16 +173,20 @@ def _kind_name(kind: type | tuple[type, ...]) -> str:
 
 
 def _items(top: _Reader, key: str) -> list[_Reader]:
-    return [_Reader(item, f"{key}[{i}]") for i, item in enumerate(top.get(key, list))]
+    raw = top.get(key, list)
+    if len(raw) > MAX_ITEMS[key]:
+        raise WorldFileError(f"{key}: {len(raw)} entries, more than the {MAX_ITEMS[key]} a world may hold")
+    return [_Reader(item, f"{key}[{i}]") for i, item in enumerate(raw)]
 
 
 def world_from_dict(data: Any) -> World:
     top = _Reader(data, "world")
     if top.get("format", str) != FORMAT_NAME:
-        raise WorldFileError(f"format: expected {FORMAT_NAME!r}, got {data.get('format')!r}")
+        raise WorldFileError(f"format: expected {FORMAT_NAME!r}, got {short_repr(data.get('format'))}")
     version = top.get("version", int)
     if version != FORMAT_VERSION:
-        raise WorldFileError(f"version: unknown world file version {version} (this build reads {FORMAT_VERSION})")
+        raise WorldFileError(f"version: unknown world file version {short_repr(version)} "
+                             f"(this build reads {FORMAT_VERSION})")
     meta = _Reader(top.get("metadata", dict), "metadata")
     metadata = WorldMetadata(meta.get("seed", (int, type(None)), None), meta.get("generator_version", str, "manual"),
                              meta.get("layout", str, "semantic"), meta.get("name", str, ""), meta.get("notes", str, ""))
@@ -145,11 +201,17 @@ def world_from_dict(data: Any) -> World:
 
 def _points(r: _Reader, key: str) -> tuple[tuple[float, float], ...]:
     raw = r.get(key, list)
+    if len(raw) > MAX_POLYGON_VERTICES:
+        raise WorldFileError(f"{r.path}.{key}: {len(raw)} vertices, more than the {MAX_POLYGON_VERTICES} "
+                             f"a room may have")
     out = []
     for i, p in enumerate(raw):
-        if not (isinstance(p, list) and len(p) == 2 and all(isinstance(v, int | float) for v in p)):
-            raise WorldFileError(f"{r.path}.{key}[{i}]: expected [x, y], got {p!r}")
-        out.append((float(p[0]), float(p[1])))
+        x = y = None
+        if isinstance(p, list) and len(p) == 2:
+            x, y = _as_float(p[0]), _as_float(p[1])
+        if x is None or y is None:
+            raise WorldFileError(f"{r.path}.{key}[{i}]: expected [x, y] of numbers, got {short_repr(p)}")
+        out.append((x, y))
     return tuple(out)
 
 
@@ -169,7 +231,7 @@ def _wall(r: _Reader) -> Wall:
 def _door(r: _Reader) -> Door:
     rooms = r.strings("rooms")
     if len(rooms) != 2:
-        raise WorldFileError(f"{r.path}.rooms: a door joins exactly two rooms, got {list(rooms)}")
+        raise WorldFileError(f"{r.path}.rooms: a door joins exactly two rooms, got {short_repr(list(rooms))}")
     cx, cy = r.floats("center", 2)
     return Door(r.get("id", str), r.get("wall", str), cx, cy, r.get("width_m", float), (rooms[0], rooms[1]),
                 r.get("height_m", float, 2.05))
@@ -179,7 +241,7 @@ def _object(r: _Reader) -> PlacedObject:
     label = r.get("category", str)
     category = canonical_name(label)
     if category is None:
-        raise WorldFileError(f"{r.path}.category: unknown category {label!r} (see finder.vocabulary)")
+        raise WorldFileError(f"{r.path}.category: unknown category {short_repr(label)} (see finder.vocabulary)")
     pose = _Reader(r.get("pose", dict), f"{r.path}.pose")
     w, d, h = r.floats("size_m", 3)
     return PlacedObject(

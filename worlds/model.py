@@ -2,9 +2,11 @@
 
 Conventions:
 
-* Room polygons are simple, counter-clockwise, axis-aligned (rectangles and L shapes) and tile
-  the house: neighbouring rooms share edges. Walls are centred on shared edges; exterior walls
-  lie outside the house outline (their inner face on the outline).
+* Room polygons are simple and axis-aligned (rectangles and L shapes; the generator writes them
+  counter-clockwise, a file may use either orientation) and tile the house: neighbouring rooms
+  share edges (``worlds.validation`` checks all but the tiling; ``worlds.limits`` bounds every
+  number). Walls are centred on shared edges; exterior walls lie outside the house outline (their
+  inner face on the outline).
 * A door is an opening cut into one wall: ``center_*`` on the wall's centre line, ``width_m``
   along the wall, from the floor up to ``height_m``.
 * An object's pose is its footprint centre (x, y), its yaw and the z of its base (0 on the

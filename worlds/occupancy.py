@@ -11,9 +11,11 @@ from matplotlib.path import Path
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from finder.errors import ConfigError
 from finder.mapping.grid import FREE, OCCUPIED, GridSpec, OccupancyGrid
 from finder.types import Pose2D
 from worlds.geometry2d import Corners, rect_corners, wall_corners
+from worlds.limits import MAX_GRID_CELLS, WorldFileError
 from worlds.model import Door, PlacedObject, Room, Wall, World
 
 BoolGrid = NDArray[np.bool_]
@@ -30,9 +32,25 @@ class BlockingBand:
         return obj.pose.z_m < self.high_m and obj.top_z_m > self.low_m
 
 
+FILL_CHUNK_CELLS = 1_000_000  # _fill tests at most this many cell centres at once (memory stays bounded)
+
+
 def world_grid_spec(world: World, resolution_m: float = 0.05, pad_m: float = 0.3) -> GridSpec:
-    x0, y0, x1, y1 = world.bounds
-    return GridSpec.from_bounds(x0 - pad_m, y0 - pad_m, x1 + pad_m, y1 + pad_m, resolution_m)
+    """The grid covering the world's bounds plus ``pad_m``; refused (not allocated later) beyond
+    ``MAX_GRID_CELLS`` cells or for bounds that are not finite (a World built in code, unvalidated)."""
+    if not (isinstance(resolution_m, int | float) and math.isfinite(resolution_m) and resolution_m > 0.0):
+        raise ConfigError(f"resolution_m must be a positive finite number, got {resolution_m!r}")
+    if not (isinstance(pad_m, int | float) and math.isfinite(pad_m) and pad_m >= 0.0):
+        raise ConfigError(f"pad_m must be a finite number >= 0, got {pad_m!r}")
+    x0, y0, x1, y1 = (v + d for v, d in zip(world.bounds, (-pad_m, -pad_m, pad_m, pad_m), strict=True))
+    span_x, span_y = x1 - x0, y1 - y0
+    if not (math.isfinite(span_x) and math.isfinite(span_y)):
+        raise WorldFileError(f"the world's bounds ({x0}, {y0}) - ({x1}, {y1}) are not finite: validate the world")
+    cells = math.ceil(span_x / resolution_m) * math.ceil(span_y / resolution_m)
+    if cells > MAX_GRID_CELLS:
+        raise WorldFileError(f"the world spans {span_x:.1f} m x {span_y:.1f} m: its grid at {resolution_m} m would "
+                             f"hold {cells} cells, more than {MAX_GRID_CELLS}; use a coarser resolution")
+    return GridSpec.from_bounds(x0, y0, x1, y1, resolution_m)
 
 
 def _fill(mask: NDArray[np.uint8], spec: GridSpec, corners: Corners) -> None:
@@ -43,10 +61,14 @@ def _fill(mask: NDArray[np.uint8], spec: GridSpec, corners: Corners) -> None:
     r1, c1 = min(int(hi_r), spec.height_cells - 1), min(int(hi_c), spec.width_cells - 1)
     if r1 < r0 or c1 < c0:
         return
-    rows, cols = np.mgrid[r0 : r1 + 1, c0 : c1 + 1]
-    xs, ys = spec.cell_to_world(rows.ravel(), cols.ravel())
-    inside = Path(corners).contains_points(np.stack([xs, ys], axis=1), radius=1e-9)
-    mask[r0 : r1 + 1, c0 : c1 + 1] |= inside.reshape(rows.shape).astype(np.uint8)
+    path = Path(corners)
+    step = max(1, FILL_CHUNK_CELLS // (c1 - c0 + 1))
+    for ra in range(r0, r1 + 1, step):
+        rb = min(ra + step, r1 + 1)
+        rows, cols = np.mgrid[ra:rb, c0 : c1 + 1]
+        xs, ys = spec.cell_to_world(rows.ravel(), cols.ravel())
+        inside = path.contains_points(np.stack([xs, ys], axis=1), radius=1e-9)
+        mask[ra:rb, c0 : c1 + 1] |= inside.reshape(rows.shape).astype(np.uint8)
 
 
 def room_mask(room: Room, spec: GridSpec) -> BoolGrid:

@@ -38,7 +38,7 @@ def test_nested_fields_and_command_line_overrides(tmp_path: Path) -> None:
     ("text", "message"),
     [
         ("method:\n  agent:\n    decison_hz: 2\n", "unknown config key 'method.agent.decison_hz'"),
-        ("task: {n_targets: three}\n", "task.n_targets must be a int"),
+        ("task: {n_targets: three}\n", "task.n_targets must be an int"),
         ("method: {planner: rrt}\n", "method.planner must be one of 'ompl', 'astar'"),
         ("task: {n_targets: 0}\n", "n_targets and max_decision_steps must be >= 1"),
         ("method: {name: teleport}\n", "unknown method 'teleport'"),

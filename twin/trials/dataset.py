@@ -23,10 +23,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from finder.errors import ConfigError
+from finder.errors import ConfigError, short_repr
 from finder.types import Pose2D
+from finder.vocabulary import canonical_name
 from twin.config_files import override
 from twin.trials.splits import SPLITS
+from worlds.limits import MAX_ABS_YAW_RAD, MAX_COORD_M
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
@@ -35,6 +37,9 @@ DATASET_FORMAT = "finder-episodes"
 DATASET_VERSION = 1
 SHIPPED_DIR = Path(__file__).resolve().parents[2] / "worlds" / "episodes"
 MAX_EPISODES = 100_000  # per split: a bound on what a file may ask us to hold
+MAX_FILE_BYTES = 64 * 1024 * 1024  # 100000 episodes in each of three splits take about 50 MB
+MAX_NAME_CHARS = 200
+MAX_TARGETS = 16
 LAYOUTS = ("semantic", "shuffled")
 
 
@@ -129,24 +134,54 @@ def save_dataset(dataset: EpisodeDataset, path: Path) -> None:
 def resolve_dataset_path(name_or_path: str | Path) -> Path:
     """A path as given, or the name of a shipped dataset (``houses-v1-semantic``)."""
     path = Path(name_or_path)
-    if path.suffix == ".json" or path.exists():
-        return path
-    shipped = SHIPPED_DIR / f"{name_or_path}.json"
-    if shipped.exists():
-        return shipped
+    try:
+        if path.suffix == ".json" or path.exists():
+            return path
+        shipped = SHIPPED_DIR / f"{name_or_path}.json"
+        if shipped.exists():
+            return shipped
+    except (OSError, ValueError) as error:  # a name too long for the file system, a NUL byte
+        raise DatasetFileError(f"no dataset file {short_repr(str(name_or_path))}: {error}") from error
     names = sorted(p.stem for p in SHIPPED_DIR.glob("*.json"))
-    raise DatasetFileError(f"no dataset file {str(name_or_path)!r}; shipped datasets: {', '.join(names)}")
+    raise DatasetFileError(f"no dataset file {short_repr(str(name_or_path))}; shipped datasets: {', '.join(names)}")
 
 
 def load_dataset(name_or_path: str | Path) -> EpisodeDataset:
     path = resolve_dataset_path(name_or_path)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as error:
-        raise DatasetFileError(f"{path}: cannot read: {error}") from error
-    except ValueError as error:  # not JSON, or an integer too long to read
-        raise DatasetFileError(f"{path}: not JSON: {error}") from error
-    return dataset_from_dict(data, str(path))
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise DatasetFileError(f"{path}: {size} bytes, more than the {MAX_FILE_BYTES} a dataset file may hold")
+        raw = path.read_bytes()
+    except OSError as error:
+        raise DatasetFileError(f"{path}: cannot read: {error.strerror or error}") from error
+    return dataset_from_json(raw, str(path))
+
+
+def dataset_from_json(raw: bytes | str, source: str = "<string>") -> EpisodeDataset:
+    """Parse and check the text of a dataset file (strict JSON: NaN and Infinity are refused)."""
+    if len(raw) > MAX_FILE_BYTES:
+        raise DatasetFileError(f"{source}: {len(raw)} bytes, more than the {MAX_FILE_BYTES} a dataset file may hold")
+    try:
+        text = raw.decode("utf-8") if isinstance(raw, bytes) else raw
+        data = json.loads(text, parse_constant=_refuse_constant, parse_int=_bounded_int)
+    except UnicodeDecodeError as error:
+        raise DatasetFileError(f"{source}: not UTF-8 text (byte {error.start} cannot be decoded)") from error
+    except DatasetFileError as error:
+        raise DatasetFileError(f"{source}: {error}") from error
+    except (ValueError, RecursionError) as error:  # not JSON, or lists nested thousands deep
+        raise DatasetFileError(f"{source}: not JSON: {short_repr(str(error), 120)}") from error
+    return dataset_from_dict(data, source)
+
+
+def _refuse_constant(name: str) -> Any:
+    raise DatasetFileError(f"the JSON literal {name} is not a number a dataset file may hold")
+
+
+def _bounded_int(digits: str) -> int:
+    if len(digits) > 40:
+        raise DatasetFileError(f"an integer of {len(digits)} digits is more than a dataset file may hold")
+    return int(digits)
 
 
 def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
@@ -156,20 +191,21 @@ def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
     if not isinstance(data, dict):
         raise fail("(top)", f"expected an object, got {type(data).__name__}")
     if data.get("format") != DATASET_FORMAT:
-        raise fail("format", f"expected {DATASET_FORMAT!r}, got {data.get('format')!r}")
+        raise fail("format", f"expected {DATASET_FORMAT!r}, got {short_repr(data.get('format'))}")
     if type(data.get("version")) is not int or data.get("version") != DATASET_VERSION:
-        raise fail("version", f"this build reads version {DATASET_VERSION}, got {data.get('version')!r}")
+        raise fail("version", f"this build reads version {DATASET_VERSION}, got {short_repr(data.get('version'))}")
     name, layout, splits = data.get("name"), data.get("layout"), data.get("splits")
-    if not isinstance(name, str) or not name:
-        raise fail("name", "expected a non-empty string")
-    if layout not in LAYOUTS:
-        raise fail("layout", f"expected one of {LAYOUTS}, got {layout!r}")
+    if not isinstance(name, str) or not name or len(name) > MAX_NAME_CHARS:
+        raise fail("name", f"expected a non-empty string of at most {MAX_NAME_CHARS} characters")
+    if not isinstance(layout, str) or layout not in LAYOUTS:
+        raise fail("layout", f"expected one of {LAYOUTS}, got {short_repr(layout)}")
     if not isinstance(splits, dict) or not splits:
         raise fail("splits", "expected an object of split name -> episode list")
     parsed: dict[str, tuple[DatasetEpisode, ...]] = {}
     for split, episodes in splits.items():
-        if split not in SPLITS:
-            raise fail(f"splits.{split}", f"unknown split; splits: {', '.join(SPLITS)}")
+        if not isinstance(split, str) or split not in SPLITS:
+            shown = split[:60] if isinstance(split, str) else short_repr(split)
+            raise fail(f"splits.{shown}", f"unknown split; splits: {', '.join(SPLITS)}")
         if not isinstance(episodes, list) or not 0 < len(episodes) <= MAX_EPISODES:
             raise fail(f"splits.{split}", f"expected a list of 1..{MAX_EPISODES} episodes")
         parsed[split] = tuple(_episode(e, split, f"splits.{split}[{i}]", fail) for i, e in enumerate(episodes))
@@ -185,28 +221,32 @@ def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
     seed, task_seed = raw.get("world_seed"), raw.get("task_seed")
     seeds = SPLITS[split]
     if not isinstance(seed, int) or isinstance(seed, bool) or seed not in seeds:
-        raise fail(f"{field}.world_seed",
-                   f"expected an integer seed of split {split!r} ({seeds.start}-{seeds.stop - 1}), got {seed!r}")
+        raise fail(f"{field}.world_seed", f"expected an integer seed of split {split!r} "
+                                          f"({seeds.start}-{seeds.stop - 1}), got {short_repr(seed)}")  # fmt: skip
     if not isinstance(task_seed, int) or isinstance(task_seed, bool) or not 0 <= task_seed < 2**32:
-        raise fail(f"{field}.task_seed", f"expected an integer in [0, 2^32), got {task_seed!r}")
+        raise fail(f"{field}.task_seed", f"expected an integer in [0, 2^32), got {short_repr(task_seed)}")
     start = raw.get("start")
-    if not (isinstance(start, list) and len(start) == 3 and all(_is_finite(v) for v in start)):
-        raise fail(f"{field}.start", f"expected [x_m, y_m, yaw_rad] of finite numbers, got {start!r}")
+    if not (isinstance(start, list) and len(start) == 3 and all(_is_finite(v, MAX_COORD_M) for v in start[:2])
+            and _is_finite(start[2], MAX_ABS_YAW_RAD)):  # fmt: skip
+        raise fail(f"{field}.start", f"expected [x_m, y_m, yaw_rad] of finite numbers (x, y within "
+                                     f"+-{MAX_COORD_M:g} m), got {short_repr(start)}")  # fmt: skip
     targets = raw.get("targets")
-    if not (isinstance(targets, list) and 0 < len(targets) <= 16 and all(isinstance(t, str) and t for t in targets)
+    if not (isinstance(targets, list) and 0 < len(targets) <= MAX_TARGETS
+            and all(isinstance(t, str) and canonical_name(t) is not None for t in targets)
             and len(set(targets)) == len(targets)):  # fmt: skip
-        raise fail(f"{field}.targets", f"expected 1-16 distinct category names, got {targets!r}")
+        raise fail(f"{field}.targets",
+                   f"expected 1-{MAX_TARGETS} distinct category names (finder.vocabulary), got {short_repr(targets)}")
     digest = raw.get("world_digest")
     if not (isinstance(digest, str) and len(digest) == 16 and all(c in "0123456789abcdef" for c in digest)):
-        raise fail(f"{field}.world_digest", f"expected 16 lowercase hex digits, got {digest!r}")
+        raise fail(f"{field}.world_digest", f"expected 16 lowercase hex digits, got {short_repr(digest)}")
     return DatasetEpisode(seed, task_seed, Pose2D(*(float(v) for v in start)), tuple(targets), digest)
 
 
-def _is_finite(value: Any) -> bool:
+def _is_finite(value: Any, bound: float) -> bool:
+    """An int or float (not a bool) within [-bound, bound]."""
     if not isinstance(value, int | float) or isinstance(value, bool):
         return False
     try:
-        return math.isfinite(value)
+        return math.isfinite(value) and -bound <= value <= bound
     except OverflowError:  # an integer beyond a float
         return False
-
