@@ -52,20 +52,27 @@ class RoomFurnisher:
         self.objects: list[PlacedObject] = []
         self._counts: dict[str, int] = {}
 
-    def furnish(self) -> bool:
-        """Furnish every room; False if a room could not get its priority objects."""
+    def furnish(self, require_priority: bool = True) -> bool:
+        """Furnish every room; False if a room could not get its priority objects.
+
+        With ``require_priority`` (the generator's use) it stops at the first such room; without,
+        it furnishes every room as far as it fits (for rooms it did not lay out, e.g. a ROS map's).
+        """
+        complete = True
         for room in self.world.rooms:  # priority groups first, in every room
             for group in ROOM_RULES[room.room_type]:
                 if _is_priority(group, room.room_type):
                     self._place_counted(room, group, self.cfg.attempts_per_group * 4)
             present = {o.category for o in self.objects if o.room_id == room.room_id}
             if not set(PRIORITY[room.room_type]) <= present:
-                return False
+                if require_priority:
+                    return False
+                complete = False
         for room in self.world.rooms:
             for group in ROOM_RULES[room.room_type]:
                 if not _is_priority(group, room.room_type) and self.rng.random() < group.probability:
                     self._place_counted(room, group, self.cfg.attempts_per_group)
-        return True
+        return complete
 
     def _place_counted(self, room: Room, group: Group, attempts: int) -> None:
         n = int(self.rng.integers(group.count[0], group.count[1] + 1))

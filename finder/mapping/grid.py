@@ -83,6 +83,10 @@ class GridSpec:
         y = self.origin_y_m + (np.asarray(row, dtype=np.float64) + 0.5) * self.resolution_m
         return x, y
 
+    def corner_to_world(self, row: int, col: int) -> tuple[float, float]:
+        """World coordinates of the grid corner (row, col): the minimum x/y corner of cell (row, col)."""
+        return (self.origin_x_m + col * self.resolution_m, self.origin_y_m + row * self.resolution_m)
+
     def contains_cell(self, row: IntArray | int, col: IntArray | int) -> NDArray[np.bool_]:
         r = np.asarray(row)
         c = np.asarray(col)

@@ -142,3 +142,19 @@ def test_gym_env_resets_into_a_world_file(worlds_dir: Path) -> None:
         assert info["world"] == "w1"
     finally:
         env.close()
+
+
+def test_finder_searches_the_flat_imported_from_its_ros_map(tmp_path: Path) -> None:
+    """The shipped hand-drawn map, imported and furnished, then a Finder episode in it: the README's path from a
+    robot's map to a rehearsal in that building."""
+    from worlds.io import load_world
+
+    house = tmp_path / "flat.json"
+    ros_map = Path(__file__).resolve().parents[2] / "worlds" / "maps" / "flat.yaml"
+    assert main(["world", "--from-ros-map", str(ros_map), "--furnish", "semantic", "--out", str(house)]) == 0
+    assert len(load_world(house).rooms) == 5
+    assert main(["bench", "--world", str(house), "--methods", "finder", "--episodes", "1", "--steps", "100",
+                 "--kinect", "80x60", "--workers", "1", "--out", str(tmp_path / "out")]) == 0  # fmt: skip
+    (row,) = read_results(tmp_path / "out" / "results_world.jsonl")
+    assert row.episode_id == "flat-e000-k3" and row.error is None and row.decision_steps > 0
+    assert row.path_length_m > 0.5  # it drove through the imported building

@@ -35,3 +35,12 @@ def test_lab_matches_the_paper_building(catalog: AssetCatalog) -> None:
 
 def test_generated_doorways_stay_clear(semantic_worlds: dict[int, World]) -> None:
     assert all(_doorways_clear(w) for w in semantic_worlds.values())
+
+
+@pytest.mark.skipif(not DEFAULT_FURNITURE_DIR.is_dir(), reason="the lab file is built from the real models")
+def test_the_shipped_lab_file_is_what_lab_py_builds() -> None:
+    """``worlds/presets/lab.json`` is data episodes load; ``python -m worlds.presets.lab`` rewrites it."""
+    from worlds.io import load_world
+    from worlds.presets import preset_path
+
+    assert load_world(preset_path("lab")) == lab_world(load_catalog("sh3d"))
