@@ -17,6 +17,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+from finder.errors import short_repr
 from finder.types import StopReason
 
 ROW_SCHEMA = 2
@@ -98,7 +99,7 @@ class EpisodeRow:
 
 
 def _bad(name: str, what: str, value: Any) -> ValueError:
-    return ValueError(f"EpisodeRow field {name!r} must be {what}, got {value!r:.80}")
+    return ValueError(f"EpisodeRow field {name!r} must be {what}, got {short_repr(value)}")
 
 
 def _float(name: str, value: Any) -> float:
@@ -106,7 +107,13 @@ def _float(name: str, value: Any) -> float:
         return math.nan
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise _bad(name, "a number or null", value)
-    return float(value)
+    try:
+        number = float(value)
+    except OverflowError:
+        raise _bad(name, "a finite number or null", value) from None
+    if not math.isfinite(number):
+        raise _bad(name, "a finite number or null", value)
+    return number
 
 
 def _int(name: str, value: Any, optional: bool = False) -> int | None:
@@ -139,7 +146,7 @@ def _stop_reason(name: str, value: Any) -> StopReason | None:
     try:
         return StopReason(value)
     except ValueError:
-        raise ValueError(f"EpisodeRow field 'stop_reason': unknown stop reason {value!r:.80}") from None
+        raise ValueError(f"EpisodeRow field 'stop_reason': unknown stop reason {short_repr(value)}") from None
 
 
 def _maybe(read: Callable[..., Any]) -> Callable[[str, Any], Any]:

@@ -18,11 +18,15 @@ from twin.evaluation.row import EpisodeRow
 from twin.trials.errors import ResultsFileError
 
 
-def _parse(line: bytes, number: int, path: Path) -> EpisodeRow:
+def _parse(line: bytes, number: int, path: Path | str) -> EpisodeRow:
     try:
-        return EpisodeRow.from_json_dict(json.loads(line))
-    except (ValueError, TypeError) as exc:
-        raise ResultsFileError(f"{path}: line {number} is not a valid results row ({exc})") from exc
+        return EpisodeRow.from_json_dict(json.loads(line, parse_constant=_no_constant))
+    except (ValueError, TypeError, RecursionError) as exc:
+        raise ResultsFileError(f"{path}: line {number} is not a valid results row ({str(exc)[:300]})") from exc
+
+
+def _no_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a number a results file holds (the writer stores null)")
 
 
 def read_results(path: Path | str) -> list[EpisodeRow]:
@@ -30,14 +34,20 @@ def read_results(path: Path | str) -> list[EpisodeRow]:
     path = Path(path)
     if not path.exists():
         return []
-    lines = path.read_bytes().split(b"\n")
+    return parse_results(path.read_bytes(), path)
+
+
+def parse_results(data: bytes, source: Path | str = "<results>") -> list[EpisodeRow]:
+    """The rows of a results file's bytes (see ``read_results``); damage before the last line is a
+    ``ResultsFileError`` naming the line."""
+    lines = data.split(b"\n")
     rows: list[EpisodeRow] = []
     last = max((i for i, raw in enumerate(lines) if raw.strip()), default=-1)
     for i, raw in enumerate(lines):
         if not raw.strip():
             continue
         try:
-            rows.append(_parse(raw, i + 1, path))
+            rows.append(_parse(raw, i + 1, source))
         except ResultsFileError:
             if i == last:
                 break  # torn write of the final row: it is rerun on resume
@@ -66,9 +76,9 @@ def _trim_torn_tail(path: Path) -> bytes:
     cut = body.rfind(b"\n") + 1  # start of the last non-empty line
     tail = body[cut:]
     try:
-        EpisodeRow.from_json_dict(json.loads(tail))
+        _parse(tail, 0, path)
         ok = True
-    except (ValueError, TypeError):
+    except ResultsFileError:
         ok = False
     keep = len(body) if ok else cut
     if keep == len(data) - 1 and data.endswith(b"\n") and ok:
