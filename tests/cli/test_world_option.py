@@ -158,3 +158,27 @@ def test_finder_searches_the_flat_imported_from_its_ros_map(tmp_path: Path) -> N
     (row,) = read_results(tmp_path / "out" / "results_world.jsonl")
     assert row.episode_id == "flat-e000-k3" and row.error is None and row.decision_steps > 0
     assert row.path_length_m > 0.5  # it drove through the imported building
+
+
+def test_an_episode_dataset_naming_world_files_is_a_benchmark(worlds_dir: Path, tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+    from twin.trials.dataset import load_dataset
+
+    dataset = tmp_path / "sets" / "mine.json"
+    assert main(["dataset", "--make", "mine", "--world", str(worlds_dir), "--episodes", "2", "--out",
+                 str(dataset)]) == 0  # fmt: skip
+    loaded = load_dataset(dataset)
+    named = [Path(e.world_file or "").name for e in loaded.splits["test"]]
+    assert named == ["flat.json", "flat.json", "office.json", "office.json"]  # relative to the dataset's folder
+    assert main(["dataset", "--show", str(dataset)]) == 0 and "2 world files" in capsys.readouterr().out
+    out = tmp_path / "out"
+    assert main(["bench", "--dataset", str(dataset), "--split", "test", "--episodes", "4", "--methods", "oracle",
+                 *FAST, "--out", str(out)]) == 0  # fmt: skip
+    rows = read_results(out / "results_semantic.jsonl")
+    assert sorted(r.episode_id for r in rows) == ["flat-e000-k3", "flat-e001-k3", "office-e000-k3", "office-e001-k3"]
+    moved = json.loads(dataset.read_text())
+    moved["splits"]["test"][0]["world_file"] = "nowhere.json"
+    dataset.write_text(json.dumps(moved))
+    assert main(["bench", "--dataset", str(dataset), "--split", "test", "--episodes", "1", "--methods", "oracle",
+                 *FAST, "--out", str(tmp_path / "o2")]) == 2  # fmt: skip
+    assert "cannot read world file" in capsys.readouterr().err

@@ -7,6 +7,11 @@ digest of the house as generated when the dataset was made (``worlds.io.world_di
 episode checks the digest: a house the generator now builds differently is an error, never a silently
 different benchmark.
 
+An episode may instead name a world file (``world_file``, relative to the dataset file's folder; e.g. your
+building from ``finder world --from-ros-map``): its ``world_seed`` then only seeds the episode's streams,
+and its digest is that of the file. ``make_world_dataset`` (``finder dataset --make NAME --world DIR``)
+draws such episodes.
+
 The shipped datasets live in ``worlds/episodes/`` (``houses-v1-semantic``, ``houses-v1-shuffled``):
 ``val`` holds the first 100 val houses that can hold an episode (0-99 semantic, 0-102 shuffled; tune
 here), ``test`` the first 200 test houses (10000-10199 and 10000-10214; report here, never
@@ -16,10 +21,12 @@ episodes with the twin's own sampler, so a dataset episode is the episode its se
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
-from collections.abc import Mapping
-from dataclasses import dataclass
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -40,6 +47,7 @@ MAX_EPISODES = 100_000  # per split: a bound on what a file may ask us to hold
 MAX_FILE_BYTES = 64 * 1024 * 1024  # 100000 episodes in each of three splits take about 50 MB
 MAX_NAME_CHARS = 200
 MAX_TARGETS = 16
+MAX_PATH_CHARS = 500
 LAYOUTS = ("semantic", "shuffled")
 
 
@@ -54,6 +62,7 @@ class DatasetEpisode:
     start: Pose2D
     targets: tuple[str, ...]
     world_digest: str
+    world_file: str | None = None  # a world file (relative to the dataset's folder) instead of the generated house
 
 
 @dataclass(frozen=True)
@@ -61,6 +70,7 @@ class EpisodeDataset:
     name: str
     layout: str
     splits: Mapping[str, tuple[DatasetEpisode, ...]]
+    root: Path | None = field(default=None, compare=False)  # the folder world files are relative to
 
     def episodes(self, split: str, count: int | None = None, offset: int = 0) -> tuple[DatasetEpisode, ...]:
         """Episodes ``offset .. offset + count - 1`` of ``split`` (all from ``offset`` when ``count`` is None)."""
@@ -75,11 +85,13 @@ class EpisodeDataset:
 
     def configs(self, split: str, base: EpisodeConfig, count: int | None = None, offset: int = 0,
                 ) -> list[EpisodeConfig]:  # fmt: skip
-        """``base`` set to each episode: house, layout, recorded digest, seed, start and targets."""
+        """``base`` set to each episode: house (or world file), layout, recorded digest, seed, start and targets."""
+        root = self.root or Path.cwd()
         return [
             override(base, {"world.seed": e.world_seed, "world.generator.layout": self.layout,
-                            "world.digest": e.world_digest, "task.seed": e.task_seed, "task.start": e.start,
-                            "task.targets": e.targets, "task.n_targets": len(e.targets)})
+                            "world.file": None if e.world_file is None else str((root / e.world_file).resolve()),
+                            "world.preset": None, "world.digest": e.world_digest, "task.seed": e.task_seed,
+                            "task.start": e.start, "task.targets": e.targets, "task.n_targets": len(e.targets)})
             for e in self.episodes(split, count, offset)
         ]  # fmt: skip
 
@@ -116,12 +128,43 @@ def make_dataset(name: str, layout: str, split_sizes: Mapping[str, int], n_targe
     return EpisodeDataset(name, layout, splits), skipped
 
 
+def make_world_dataset(name: str, files: Sequence[Path], split: str, episodes_per_world: int, out_dir: Path,
+                       n_targets: int = 3, base: EpisodeConfig | None = None,
+                       ) -> tuple[EpisodeDataset, list[str]]:  # fmt: skip
+    """``episodes_per_world`` episodes (task seeds 0 ..) in each world file, all in ``split``; the files are
+    recorded relative to ``out_dir`` (where the dataset will be saved). Episodes a world cannot hold are skipped
+    and reported."""
+    from twin.episode.config import EpisodeConfig
+    from twin.episode.scene import build_scene
+    from worlds.io import world_digest
+
+    if split not in SPLITS:
+        raise ConfigError(f"unknown split {split!r}; splits: {', '.join(SPLITS)}")
+    base = override(base or EpisodeConfig(), {"task.n_targets": n_targets, "evaluation.compute_optimal": False})
+    episodes: list[DatasetEpisode] = []
+    skipped: list[str] = []
+    for file in files:
+        relative = os.path.relpath(Path(file).resolve(), out_dir.resolve())
+        for task_seed in range(episodes_per_world):
+            try:
+                scene = build_scene(override(base, {"world.file": str(file), "task.seed": task_seed}))
+            except ConfigError as error:
+                skipped.append(f"{Path(file).name} episode {task_seed}: {error}")
+                continue
+            episodes.append(DatasetEpisode(0, task_seed, scene.start, scene.targets, world_digest(scene.world),
+                                           relative))  # fmt: skip
+    if not episodes:
+        raise ConfigError("no episode could be drawn in these worlds: " + "; ".join(skipped[:3]))
+    return EpisodeDataset(name, "semantic", {split: tuple(episodes)}, out_dir), skipped
+
+
 def dataset_to_dict(dataset: EpisodeDataset) -> dict[str, Any]:
     return {
         "format": DATASET_FORMAT, "version": DATASET_VERSION, "name": dataset.name, "layout": dataset.layout,
         "splits": {split: [{"world_seed": e.world_seed, "task_seed": e.task_seed,
                             "start": [e.start.x_m, e.start.y_m, e.start.yaw_rad],
-                            "targets": list(e.targets), "world_digest": e.world_digest} for e in episodes]
+                            "targets": list(e.targets), "world_digest": e.world_digest,
+                            **({} if e.world_file is None else {"world_file": e.world_file})} for e in episodes]
                    for split, episodes in dataset.splits.items()},
     }  # fmt: skip
 
@@ -155,7 +198,7 @@ def load_dataset(name_or_path: str | Path) -> EpisodeDataset:
         raw = path.read_bytes()
     except OSError as error:
         raise DatasetFileError(f"{path}: cannot read: {error.strerror or error}") from error
-    return dataset_from_json(raw, str(path))
+    return dataclasses.replace(dataset_from_json(raw, str(path)), root=path.resolve().parent)
 
 
 def dataset_from_json(raw: bytes | str, source: str = "<string>") -> EpisodeDataset:
@@ -209,18 +252,25 @@ def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
         if not isinstance(episodes, list) or not 0 < len(episodes) <= MAX_EPISODES:
             raise fail(f"splits.{split}", f"expected a list of 1..{MAX_EPISODES} episodes")
         parsed[split] = tuple(_episode(e, split, f"splits.{split}[{i}]", fail) for i, e in enumerate(episodes))
-        seen = [(e.world_seed, e.task_seed) for e in parsed[split]]
+        seen = [(e.world_file, e.world_seed, e.task_seed) for e in parsed[split]]
         if len(set(seen)) != len(seen):
-            raise fail(f"splits.{split}", "an episode (world_seed, task_seed) appears twice")
+            raise fail(f"splits.{split}", "an episode (world_file, world_seed, task_seed) appears twice")
     return EpisodeDataset(name, layout, parsed)
 
 
 def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
     if not isinstance(raw, dict):
         raise fail(field, "expected an object")
-    seed, task_seed = raw.get("world_seed"), raw.get("task_seed")
+    seed, task_seed, world_file = raw.get("world_seed"), raw.get("task_seed"), raw.get("world_file")
     seeds = SPLITS[split]
-    if not isinstance(seed, int) or isinstance(seed, bool) or seed not in seeds:
+    if world_file is not None and not (isinstance(world_file, str) and 0 < len(world_file) <= MAX_PATH_CHARS
+                                       and "\x00" not in world_file):  # fmt: skip
+        raise fail(f"{field}.world_file", f"expected a path of at most {MAX_PATH_CHARS} characters, "
+                                          f"got {short_repr(world_file)}")  # fmt: skip
+    if world_file is not None:  # the seed only seeds the streams
+        if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**32:
+            raise fail(f"{field}.world_seed", f"expected an integer in [0, 2^32), got {short_repr(seed)}")
+    elif not isinstance(seed, int) or isinstance(seed, bool) or seed not in seeds:
         raise fail(f"{field}.world_seed", f"expected an integer seed of split {split!r} "
                                           f"({seeds.start}-{seeds.stop - 1}), got {short_repr(seed)}")  # fmt: skip
     if not isinstance(task_seed, int) or isinstance(task_seed, bool) or not 0 <= task_seed < 2**32:
@@ -239,7 +289,7 @@ def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
     digest = raw.get("world_digest")
     if not (isinstance(digest, str) and len(digest) == 16 and all(c in "0123456789abcdef" for c in digest)):
         raise fail(f"{field}.world_digest", f"expected 16 lowercase hex digits, got {short_repr(digest)}")
-    return DatasetEpisode(seed, task_seed, Pose2D(*(float(v) for v in start)), tuple(targets), digest)
+    return DatasetEpisode(seed, task_seed, Pose2D(*(float(v) for v in start)), tuple(targets), digest, world_file)
 
 
 def _is_finite(value: Any, bound: float) -> bool:
