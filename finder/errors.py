@@ -1,5 +1,6 @@
 """User-facing errors: the CLI prints their message as one sentence, without a traceback."""
 
+from pathlib import Path
 from reprlib import Repr
 
 
@@ -25,3 +26,15 @@ def short_repr(value: object, limit: int = 60) -> str:
     except (ValueError, RecursionError):
         return f"a {type(value).__name__}"
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def read_bounded(path: Path, max_bytes: int, error: type[FinderError], what: str) -> bytes:
+    """The bytes of a user's file, refused with ``error`` (one sentence naming the file) when it cannot be
+    read or holds more than ``max_bytes``: a loader never reads without bound."""
+    try:
+        size = Path(path).stat().st_size
+        if size > max_bytes:
+            raise error(f"{what} {path} holds {size} bytes, more than the {max_bytes} a {what} may hold")
+        return Path(path).read_bytes()
+    except OSError as exc:
+        raise error(f"cannot read {what} {path}: {exc.strerror or exc}") from exc

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import yaml
 
-from finder.errors import ConfigError, FinderError, short_repr
+from finder.errors import ConfigError, FinderError, read_bounded, short_repr
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
@@ -37,13 +37,7 @@ _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's safe loader
 
 def load_config(path: Path, cls: type[T]) -> T:
     """The ``cls`` instance a YAML file describes (see the module docstring)."""
-    try:
-        size = Path(path).stat().st_size
-        if size > MAX_CONFIG_BYTES:
-            raise ConfigError(f"config file {path} holds {size} bytes, more than the {MAX_CONFIG_BYTES} a config may")
-        raw = Path(path).read_bytes()
-    except OSError as error:
-        raise ConfigError(f"cannot read config file {path}: {error.strerror}") from error
+    raw = read_bounded(path, MAX_CONFIG_BYTES, ConfigError, "config file")
     return config_from_yaml(raw, cls, f"config file {path}")
 
 

@@ -23,7 +23,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from finder.errors import short_repr
+from finder.errors import read_bounded, short_repr
 from finder.vocabulary import canonical_name
 from worlds.limits import (
     MAX_DOORS,
@@ -74,13 +74,7 @@ def save_world(world: World, path: Path) -> None:
 
 def load_world(path: Path) -> World:
     """Read, parse and validate a world file; :class:`WorldFileError` names what is wrong."""
-    try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise WorldFileError(f"{path}: {size} bytes, more than the {MAX_FILE_BYTES} a world file may hold")
-        raw = path.read_bytes()
-    except OSError as error:
-        raise WorldFileError(f"cannot read world file {path}: {error.strerror}") from error
+    raw = read_bounded(path, MAX_FILE_BYTES, WorldFileError, "world file")
     return world_from_json(raw, str(path))
 
 

@@ -139,7 +139,7 @@ def test_files_that_are_not_configs(tmp_path: pathlib.Path) -> None:
             load_config(path, EpisodeConfig)
     with path.open("wb") as f:
         f.truncate(2 * 1024 * 1024)
-    with pytest.raises(ConfigError, match="more than the 1048576 a config may"):
+    with pytest.raises(ConfigError, match="more than the 1048576 a config file may hold"):
         load_config(path, EpisodeConfig)
 
 

@@ -103,21 +103,28 @@ def dataset_for(name: str | None, layout: str) -> EpisodeDataset:
     return dataset
 
 
+def _run_settings(base: EpisodeConfig | None, steps: int | None, kinect_px: tuple[int, int] | None,
+                  changes: dict[str, object]) -> EpisodeConfig:  # fmt: skip
+    """``base`` (or the defaults) with the command line's budget and Kinect resolution, and ``changes``."""
+    from twin.episode.config import EpisodeConfig
+
+    changes = dict(changes)
+    if steps is not None:
+        changes["task.max_decision_steps"] = steps
+    if kinect_px is not None:
+        changes["robot.turtlebot.kinect.width_px"], changes["robot.turtlebot.kinect.height_px"] = kinect_px
+    return override(base if base is not None else EpisodeConfig(), changes)
+
+
 def suite_tasks(suite: str, episodes: int, layout: str, steps: int | None, first_seed: int, methods: Sequence[str],
                 kinect_px: tuple[int, int] | None = None, base: EpisodeConfig | None = None, split: str = "val",
                 dataset: str | None = None) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
     """The suite's ``TrialTask`` list: one house per episode, the same episodes for every method."""
     from finder.vocabulary import HM3D_TARGETS, PAPER_TARGETS
-    from twin.episode.config import EpisodeConfig
     from twin.trials.splits import split_seeds
     from twin.trials.twin_tasks import episode_tasks, twin_tasks
 
-    changes: dict[str, object] = {"world.generator.layout": layout}
-    if steps is not None:
-        changes["task.max_decision_steps"] = steps
-    if kinect_px is not None:
-        changes["robot.turtlebot.kinect.width_px"], changes["robot.turtlebot.kinect.height_px"] = kinect_px
-    base = override(base if base is not None else EpisodeConfig(), changes)
+    base = _run_settings(base, steps, kinect_px, {"world.generator.layout": layout})
     if suite in DATASET_SUITES:
         return episode_tasks(dataset_for(dataset, layout).configs(split, base, episodes, first_seed), methods)
     if dataset is not None:
@@ -137,16 +144,10 @@ def world_tasks(files: Sequence[Path], episodes: int, first_seed: int, steps: in
                 ) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
     """``episodes`` episodes (seeds ``first_seed`` ..) in each world file, the same for every method. Each
     episode records its file's digest, so a file edited between a run and its resume is refused."""
-    from twin.episode.config import EpisodeConfig
     from twin.trials.twin_tasks import episode_tasks
     from worlds.io import load_world, world_digest
 
-    changes: dict[str, object] = {"world.preset": None}
-    if steps is not None:
-        changes["task.max_decision_steps"] = steps
-    if kinect_px is not None:
-        changes["robot.turtlebot.kinect.width_px"], changes["robot.turtlebot.kinect.height_px"] = kinect_px
-    base = override(base if base is not None else EpisodeConfig(), changes)
+    base = _run_settings(base, steps, kinect_px, {"world.preset": None})
     configs = [override(base, {"world.file": str(f), "world.digest": world_digest(load_world(f)), "task.seed": s})
                for f in files for s in range(first_seed, first_seed + episodes)]  # fmt: skip
     names = [Path(f).stem for f in files]

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from finder.errors import ConfigError, short_repr
+from finder.errors import ConfigError, read_bounded, short_repr
 from finder.types import Pose2D
 from finder.vocabulary import canonical_name
 from twin.config_files import override
@@ -191,13 +191,7 @@ def resolve_dataset_path(name_or_path: str | Path) -> Path:
 
 def load_dataset(name_or_path: str | Path) -> EpisodeDataset:
     path = resolve_dataset_path(name_or_path)
-    try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise DatasetFileError(f"{path}: {size} bytes, more than the {MAX_FILE_BYTES} a dataset file may hold")
-        raw = path.read_bytes()
-    except OSError as error:
-        raise DatasetFileError(f"{path}: cannot read: {error.strerror or error}") from error
+    raw = read_bounded(path, MAX_FILE_BYTES, DatasetFileError, "dataset file")
     return dataclasses.replace(dataset_from_json(raw, str(path)), root=path.resolve().parent)
 
 
