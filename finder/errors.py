@@ -36,5 +36,5 @@ def read_bounded(path: Path, max_bytes: int, error: type[FinderError], what: str
         if size > max_bytes:
             raise error(f"{what} {path} holds {size} bytes, more than the {max_bytes} a {what} may hold")
         return Path(path).read_bytes()
-    except OSError as exc:
-        raise error(f"cannot read {what} {path}: {exc.strerror or exc}") from exc
+    except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
+        raise error(f"cannot read {what} {short_repr(str(path))}: {getattr(exc, 'strerror', None) or exc}") from exc

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import io
+import json
 from pathlib import Path
 
 import pytest
@@ -121,6 +122,20 @@ def test_torn_last_line_is_tolerated_and_earlier_rows_kept(tmp_path: Path) -> No
     assert report.ran == 2 and report.skipped == 2
     assert len(read_results(path)) == 4 and path.read_bytes().endswith(b"}\n")
     assert "last line was half-written (29 bytes" in stream.getvalue()  # reported, not silently dropped
+
+
+def test_a_complete_last_line_that_is_not_a_row_is_an_error_not_dropped(tmp_path: Path) -> None:
+    """Only bytes after the last newline can be a write cut short; a whole line a newer version wrote (an
+    unknown field) is not silently deleted."""
+    path = tmp_path / "r.jsonl"
+    tasks = make_tasks(1)
+    run_trials(tasks, demo_run_fn, path, QUIET)
+    with path.open("ab") as fh:
+        fh.write(json.dumps({**demo_run_fn(tasks[0]).to_json_dict(), "from_the_future": 1}).encode() + b"\n")
+    before = path.read_bytes()
+    with pytest.raises(ResultsFileError, match="line 3"):
+        run_trials(tasks, demo_run_fn, path, QUIET)
+    assert path.read_bytes() == before
 
 
 def test_rows_carry_the_configuration_hash_and_code_version(tmp_path: Path) -> None:

@@ -19,7 +19,7 @@ from ``finder world --from-ros-map``): ``--episodes`` episodes in each (episode 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -156,6 +156,20 @@ def world_tasks(files: Sequence[Path], episodes: int, first_seed: int, steps: in
     return episode_tasks(configs, methods)
 
 
+def check_worlds(task_lists: Iterable[Sequence[TrialTask[EpisodeConfig]]]) -> None:
+    """Build the first episode of each layout and of each world file before anything runs: a dataset the
+    generator no longer matches, a missing or edited file, a world without three reachable targets is one
+    error, not a failed row for each of its episodes."""
+    from twin.episode.scene import build_scene
+
+    for tasks in task_lists:
+        seen: set[str | None] = set()
+        for task in tasks:
+            if task.payload is not None and task.payload.world.file not in seen:
+                seen.add(task.payload.world.file)
+                build_scene(override(task.payload, {"evaluation.compute_optimal": False}))
+
+
 def run(args: argparse.Namespace) -> int:
     from twin.commands.world_files import world_files
     from twin.trials.report import write_report
@@ -178,19 +192,12 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError("--world runs the table1 or ablation suite in world files, without --dataset")
         files = world_files(args.world, folder=True)
         tasks_by_layout = {"world": world_tasks(files, args.episodes, args.seed, args.steps, methods, kinect_px, base)}
-        firsts = [t for i, t in enumerate(tasks_by_layout["world"]) if i % (args.episodes * len(methods)) == 0]
     else:
         tasks_by_layout = {layout: suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
                                                kinect_px, base, args.split, args.dataset)
                            for layout in layouts}  # fmt: skip
-        firsts = [tasks[0] for tasks in tasks_by_layout.values()] if args.suite in DATASET_SUITES else []
-    # a dataset the generator no longer matches, a world without three reachable targets: one error, not a
-    # failed row for each of its episodes
-    from twin.episode.scene import build_scene
-
-    for task in firsts:
-        if task.payload is not None:
-            build_scene(override(task.payload, {"evaluation.compute_optimal": False}))
+    if args.suite in DATASET_SUITES:
+        check_worlds(tasks_by_layout.values())
     args.out.mkdir(parents=True, exist_ok=True)
     datasets = {}
     for layout, tasks in tasks_by_layout.items():

@@ -64,11 +64,15 @@ def rehearsal_tasks(trials: int, first_seed: int, latency_s: float, steps: int |
     from twin.episode.config import EpisodeConfig
     from twin.trials.execution import TrialTask
     from twin.trials.provenance import config_hash
+    from worlds.io import load_world, world_digest
 
     base_config = base if base is not None else EpisodeConfig()
-    world: dict[str, object] = ({"world.preset": "lab", "world.file": None, "task.target_pool": PAPER_TARGETS}
-                                if world_file is None else
-                                {"world.preset": None, "world.file": world_file, "task.target_pool": None})  # fmt: skip
+    if world_file is None:
+        world: dict[str, object] = {"world.preset": "lab", "world.file": None, "world.digest": None,
+                                    "task.target_pool": PAPER_TARGETS}  # fmt: skip
+    else:  # the digest: a file edited between a run and its resume is refused
+        digest = world_digest(load_world(Path(world_file)))
+        world = {"world.preset": None, "world.file": world_file, "world.digest": digest, "task.target_pool": None}
     tasks: list[TrialTask[EpisodeConfig]] = []
     for k in target_counts:
         for seed in range(first_seed, first_seed + trials):

@@ -44,8 +44,10 @@ def world_files(path: Path, folder: bool = False) -> list[Path]:
 def _other_format(path: Path, format_name: str) -> bool:
     """A JSON file that says it is something else (an episode dataset, a report): skipped in a folder. A file
     that cannot be read as JSON is not skipped: loading it reports what is wrong."""
+    from worlds.limits import MAX_FILE_BYTES
+
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
+        data = json.loads(path.read_bytes()) if path.stat().st_size <= MAX_FILE_BYTES else None
+    except (OSError, ValueError, RecursionError):
         return False
     return isinstance(data, dict) and "format" in data and data["format"] != format_name

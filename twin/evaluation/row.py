@@ -47,7 +47,7 @@ class EpisodeRow:
     schema: int = 2  # ROW_SCHEMA; rows read without the field are schema 1
     contacts: int = 0  # separate contacts of the robot's body with anything but the floor
     contact_s: float = 0.0  # simulated time spent touching
-    config_hash: str | None = None  # of the episode's whole configuration (twin.trials.twin_tasks.config_hash)
+    config_hash: str | None = None  # of the episode's whole configuration (twin.trials.provenance.config_hash)
     code_version: str | None = None  # the package version and git commit that ran it (twin.trials.provenance)
 
     @property

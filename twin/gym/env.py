@@ -187,8 +187,9 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
         if unknown:
             raise ConfigError(f"unknown reset options {unknown}; known: {list(RESET_OPTIONS)}")
         changes: dict[str, Any] = {}
-        if "world_file" in options:
-            changes["world.file"] = _world_file_option(options["world_file"])
+        if "world_file" in options:  # instead of the config's world, whatever it was
+            changes.update({"world.file": _world_file_option(options["world_file"]), "world.preset": None,
+                            "world.digest": None})
         for key in ("world_seed", "n_targets"):
             value = options.get(key)
             if key in options and (isinstance(value, bool) or not isinstance(value, int | np.integer)):

@@ -249,6 +249,11 @@ def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
         seen = [(e.world_file, e.world_seed, e.task_seed) for e in parsed[split]]
         if len(set(seen)) != len(seen):
             raise fail(f"splits.{split}", "an episode (world_file, world_seed, task_seed) appears twice")
+        ids = [(Path(e.world_file).stem if e.world_file else e.world_seed, e.task_seed, len(e.targets))
+               for e in parsed[split]]  # what names an episode (EpisodeConfig.episode_id)
+        if len(set(ids)) != len(ids):
+            raise fail(f"splits.{split}", "two episodes would share an id: world files of the same name with the "
+                                          "same task_seed; rename one or give another task_seed")  # fmt: skip
     return EpisodeDataset(name, layout, parsed)
 
 

@@ -1,8 +1,10 @@
 """What a results row records about where it came from: the configuration's hash and the code's version.
 
 ``config_hash`` is 16 hex digits of SHA-256 over a configuration's canonical JSON (every field, the
-episode's seeds and world included): equal hashes, equal episodes. ``code_version`` is the package
-version and, in a git checkout, the commit (``+dirty`` with uncommitted changes), read once per process.
+episode's seeds and world included): equal hashes, equal episodes. A new config field or a changed
+default changes every hash, so a run is resumed by the code that started it (or started again).
+``code_version`` is the package version and, in a git checkout, the commit (``+dirty`` with uncommitted
+changes), read once per process.
 """
 
 from __future__ import annotations
@@ -19,9 +21,15 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 def config_hash(config: Any) -> str:
+    """A world file counts by its name (its content by ``world.digest`` where the run records one), so a
+    checkout, dataset or results folder moved to another machine still resumes."""
     from twin.config_files import to_mapping
 
-    canonical = json.dumps(to_mapping(config), sort_keys=True, separators=(",", ":"), default=str)
+    mapping = to_mapping(config)
+    world = mapping.get("world") if isinstance(mapping, dict) else None
+    if isinstance(world, dict) and world.get("file"):
+        world["file"] = Path(world["file"]).name
+    canonical = json.dumps(mapping, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
 
 

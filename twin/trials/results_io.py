@@ -1,8 +1,9 @@
 """The results file: one JSON object per line, one line per (episode, method), appended and fsync'd per row.
 
-A crash can only damage the LAST line (a partial write): readers skip it and the writer trims it
-before appending, so every complete earlier row survives. Damage anywhere else is reported as a
-``ResultsFileError`` naming the line, rather than silently dropping data.
+A crash can only damage the LAST line, and only as a partial write: bytes without the final newline
+(a row and its newline go out in one write). Readers skip such a tail and the writer trims it before
+appending, so every complete earlier row survives. Any other damage, a complete line that is not a
+row included, is a ``ResultsFileError`` naming the line, rather than silently dropped data.
 """
 
 from __future__ import annotations
@@ -14,8 +15,11 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import IO
 
+from finder.errors import read_bounded
 from twin.evaluation.row import EpisodeRow
 from twin.trials.errors import ResultsFileError
+
+MAX_RESULTS_BYTES = 1 << 30  # 1 GiB: about a million rows
 
 
 def _parse(line: bytes, number: int, path: Path | str) -> EpisodeRow:
@@ -30,11 +34,11 @@ def _no_constant(name: str) -> float:
 
 
 def read_results(path: Path | str) -> list[EpisodeRow]:
-    """Every complete row in file order; a missing file is empty; a damaged last line is ignored."""
+    """Every complete row in file order; a missing file is empty; a half-written last line is ignored."""
     path = Path(path)
     if not path.exists():
         return []
-    return parse_results(path.read_bytes(), path)
+    return parse_results(read_bounded(path, MAX_RESULTS_BYTES, ResultsFileError, "results file"), path)
 
 
 def parse_results(data: bytes, source: Path | str = "<results>") -> list[EpisodeRow]:
@@ -42,14 +46,14 @@ def parse_results(data: bytes, source: Path | str = "<results>") -> list[Episode
     ``ResultsFileError`` naming the line."""
     lines = data.split(b"\n")
     rows: list[EpisodeRow] = []
-    last = max((i for i, raw in enumerate(lines) if raw.strip()), default=-1)
+    torn = len(lines) - 1 if lines[-1].strip() else -1  # bytes after the last newline: a write cut short
     for i, raw in enumerate(lines):
         if not raw.strip():
             continue
         try:
             rows.append(_parse(raw, i + 1, source))
         except ResultsFileError:
-            if i == last:
+            if i == torn:
                 break  # torn write of the final row: it is rerun on resume
             raise
     return rows
@@ -65,29 +69,26 @@ def latest_rows(rows: Iterable[EpisodeRow]) -> list[EpisodeRow]:
 
 
 def _trim_torn_tail(path: Path) -> bytes:
-    """Cut a last line that is incomplete (not parseable) so appends start on a clean line; complete it with a
-    newline when only that is missing. Returns what was cut (empty when nothing was)."""
+    """Cut bytes after the last newline that are not a row (a write cut short) so appends start on a clean
+    line; a complete row that only lacks its newline gets one. Returns what was cut (empty when nothing was)."""
     if not path.exists():
         return b""
-    data = path.read_bytes()
-    if not data:
+    data = read_bounded(path, MAX_RESULTS_BYTES, ResultsFileError, "results file")
+    cut = data.rfind(b"\n") + 1  # start of the bytes after the last newline
+    tail = data[cut:]
+    if not tail.strip():
         return b""
-    body = data.rstrip(b"\n")
-    cut = body.rfind(b"\n") + 1  # start of the last non-empty line
-    tail = body[cut:]
     try:
         _parse(tail, 0, path)
         ok = True
     except ResultsFileError:
         ok = False
-    keep = len(body) if ok else cut
-    if keep == len(data) - 1 and data.endswith(b"\n") and ok:
-        return b""
     with path.open("r+b") as fh:
-        fh.truncate(keep)
         if ok:
-            fh.seek(keep)
+            fh.seek(len(data))
             fh.write(b"\n")
+        else:
+            fh.truncate(cut)
         fh.flush()
         os.fsync(fh.fileno())
     return b"" if ok else tail
@@ -124,8 +125,14 @@ class ResultsWriter:
         self.close()
 
 
+# Left out of the digest: provenance (it differs by machine and commit) and the contact fields, added
+# after the README's digests were taken, so that those still reproduce; wall time is blanked.
+_NOT_DIGESTED = ("config_hash", "code_version", "contacts", "contact_s")
+
+
 def results_digest(rows: Iterable[EpisodeRow]) -> str:
-    """16 hex digits of SHA-256 over the rows (order-free), every field but wall time: two runs whose
-    episodes came out the same have the same digest, on any machine."""
-    payload = sorted(json.dumps({**r.to_json_dict(), "wall_time_s": None}, sort_keys=True) for r in rows)
+    """16 hex digits of SHA-256 over the rows (order-free), every outcome field: two runs whose episodes
+    came out the same have the same digest, on any machine and at any commit."""
+    payload = sorted(json.dumps({**{k: v for k, v in r.to_json_dict().items() if k not in _NOT_DIGESTED},
+                                 "wall_time_s": None}, sort_keys=True) for r in rows)  # fmt: skip
     return hashlib.sha256("\n".join(payload).encode("utf-8")).hexdigest()[:16]

@@ -13,6 +13,7 @@ function or a ``functools.partial`` of one).
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
 import socket
 import sys
@@ -29,6 +30,7 @@ from twin.evaluation.row import ROW_SCHEMA, EpisodeRow
 from twin.trials.errors import BackendUnavailableError
 from twin.trials.execution import RunFn, TrialTask, execute
 from twin.trials.progress import ProgressBar
+from twin.trials.provenance import code_version
 from twin.trials.results_io import ResultsWriter, latest_rows, read_results
 
 Backend = Literal["serial", "process", "ray"]
@@ -115,8 +117,14 @@ def run_trials(
             print(f"{results_path}: its last line was half-written ({len(writer.torn_tail)} bytes, a run killed "
                   "mid-write): cut off, and that episode runs again", file=stream or sys.stderr)
 
+        by_key = {t.key: t for t in todo}
+
         def sink(row: EpisodeRow) -> None:
             nonlocal failed
+            if row.code_version is None:  # a failed row made here (a hard timeout, a dead worker), not by execute
+                task = by_key.get(row.key)
+                row = dataclasses.replace(row, config_hash=task.config_hash if task else None,
+                                          code_version=code_version())
             writer.write(row)
             failed += int(row.failed)
             bar.update(failed=int(row.failed))
