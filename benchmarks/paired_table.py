@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -86,7 +87,8 @@ def main() -> int:
         print(f"- {m}: SR {sr_ref:.1f}% vs {sr_other:.1f}%"
               f" ({only_ref} only {args.reference}, {only_other} only {m}), p = {min(1.0, p_sr * len(others)):.2g};"
               f" MSPL {diff.mean():+.3f}, p = {min(1.0, p_mspl * len(others)):.2g};"
-              f" detectable SR gap (80% power) {100 * gap:.0f} points")  # fmt: skip
+              f" detectable SR gap (80% power) " + (f"{100 * gap:.0f} points" if math.isfinite(gap) else
+                                                    "none at this discordance"))  # fmt: skip
     print(f"\nPower: with {len(common)} pairs a SR difference needs >= {min_discordant(alpha)} discordant episodes, "
           f"all one way, to reach p < 0.05 after Bonferroni over {len(others)}.")  # fmt: skip
     return 0
