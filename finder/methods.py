@@ -50,7 +50,7 @@ from finder.baselines.l3mvn import L3mvnScorer
 from finder.baselines.oracle import OracleAgent
 from finder.baselines.random_walk import RandomWalkPolicy
 from finder.baselines.scorers import NullSceneScorer, SceneMapReset
-from finder.baselines.vlfm import eq3_literal_profile, vlfm_profile
+from finder.baselines.vlfm import eq3_literal_profile, oto_local_profile, vlfm_profile
 from finder.errors import ConfigError, FinderError
 from finder.mapping.frontiers import Frontier
 from finder.mapping.fusion import FusionConfig
@@ -107,6 +107,8 @@ _ALL = (
     MethodSpec("finder_eq3_literal", "Finder (Eq. 3 as printed)", _AB, "Finder with (C^t)^2 S in Eq. 3's numerator",
           profile=eq3_literal_profile),
     MethodSpec("finder", "Finder", _T1 | _AB, "StO + OtO unified map, all targets at once"),
+    MethodSpec("finder_oto_local", "Finder, OtO over 1.5 m", frozenset(),
+          "Finder with OtO as the best co-occurring object within 1.5 m", profile=oto_local_profile),
     MethodSpec("finder_plus", "Finder+ (travel-aware)", frozenset(), "Finder's maps, frontier value minus travel cost",
           frontier_scoring="travel", profile=finder_plus_profile),
     MethodSpec("oracle", "Oracle", _T1, "ground-truth optimal route; upper bound", motion="oracle",

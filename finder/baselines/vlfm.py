@@ -56,3 +56,8 @@ def eq3_literal_profile(config: MethodConfig) -> MethodConfig:
     """Finder with Eq. 3 read as printed: (C^t)^2 S in the numerator (see :mod:`finder.mapping.scene_map`)."""
     sto = replace(config.maps.scene_to_object, numerator="literal")
     return replace(config, maps=replace(config.maps, scene_to_object=sto))
+
+
+def oto_local_profile(config: MethodConfig) -> MethodConfig:
+    """Finder with the OtO channel read over a neighbourhood (see :mod:`finder.mapping.cooccurrence`)."""
+    return replace(config, maps=replace(config.maps, oto=replace(config.maps.oto, readout="neighbourhood")))

@@ -3,20 +3,44 @@
 W (L x K) holds the cosine similarities between scene-object and target embeddings; it is
 recomputed only when the vocabulary or the target list changes, and each text is embedded once
 per episode. ``V_OtO[j] = sum_i M_s[i] * W[i, j]`` is one tensordot over the label axis.
+
+Eq. 5 puts the score on object cells only, and a frontier reads the unified map within 0.25 m of its
+midpoint, so most frontiers read no OtO at all (``benchmarks/oto_signal.py``: AUC 0.52 for that
+read-out against 0.68 for the best co-occurring object within 2 m). ``OtoConfig(readout="neighbourhood")``
+spreads it: a cell holds the best cosine W[l, t] among the labels l with evidence within ``radius_m``
+(on a coarse grid), and a cell with none the mean over the labels seen (no information, not "no
+objects here": otherwise the channel would only count objects).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import ndimage
 
-from finder.errors import FinderError
+from finder.errors import ConfigError, FinderError
 from finder.perception.embedding import TextEmbedder
 
 FloatArray32 = NDArray[np.float32]
 _BLOCK_COLUMNS = 2048
+
+
+@dataclass(frozen=True)
+class OtoConfig:
+    readout: Literal["cell", "neighbourhood"] = "cell"  # "cell": Eq. 5 as printed
+    radius_m: float = 1.5  # neighbourhood: labels with evidence this near count
+    evidence_min: float = 0.5  # neighbourhood: a cell holds a label when its evidence reaches this
+    coarse_cells: int = 5  # neighbourhood: computed on blocks of this many cells a side (0.25 m at 0.05 m)
+
+    def __post_init__(self) -> None:
+        if self.readout not in ("cell", "neighbourhood"):
+            raise ConfigError(f"OtoConfig.readout must be 'cell' or 'neighbourhood', got {self.readout!r}")
+        if not (self.radius_m > 0.0 and 0.0 < self.evidence_min <= 1.0 and self.coarse_cells >= 1):
+            raise ConfigError("OtoConfig: radius_m > 0, evidence_min in (0, 1] and coarse_cells >= 1")
 
 
 class EmbeddingError(FinderError, ValueError):
@@ -85,3 +109,26 @@ def oto_scores(semantic: FloatArray32, W: FloatArray32) -> FloatArray32:
         stop = start + _BLOCK_COLUMNS
         dst[:, start:stop] = Wt @ src[:, start:stop]
     return out
+
+
+def neighbourhood_oto(semantic: FloatArray32, W: FloatArray32, resolution_m: float, config: OtoConfig) -> FloatArray32:
+    """(L x H x W) evidence and (L x K) W -> (K x H x W): per cell the best W[l, t] among the labels with
+    evidence >= ``evidence_min`` within ``radius_m``, or the mean of W[:, t] where no label is that near."""
+    labels, k = W.shape
+    height, width = semantic.shape[1:]
+    out = np.zeros((k, height, width), dtype=np.float32)
+    if labels == 0 or k == 0 or height == 0 or width == 0:
+        return out
+    b = config.coarse_cells
+    ch, cw = -(-height // b), -(-width // b)
+    padded = np.zeros((labels, ch * b, cw * b), dtype=bool)
+    padded[:, :height, :width] = semantic >= config.evidence_min
+    present: NDArray[np.bool_] = np.any(padded.reshape(labels, ch, b, cw, b), axis=(2, 4))  # anywhere in the block
+    reach = config.radius_m / (resolution_m * b)
+    best = np.full((k, ch, cw), -np.inf, dtype=np.float32)
+    for i in np.flatnonzero(np.any(present, axis=(1, 2))):
+        near = ndimage.distance_transform_edt(~present[i]) <= reach
+        best = np.where(near[None], np.maximum(best, W[i][:, None, None]), best)
+    neutral = W.mean(axis=0).astype(np.float32)[:, None, None]
+    coarse = np.where(np.isfinite(best), best, neutral)
+    return np.ascontiguousarray(coarse.repeat(b, axis=1).repeat(b, axis=2)[:, :height, :width])

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from finder.errors import ConfigError
-from finder.mapping.cooccurrence import CooccurrenceMatrix, oto_scores
+from finder.mapping.cooccurrence import CooccurrenceMatrix, OtoConfig, neighbourhood_oto, oto_scores
 from finder.mapping.frontiers import Frontier, FrontierConfig, find_frontiers
 from finder.mapping.fusion import FusionConfig, fuse
 from finder.mapping.grid import GridSpec, OccupancyGrid
@@ -37,6 +37,7 @@ class FinderMapsConfig:
     semantic: SemanticConfig = field(default_factory=SemanticConfig)
     scene_to_object: SceneToObjectConfig = field(default_factory=SceneToObjectConfig)
     fusion: FusionConfig = field(default_factory=FusionConfig)
+    oto: OtoConfig = field(default_factory=OtoConfig)
     frontier: FrontierConfig = field(default_factory=FrontierConfig)
 
     def __post_init__(self) -> None:
@@ -119,10 +120,13 @@ class FinderMaps:
         return self.cooccurrence.matrix(self.semantic.labels, self.targets)
 
     def oto(self, window: Window | None = None) -> FloatArray32:
-        """V_OtO (K x H x W, or over ``window``), Eq. 5."""
+        """V_OtO (K x H x W, or over ``window``), Eq. 5 (or its neighbourhood read-out, ``config.oto``)."""
         win = window or Window(0, 0, *self.spec.shape)
         sl = _slices(win)
-        return oto_scores(self.semantic.evidence[:, sl[0], sl[1]], self.cooccurrence_matrix())
+        evidence = self.semantic.evidence[:, sl[0], sl[1]]
+        if self.config.oto.readout == "neighbourhood":
+            return neighbourhood_oto(evidence, self.cooccurrence_matrix(), self.spec.resolution_m, self.config.oto)
+        return oto_scores(evidence, self.cooccurrence_matrix())
 
     def unified(self) -> FloatArray32:
         """The unified score map H x W (Eq. 6), zero-information cells included."""
