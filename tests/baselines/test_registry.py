@@ -18,7 +18,7 @@ from tests.baselines.helpers import make
 
 NAMES = (
     "random_walk", "nearest_frontier", "cow", "vlfm", "l3mvn", "finder_no_sto", "finder_no_oto", "finder_eq3_literal",
-    "finder", "finder_plus", "oracle",
+    "finder", "finder_oto_local", "finder_plus", "oracle",
 )  # fmt: skip
 
 
@@ -27,6 +27,13 @@ def test_registry_lists_exactly_the_methods() -> None:
     assert all(spec.name == name and spec.label for name, spec in METHODS.items())
     assert methods_in("ablation") == ("finder_no_sto", "finder_no_oto", "finder_eq3_literal", "finder")
     assert set(methods_in("table1")) == {"random_walk", "cow", "l3mvn", "vlfm", "finder", "oracle"}
+
+
+def test_oto_local_reads_the_channel_over_a_neighbourhood_and_finder_does_not() -> None:
+    from finder.methods import MethodConfig, resolved
+
+    assert resolved(MethodConfig("finder_oto_local")).maps.oto.readout == "neighbourhood"
+    assert resolved(MethodConfig("finder")).maps.oto.readout == "cell"
 
 
 def test_registry_is_immutable() -> None:
