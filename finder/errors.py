@@ -2,6 +2,7 @@
 
 from pathlib import Path
 from reprlib import Repr
+from typing import Any
 
 
 class FinderError(Exception):
@@ -38,3 +39,18 @@ def read_bounded(path: Path, max_bytes: int, error: type[FinderError], what: str
         return Path(path).read_bytes()
     except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the path
         raise error(f"cannot read {what} {short_repr(str(path))}: {getattr(exc, 'strerror', None) or exc}") from exc
+
+
+def strict_json_hooks(error: type[FinderError], what: str, max_int_digits: int) -> dict[str, Any]:
+    """``json.loads`` hooks for a user's file: the literals NaN and Infinity, and integers longer than
+    ``max_int_digits`` digits, are refused with ``error`` (what a float cannot hold, or what nobody writes)."""
+
+    def constant(name: str) -> Any:
+        raise error(f"the JSON literal {name} is not a number a {what} may hold (numbers must be finite)")
+
+    def integer(digits: str) -> int:
+        if len(digits.lstrip("-")) > max_int_digits:
+            raise error(f"an integer of {len(digits)} digits is more than a {what} may hold")
+        return int(digits)
+
+    return {"parse_constant": constant, "parse_int": integer}

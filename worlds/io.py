@@ -23,7 +23,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from finder.errors import read_bounded, short_repr
+from finder.errors import read_bounded, short_repr, strict_json_hooks
 from finder.vocabulary import canonical_name
 from worlds.limits import (
     MAX_DOORS,
@@ -86,7 +86,7 @@ def world_from_json(text: str | bytes, source: str = "<string>") -> World:
     try:
         if isinstance(text, bytes):
             text = text.decode("utf-8")
-        data = json.loads(text, parse_constant=_refuse_constant, parse_int=_bounded_int)
+        data = json.loads(text, **strict_json_hooks(WorldFileError, "world file", MAX_INT_DIGITS))
     except UnicodeDecodeError as error:
         raise WorldFileError(f"{source}: not UTF-8 text (byte {error.start} cannot be decoded)") from error
     except WorldFileError as error:
@@ -97,16 +97,6 @@ def world_from_json(text: str | bytes, source: str = "<string>") -> World:
     except (ValueError, RecursionError) as error:  # e.g. lists nested thousands deep
         raise WorldFileError(f"{source}: malformed JSON ({type(error).__name__})") from error
     return world_from_dict(data)
-
-
-def _refuse_constant(name: str) -> Any:
-    raise WorldFileError(f"the JSON literal {name} is not a number a world file may hold (numbers must be finite)")
-
-
-def _bounded_int(digits: str) -> int:
-    if len(digits.lstrip("-")) > MAX_INT_DIGITS:
-        raise WorldFileError(f"an integer of {len(digits)} digits is more than a world file may hold")
-    return int(digits)
 
 
 def _as_float(value: Any) -> float | None:

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from finder.errors import ConfigError, read_bounded, short_repr
+from finder.errors import ConfigError, read_bounded, short_repr, strict_json_hooks
 from finder.types import Pose2D
 from finder.vocabulary import canonical_name
 from twin.config_files import override
@@ -48,6 +48,7 @@ MAX_FILE_BYTES = 64 * 1024 * 1024  # 100000 episodes in each of three splits tak
 MAX_NAME_CHARS = 200
 MAX_TARGETS = 16
 MAX_PATH_CHARS = 500
+MAX_INT_DIGITS = 40  # seeds are below 2^32: a longer integer literal is refused while parsing
 LAYOUTS = ("semantic", "shuffled")
 
 
@@ -201,7 +202,7 @@ def dataset_from_json(raw: bytes | str, source: str = "<string>") -> EpisodeData
         raise DatasetFileError(f"{source}: {len(raw)} bytes, more than the {MAX_FILE_BYTES} a dataset file may hold")
     try:
         text = raw.decode("utf-8") if isinstance(raw, bytes) else raw
-        data = json.loads(text, parse_constant=_refuse_constant, parse_int=_bounded_int)
+        data = json.loads(text, **strict_json_hooks(DatasetFileError, "dataset file", MAX_INT_DIGITS))
     except UnicodeDecodeError as error:
         raise DatasetFileError(f"{source}: not UTF-8 text (byte {error.start} cannot be decoded)") from error
     except DatasetFileError as error:
@@ -209,16 +210,6 @@ def dataset_from_json(raw: bytes | str, source: str = "<string>") -> EpisodeData
     except (ValueError, RecursionError) as error:  # not JSON, or lists nested thousands deep
         raise DatasetFileError(f"{source}: not JSON: {short_repr(str(error), 120)}") from error
     return dataset_from_dict(data, source)
-
-
-def _refuse_constant(name: str) -> Any:
-    raise DatasetFileError(f"the JSON literal {name} is not a number a dataset file may hold")
-
-
-def _bounded_int(digits: str) -> int:
-    if len(digits) > 40:
-        raise DatasetFileError(f"an integer of {len(digits)} digits is more than a dataset file may hold")
-    return int(digits)
 
 
 def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
