@@ -220,3 +220,17 @@ def describe(code: int, paths: list[Path]) -> str:
                   "nudge": str(m.nudge_m())}.get(m.op, "")  # fmt: skip
         steps.append(f"{m.op} {paths[m.path_code % len(paths)]} {detail}".strip())
     return "; ".join(steps) + (f"; then {case.text_fault}" if case.text_fault else "")
+
+
+def load_or_refused(load_fn: Callable[[Any], Any], source: Any, refusal: type[Exception], code: int,
+                    paths: list[Path], check_message: Callable[[str], None] | None = None) -> Any:
+    """``load_fn(source)``, or None when it raises ``refusal`` (the loader's own error; ``check_message``
+    asserts what its message must be); anything else fails the test with the case that caused it."""
+    try:
+        return load_fn(source)
+    except refusal as error:
+        if check_message is not None:
+            check_message(str(error))
+        return None
+    except Exception as error:
+        raise AssertionError(f"{type(error).__name__}: {error} after: {describe(code, paths)}") from error

@@ -13,7 +13,16 @@ import yaml
 from hypothesis import given
 
 from finder.errors import ConfigError
-from tests.fuzzing import Path, all_paths, case_codes, decode_case, describe, fuzz_settings, mangle, mutate
+from tests.fuzzing import (
+    Path,
+    all_paths,
+    case_codes,
+    decode_case,
+    fuzz_settings,
+    load_or_refused,
+    mangle,
+    mutate,
+)
 from twin.config_files import config_from_yaml, dump_config, from_mapping, load_config
 from twin.episode.config import EpisodeConfig
 
@@ -49,15 +58,13 @@ def base() -> tuple[dict[str, Any], list[Path], bytes]:
 
 
 def load(load_fn: Any, source: Any, code: int, paths: list[Path]) -> EpisodeConfig | None:
-    try:
-        config = load_fn(source)
-    except ConfigError as error:
-        assert str(error), "an empty message"
-        return None
-    except Exception as error:
-        raise AssertionError(f"{type(error).__name__}: {error} after: {describe(code, paths)}") from error
-    assert isinstance(config, EpisodeConfig)
+    config = load_or_refused(load_fn, source, ConfigError, code, paths, _not_empty)
+    assert config is None or isinstance(config, EpisodeConfig)
     return config
+
+
+def _not_empty(message: str) -> None:
+    assert message, "an empty message"
 
 
 def with_token(text: bytes, choice: int) -> bytes:

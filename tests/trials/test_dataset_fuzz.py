@@ -14,7 +14,16 @@ import pytest
 from hypothesis import given
 
 from finder.errors import ConfigError
-from tests.fuzzing import Path, all_paths, case_codes, decode_case, describe, fuzz_settings, mangle, mutate
+from tests.fuzzing import (
+    Path,
+    all_paths,
+    case_codes,
+    decode_case,
+    fuzz_settings,
+    load_or_refused,
+    mangle,
+    mutate,
+)
 from twin.episode.config import EpisodeConfig
 from twin.trials.dataset import (
     SHIPPED_DIR,
@@ -39,13 +48,11 @@ def base() -> tuple[dict[str, Any], list[Path], bytes]:
 
 
 def load(load_fn: Any, source: Any, code: int, paths: list[Path]) -> EpisodeDataset | None:
-    try:
-        return load_fn(source)
-    except DatasetFileError as error:
-        assert str(error) and "\n" not in str(error), str(error)
-        return None
-    except Exception as error:
-        raise AssertionError(f"{type(error).__name__}: {error} after: {describe(code, paths)}") from error
+    return load_or_refused(load_fn, source, DatasetFileError, code, paths, _one_line)
+
+
+def _one_line(message: str) -> None:
+    assert message and "\n" not in message, message
 
 
 def check_accepted(dataset: EpisodeDataset, configs: bool) -> None:

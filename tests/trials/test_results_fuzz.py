@@ -10,7 +10,16 @@ from typing import Any
 from hypothesis import given
 
 from finder.types import StopReason
-from tests.fuzzing import Path, all_paths, case_codes, decode_case, describe, fuzz_settings, mangle, mutate
+from tests.fuzzing import (
+    Path,
+    all_paths,
+    case_codes,
+    decode_case,
+    fuzz_settings,
+    load_or_refused,
+    mangle,
+    mutate,
+)
 from tests.trials.tasks import demo_run_fn
 from twin.evaluation.row import EpisodeRow
 from twin.trials.errors import ResultsFileError
@@ -31,13 +40,11 @@ def base() -> tuple[list[dict[str, Any]], list[Path], bytes]:
 
 
 def read(data: bytes, code: int, paths: list[Path]) -> list[EpisodeRow] | None:
-    try:
-        return parse_results(data)
-    except ResultsFileError as error:
-        assert "line " in str(error) and "\n" not in str(error), str(error)
-        return None
-    except Exception as error:
-        raise AssertionError(f"{type(error).__name__}: {error} after: {describe(code, paths)}") from error
+    return load_or_refused(parse_results, data, ResultsFileError, code, paths, _names_the_line)
+
+
+def _names_the_line(message: str) -> None:
+    assert "line " in message and "\n" not in message, message
 
 
 def check_accepted(rows: list[EpisodeRow]) -> None:

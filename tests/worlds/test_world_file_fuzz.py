@@ -11,7 +11,16 @@ from typing import Any
 from hypothesis import given
 
 from finder.errors import ConfigError
-from tests.fuzzing import Path, all_paths, case_codes, decode_case, describe, fuzz_settings, mangle, mutate
+from tests.fuzzing import (
+    Path,
+    all_paths,
+    case_codes,
+    decode_case,
+    fuzz_settings,
+    load_or_refused,
+    mangle,
+    mutate,
+)
 from worlds.generator import generate_world
 from worlds.io import world_from_dict, world_from_json, world_to_dict
 from worlds.model import World
@@ -40,14 +49,12 @@ def check_accepted(world: World, grid: bool) -> None:
 
 
 def load(load_fn: Any, source: Any, code: int, paths: list[Path]) -> World | None:
-    """``load_fn(source)``, None for a WorldFileError, an AssertionError naming the case for anything else."""
-    try:
-        return load_fn(source)
-    except WorldFileError as error:
-        assert str(error) and "\n" not in str(error), str(error)
-        return None
-    except Exception as error:
-        raise AssertionError(f"{type(error).__name__}: {error} after: {describe(code, paths)}") from error
+    """``load_fn(source)``, None for a WorldFileError (one line), an AssertionError naming the case otherwise."""
+    return load_or_refused(load_fn, source, WorldFileError, code, paths, _one_line)
+
+
+def _one_line(message: str) -> None:
+    assert message and "\n" not in message, message
 
 
 @fuzz_settings(0.6)
