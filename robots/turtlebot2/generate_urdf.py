@@ -18,8 +18,18 @@ WHEEL_RADIUS_M = 0.035
 WHEEL_WIDTH_M = 0.0206
 WHEEL_Y_M = 0.115
 CASTER_RADIUS_M = 0.017
-PLATE_Z_M = (0.1006, 0.1574, 0.3666)  # relative to base_link
-PLATE_RADIUS_M = 0.165  # the plates are about 0.29 x 0.34 m; a disc of 0.33 m reads the same in a camera
+# The hexagon stack of turtlebot_description's current hexagons.urdf.xacro: plates at 0.1306 / 0.1874 /
+# 0.3966 m above base_link, collision discs r 0.170 m centred on base_link. (Its older revision had
+# 0.1006 / 0.1574 / 0.3666 m; with the top plate that low its front edge reaches 19 deg above the Kinect's
+# axis, inside the 21.5 deg half field of view, and the top tenth of every frame showed its underside.
+# At 0.3966 m the edge is 22.5 deg up: out of view, as on the real robot.)
+# The plates' meshes span x -0.157..0.130 m (a flat front edge 0.217 m ahead of the Kinect) and y +-0.170 m:
+# drawn as that box; they collide as the xacro's discs. A disc drawn instead reaches 0.170 m ahead and the
+# middle plate then shows along the bottom of the frame.
+PLATE_Z_M = (0.1306, 0.1874, 0.3966)  # relative to base_link
+PLATE_RADIUS_M = 0.170
+PLATE_BOX_M = (0.287, 0.340)
+PLATE_BOX_X_M = -0.0136
 PLATE_THICKNESS_M = 0.006
 KINECT_RGB_XYZ_M = (-0.087, -0.0125, 0.287)  # camera_rgb_frame from base_link
 KINECT_BODY_XYZ_M = (-0.031, 0.0125, -0.016)  # camera_link from camera_rgb_frame
@@ -181,7 +191,9 @@ def build() -> str:
     for index, z in enumerate(PLATE_Z_M):
         name = ("plate_bottom", "plate_middle", "plate_top")[index]
         plate = inertial(0.25, cylinder_inertia(0.25, PLATE_RADIUS_M, PLATE_THICKNESS_M))
-        plate += both(cyl(PLATE_RADIUS_M, PLATE_THICKNESS_M), (0, 0, 0), "plate_black")
+        box = f'<box size="{_f(*PLATE_BOX_M, PLATE_THICKNESS_M)}"/>'
+        plate += shape("visual", box, (PLATE_BOX_X_M, 0.0, 0.0), material="plate_black")
+        plate += shape("collision", cyl(PLATE_RADIUS_M, PLATE_THICKNESS_M), (0.0, 0.0, 0.0))
         gap = z - below - PLATE_THICKNESS_M / 2.0
         plate += _standoffs(0.006, gap, -PLATE_THICKNESS_M / 2.0 - gap / 2.0)
         parts.append(link(f"{name}_link", plate))

@@ -124,73 +124,73 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.25"/>
-      <inertia ixx="0.00170231" ixy="0" ixz="0" iyy="0.00170231" iyz="0" izz="0.00340313"/>
+      <inertia ixx="0.001807" ixy="0" ixz="0" iyy="0.001807" iyz="0" izz="0.0036125"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.165" length="0.006"/></geometry>
+      <origin xyz="-0.0136 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.287 0.34 0.006"/></geometry>
       <material name="plate_black"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.165" length="0.006"/></geometry>
+      <geometry><cylinder radius="0.17" length="0.006"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.0889043476 0.126968567 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="0.0889043476 0.126968567 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.0889043476 0.126968567 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="0.0889043476 0.126968567 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
     </collision>
     <visual>
-      <origin xyz="0.0889043476 -0.126968567 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="0.0889043476 -0.126968567 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="0.0889043476 -0.126968567 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="0.0889043476 -0.126968567 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.0269154675 0.152645202 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="-0.0269154675 0.152645202 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.0269154675 0.152645202 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="-0.0269154675 0.152645202 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
     </collision>
     <visual>
-      <origin xyz="-0.0269154675 -0.152645202 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="-0.0269154675 -0.152645202 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
       <material name="standoff_silver"/>
     </visual>
     <collision>
-      <origin xyz="-0.0269154675 -0.152645202 0.0052" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.006" length="-0.0164"/></geometry>
+      <origin xyz="-0.0269154675 -0.152645202 -0.0098" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.006" length="0.0136"/></geometry>
     </collision>
   </link>
   <joint name="plate_bottom_joint" type="fixed">
     <parent link="base_link"/>
     <child link="plate_bottom_link"/>
-    <origin xyz="0 0 0.1006" rpy="0 0 0"/>
+    <origin xyz="0 0 0.1306" rpy="0 0 0"/>
   </joint>
   <link name="plate_middle_link">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.25"/>
-      <inertia ixx="0.00170231" ixy="0" ixz="0" iyy="0.00170231" iyz="0" izz="0.00340313"/>
+      <inertia ixx="0.001807" ixy="0" ixz="0" iyy="0.001807" iyz="0" izz="0.0036125"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.165" length="0.006"/></geometry>
+      <origin xyz="-0.0136 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.287 0.34 0.006"/></geometry>
       <material name="plate_black"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.165" length="0.006"/></geometry>
+      <geometry><cylinder radius="0.17" length="0.006"/></geometry>
     </collision>
     <visual>
       <origin xyz="0.0889043476 0.126968567 -0.0284" rpy="0 0 0"/>
@@ -232,22 +232,22 @@
   <joint name="plate_middle_joint" type="fixed">
     <parent link="base_link"/>
     <child link="plate_middle_link"/>
-    <origin xyz="0 0 0.1574" rpy="0 0 0"/>
+    <origin xyz="0 0 0.1874" rpy="0 0 0"/>
   </joint>
   <link name="plate_top_link">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.25"/>
-      <inertia ixx="0.00170231" ixy="0" ixz="0" iyy="0.00170231" iyz="0" izz="0.00340313"/>
+      <inertia ixx="0.001807" ixy="0" ixz="0" iyy="0.001807" iyz="0" izz="0.0036125"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.165" length="0.006"/></geometry>
+      <origin xyz="-0.0136 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.287 0.34 0.006"/></geometry>
       <material name="plate_black"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.165" length="0.006"/></geometry>
+      <geometry><cylinder radius="0.17" length="0.006"/></geometry>
     </collision>
     <visual>
       <origin xyz="0.0889043476 0.126968567 -0.1046" rpy="0 0 0"/>
@@ -289,7 +289,7 @@
   <joint name="plate_top_joint" type="fixed">
     <parent link="base_link"/>
     <child link="plate_top_link"/>
-    <origin xyz="0 0 0.3666" rpy="0 0 0"/>
+    <origin xyz="0 0 0.3966" rpy="0 0 0"/>
   </joint>
   <link name="camera_rgb_frame">
     <inertial>

@@ -112,3 +112,16 @@ def test_camera_sits_where_the_turtlebot_has_it() -> None:
         assert (R[2], R[5], R[8]) == pytest.approx((1.0, 0.0, 0.0), abs=1e-7)
         assert (R[0], R[3], R[6]) == pytest.approx((0.0, -1.0, 0.0), abs=1e-7)
         assert math.isclose(R[7], -1.0, abs_tol=1e-7)
+
+
+def test_the_kinect_sees_none_of_the_robot() -> None:
+    """The real TurtleBot2's Kinect does not see its own plates: the top plate's front edge
+    (r 0.170 m at 0.3966 m) lies 22.5 deg above the optical axis, outside the 21.5 deg half field of view."""
+    from tests.twin.helpers import make_robot
+    from twin.sim.kinect import KinectConfig
+    from twin.sim.robot import TurtleBot2Config
+
+    with Simulation() as sim:
+        robot = make_robot(sim, config=TurtleBot2Config(kinect=KinectConfig(width_px=640, height_px=480)))
+        capture = robot.capture_with_truth()
+        assert not (capture.body_ids == robot.body_id).any()
