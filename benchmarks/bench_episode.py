@@ -1,10 +1,12 @@
 """Decision steps per second of whole Finder episodes, by stage, and the process-pool speed-up.
 
 Run: .venv/bin/python benchmarks/bench_episode.py [--episodes 4] [--repeats 3] [--kinect 320x240] [--pool]
+     .venv/bin/python benchmarks/bench_episode.py --detector ssd   # the real detector on the pixels
 
 Stages are timed by wrapping the methods each stage runs (in this script only): render (Kinect
-capture), perception (GT semantic camera), scene scoring, maps (update), frontiers (unified map
-+ extraction), navigation (global planning + DWA, per control tick), physics (control ticks).
+capture), perception (the GT semantic camera, or the real detector with its depth masks), scene
+scoring, maps (update), frontiers (unified map + extraction), navigation (global planning + DWA,
+per control tick), physics (control ticks). With a real detector the houses have real furniture.
 ``--pool`` also runs the same episodes serially and with 2 worker processes and prints the ratio.
 """
 
@@ -24,6 +26,7 @@ from threadpoolctl import threadpool_limits
 
 from finder.agent.navigation import PlannedNavigator
 from finder.mapping.maps import FinderMaps
+from finder.perception.coco_ssd import CocoSsdDetector
 from finder.perception.scene_scorer import CaptionSceneScorer
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig
@@ -32,19 +35,19 @@ from twin.sim.kinect import KinectConfig
 from twin.sim.robot import TurtleBot2
 from twin.sim.semantic_camera import SemanticCamera
 
-STAGES: dict[str, tuple[type, str]] = {
-    "render": (TurtleBot2, "capture_with_truth"),
-    "perception": (SemanticCamera, "detect"),
-    "scene scoring": (CaptionSceneScorer, "score"),
-    "maps": (FinderMaps, "update"),
-    "frontiers": (FinderMaps, "frontiers"),
-    "navigation": (PlannedNavigator, "step"),
-    "physics": (TurtleBot2, "tick"),
+STAGES: dict[str, tuple[tuple[type, str], ...]] = {
+    "render": ((TurtleBot2, "capture_with_truth"),),
+    "perception": ((SemanticCamera, "detect"), (CocoSsdDetector, "detect")),
+    "scene scoring": ((CaptionSceneScorer, "score"),),
+    "maps": ((FinderMaps, "update"),),
+    "frontiers": ((FinderMaps, "frontiers"),),
+    "navigation": ((PlannedNavigator, "step"),),
+    "physics": ((TurtleBot2, "tick"),),
 }
 
 
 def instrument(totals: dict[str, float]) -> None:
-    for stage, (cls, name) in STAGES.items():
+    for stage, (cls, name) in ((s, m) for s, methods in STAGES.items() for m in methods):
         original: Callable[..., Any] = getattr(cls, name)
 
         def timed(*args: Any, _f: Callable[..., Any] = original, _s: str = stage, **kwargs: Any) -> Any:
@@ -57,27 +60,31 @@ def instrument(totals: dict[str, float]) -> None:
         setattr(cls, name, timed)
 
 
-def configs(episodes: int, kinect: tuple[int, int]) -> list[EpisodeConfig]:
+def configs(episodes: int, kinect: tuple[int, int], detector: str = "perfect") -> list[EpisodeConfig]:
     camera = KinectConfig(width_px=kinect[0], height_px=kinect[1])
-    return [override(EpisodeConfig(), {"world.seed": w, "robot.turtlebot.kinect": camera}) for w in range(episodes)]
+    real = {"world.assets": "sh3d"} if detector == "ssd" else {}
+    return [override(EpisodeConfig(), {"world.seed": w, "robot.turtlebot.kinect": camera,
+                                       "perception.detector": detector, **real})
+            for w in range(episodes)]  # fmt: skip
 
 
-def by_stage(episodes: int, kinect: tuple[int, int], repeats: int) -> None:
+def by_stage(episodes: int, kinect: tuple[int, int], repeats: int, detector: str = "perfect") -> None:
     totals: dict[str, float] = defaultdict(float)
     instrument(totals)
-    run_episode(configs(1, (160, 120))[0])  # warm-up: model load, asset cache, imports, compilation
+    run_episode(override(configs(1, (160, 120), detector)[0], {"task.max_decision_steps": 20}))  # warm-up: models,
+    # the asset cache, imports, compilation
     totals.clear()
     steps, wall, rates = 0, 0.0, []
     with threadpool_limits(limits=1):
         for _ in range(repeats):
             run_steps, run_wall = 0, 0.0
-            for config in configs(episodes, kinect):
+            for config in configs(episodes, kinect, detector):
                 result = run_episode(config)
                 run_steps += result.decision_steps
                 run_wall += result.wall_time_s
             rates.append(run_steps / run_wall)
             steps, wall = steps + run_steps, wall + run_wall
-    print(f"Finder, {episodes} episodes, Kinect {kinect[0]}x{kinect[1]}, GT semantic camera:")
+    print(f"Finder, {episodes} episodes, Kinect {kinect[0]}x{kinect[1]}, detector {detector}:")
     for k, rate in enumerate(rates, start=1):
         print(f"  run {k}: {steps // repeats} decision steps, {rate:.1f} decision steps/s")
     if repeats > 1:
@@ -112,11 +119,12 @@ def main() -> None:
     parser.add_argument("--kinect", default="320x240")
     parser.add_argument("--repeats", type=int, default=1, help="run the episodes this many times (machine variance)")
     parser.add_argument("--pool", action="store_true", help="also measure the 2-worker pool speed-up")
+    parser.add_argument("--detector", choices=("perfect", "ssd"), default="perfect")
     args = parser.parse_args()
     width, height = (int(v) for v in args.kinect.split("x"))
     if args.pool:
         pool_speedup(args.episodes, (width, height))  # before instrumenting: workers import afresh anyway
-    by_stage(args.episodes, (width, height), max(1, args.repeats))
+    by_stage(args.episodes, (width, height), max(1, args.repeats), args.detector)
     sys.stdout.flush()
 
 

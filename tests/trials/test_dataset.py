@@ -59,6 +59,20 @@ def test_shipped_datasets_hold_the_split_houses_and_match_the_sampler(name: str)
     assert scene.targets == drawn.targets
 
 
+def test_the_furnished_dataset_holds_real_furniture_houses() -> None:
+    """furnished-v1 is houses-v1's split seeds generated with the Sweet Home 3D catalogue: what a real
+    detector runs on. Its digests are those of that furniture, so it is checked only where it is installed."""
+    dataset = load_dataset("furnished-v1-semantic")
+    assert dataset.assets == "sh3d" and len(dataset.splits["test"]) == 200
+    config = dataset.configs("test", EpisodeConfig(), 1)[0]
+    assert config.world.assets == "sh3d"
+    from worlds.assets.catalog import load_catalog
+
+    if not load_catalog("sh3d").has_real_assets:
+        pytest.skip("the Debian package sweethome3d-furniture is not installed")
+    assert build_scene(config).targets == dataset.splits["test"][0].targets
+
+
 def test_a_dataset_episode_is_the_seeded_episode_step_for_step(small: dict[str, Any]) -> None:
     from twin.episode.run import run_episode
 
@@ -107,6 +121,7 @@ EP = ("splits", "val", 0)
     (("version",), True, "version"),
     (("name",), "", "name"),
     (("layout",), "gothic", "layout"),
+    (("assets",), "auto", "assets"),
     (("splits",), {}, "splits"),
     (("splits", "train"), [], "splits.train"),
     (("splits", "val"), [], "splits.val"),
@@ -138,5 +153,5 @@ def test_a_repeated_episode_and_unreadable_files_are_errors(small: dict[str, Any
     (tmp_path / "torn.json").write_text(json.dumps(small)[:-10])
     with pytest.raises(DatasetFileError, match="not JSON"):
         load_dataset(tmp_path / "torn.json")
-    with pytest.raises(DatasetFileError, match="shipped datasets: houses-v1-semantic"):
+    with pytest.raises(DatasetFileError, match="shipped datasets: furnished-v1-semantic, houses-v1-semantic"):
         load_dataset("houses-v0")

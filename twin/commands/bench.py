@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
+from twin.commands.perception_options import add_perception_arguments, perception_changes
 from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument, episode_config, override
 
@@ -34,7 +35,8 @@ if TYPE_CHECKING:
 
 SUITES = ("table1", "ablation", "scale", "smoke")
 DATASET_SUITES = ("table1", "ablation")  # K = 3 episodes from an episode dataset
-DEFAULT_DATASET = "houses-v1"
+DEFAULT_DATASET = "houses-v1"  # primitive furniture
+DEFAULT_FURNISHED_DATASET = "furnished-v1"  # real Sweet Home 3D furniture: what a real detector needs
 LAYOUTS = ("semantic", "shuffled")
 
 
@@ -65,6 +67,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--kinect", default=None, metavar="WxH",
                         help="Kinect resolution the agent sees (default: the config's, 320x240)")
     parser.add_argument("--timeout", type=float, default=900.0, help="per-episode time limit (s)")
+    add_perception_arguments(parser)
     add_config_argument(parser)
     parser.set_defaults(func=run)
 
@@ -89,17 +92,21 @@ def parse_resolution(text: str) -> tuple[int, int]:
     return width, height
 
 
-def dataset_for(name: str | None, layout: str) -> EpisodeDataset:
-    """The dataset file or shipped name; a bare shipped family (``houses-v1``) takes the layout's file."""
+def dataset_for(name: str | None, layout: str, assets: str = "primitive") -> EpisodeDataset:
+    """The dataset file or shipped name; a bare shipped family (``houses-v1``) takes the layout's file. The
+    default is the shipped family of the asked furniture (``assets``: real furniture -> furnished-v1)."""
     from twin.trials.dataset import SHIPPED_DIR, load_dataset
 
-    name = name or DEFAULT_DATASET
+    name = name or (DEFAULT_DATASET if assets == "primitive" else DEFAULT_FURNISHED_DATASET)
     family_file = SHIPPED_DIR / f"{name}-{layout}.json"
     dataset = load_dataset(family_file if family_file.exists() else name)
     if dataset.layout != layout:
         raise ConfigError(
             f"dataset {dataset.name!r} holds {dataset.layout} houses: run it with --layout {dataset.layout}"
         )
+    if assets != "primitive" and dataset.assets == "primitive":
+        raise ConfigError(f"dataset {dataset.name!r} holds houses of primitive boxes, which a real detector cannot "
+                          f"see: run the {DEFAULT_FURNISHED_DATASET} dataset (the default with --detector ssd)")
     return dataset
 
 
@@ -126,7 +133,8 @@ def suite_tasks(suite: str, episodes: int, layout: str, steps: int | None, first
 
     base = _run_settings(base, steps, kinect_px, {"world.generator.layout": layout})
     if suite in DATASET_SUITES:
-        return episode_tasks(dataset_for(dataset, layout).configs(split, base, episodes, first_seed), methods)
+        chosen = dataset_for(dataset, layout, base.world.assets)
+        return episode_tasks(chosen.configs(split, base, episodes, first_seed), methods)
     if dataset is not None:
         raise ConfigError(
             f"the {suite} suite draws its own episodes from house seeds; --dataset is for table1 and ablation"
@@ -179,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
     if args.episodes < 1 or args.workers < 1 or (args.steps is not None and args.steps < 1):
         raise ConfigError("--episodes, --workers and --steps must be positive")
     kinect_px = None if args.kinect is None else parse_resolution(args.kinect)
-    base = episode_config(args.config)
+    base = episode_config(args.config, perception_changes(args))
     methods = tuple(args.methods) if args.methods else suite_methods(args.suite)
     layouts = LAYOUTS if args.layout == "both" else (args.layout,)
     backend: Backend = args.backend or ("process" if args.workers > 1 else "serial")

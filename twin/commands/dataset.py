@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from finder.errors import ConfigError
+from twin.commands.perception_options import add_assets_argument
 from twin.commands.world_files import add_world_argument
 
 
@@ -33,16 +34,19 @@ def register(subparsers: Any) -> None:
     p.add_argument("--episodes", type=int, default=10, help="with --world: episodes in each world file")
     p.add_argument("--split", choices=["val", "test"], default="test", help="with --world: the split they form")
     p.add_argument("--out", type=Path, help="where --make writes the dataset")
+    add_assets_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from twin.commands.world_files import world_files
+    from twin.config_files import override
+    from twin.episode.config import EpisodeConfig
     from twin.trials.dataset import load_dataset, make_dataset, make_world_dataset, save_dataset
 
     if args.show:
         dataset = load_dataset(args.show)
-        print(f"{dataset.name}: layout {dataset.layout}")
+        print(f"{dataset.name}: layout {dataset.layout}, {dataset.assets} furniture")
         for split, episodes in dataset.splits.items():
             seeds = [e.world_seed for e in episodes]
             named = {e.world_file for e in episodes if e.world_file is not None}
@@ -61,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
                                               args.targets)  # fmt: skip
     else:
         sizes = {split: n for split, n in (("val", args.val), ("test", args.test)) if n > 0}
-        dataset, skipped = make_dataset(args.make, args.layout, sizes, args.targets)
+        base = EpisodeConfig() if args.assets is None else override(EpisodeConfig(), {"world.assets": args.assets})
+        dataset, skipped = make_dataset(args.make, args.layout, sizes, args.targets, base)
     for line in skipped:
         print(f"skipped {line}")
     save_dataset(dataset, args.out)

@@ -14,6 +14,7 @@ import numpy as np
 
 from finder.errors import ConfigError
 from finder.mapping.fusion import minmax_normalise
+from twin.commands.perception_options import add_perception_arguments, perception_changes
 from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument
 
@@ -38,6 +39,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
                         help="also write an MCAP recording of every decision step (opens in Foxglove)")
     parser.add_argument("--gif", action="store_true", help="also write demo.gif: the Kinect view at every decision")
+    add_perception_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -52,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
     default_house = args.world_seed is None and args.config is None and world_file is None
     world_seed = 4 if default_house else args.world_seed  # the demo's house
     config = episode_config(args.config, {"world.seed": world_seed, "task.seed": args.seed,
-                                          "task.n_targets": args.targets, "task.max_decision_steps": args.steps})
+                                          "task.n_targets": args.targets, "task.max_decision_steps": args.steps,
+                                          **perception_changes(args)})  # fmt: skip
     if world_file is not None:  # instead of the config's world, whatever it was
         config = override(config, {"world.file": world_file, "world.preset": None, "world.digest": None})
     watcher = _Watcher(keep_frames=args.gif)

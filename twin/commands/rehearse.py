@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
+from twin.commands.perception_options import add_perception_arguments, perception_changes
 from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument, episode_config, override
 
@@ -37,6 +38,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--out", type=Path, default=Path("out/rehearse"), help="output directory")
     parser.add_argument("--seed", type=int, default=0, help="first trial seed (start pose and targets)")
     parser.add_argument("--latency", type=float, default=0.4, help="perception latency of the rehearsal (s)")
+    add_perception_arguments(parser, default="ssd")  # a rehearsal with a perfect detector rehearses no perception
     parser.add_argument("--steps", type=int, default=None,
                         help="decision-step budget per trial (default: the config's, 1000 = 400 s)")
     add_world_argument(parser)
@@ -112,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1 or args.workers < 1 or (args.steps is not None and args.steps < 1) or args.latency < 0.0:
         raise ConfigError("--trials, --workers and --steps must be positive and --latency non-negative")
     runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers)
-    base = episode_config(args.config)
+    base = episode_config(args.config, perception_changes(args))
     world_file = None if args.world is None else str(world_files(args.world)[0])
     counts = TARGET_COUNTS if world_file is None else feasible_counts(args.trials, args.seed, world_file, base)
     tasks = rehearsal_tasks(args.trials, args.seed, args.latency, args.steps, base, world_file, counts)

@@ -86,11 +86,24 @@ class RobotConfig:
             raise ConfigError(f"RobotConfig.perception_latency_s must be in [0, 10) s: {self.perception_latency_s}")
 
 
+DetectorName = Literal["perfect", "moderate", "ssd"]
+
+
 @dataclass(frozen=True)
 class PerceptionConfig:
-    detector: Literal["perfect", "moderate"] = "perfect"  # the ground-truth semantic camera's error model
+    """``detector``: the ground-truth camera (``perfect``, ``moderate``) or a real detector on the rendered
+    pixels (``ssd``); see :mod:`twin.episode.perception`."""
+
+    detector: DetectorName = "perfect"
+    ssd_score_threshold: float = 0.5
     text_embedder: EmbedderName = "minilm"
     scene_scorer: Literal["caption"] = "caption"  # StO from a caption of the detections (object-level)
+
+    def __post_init__(self) -> None:
+        if self.detector not in ("perfect", "moderate", "ssd"):
+            raise ConfigError(f"PerceptionConfig.detector must be perfect, moderate or ssd, got {self.detector!r}")
+        if not 0.0 < self.ssd_score_threshold <= 1.0:
+            raise ConfigError(f"PerceptionConfig.ssd_score_threshold must be in (0, 1], got {self.ssd_score_threshold}")
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,8 @@ from finder.perception.embedding import TextEmbedder
 from finder.perception.scene_scorer import CaptionSceneScorer, CaptionScorerConfig, SceneScorer
 from finder.types import Pose2D, RgbdFrame, StopReason
 from twin.episode.config import EpisodeConfig
-from twin.episode.evaluated_robot import DeliveredFrames, EpisodeTruth, EvaluatedRobot, GroundTruthDetector
+from twin.episode.evaluated_robot import DeliveredFrames, EpisodeTruth, EvaluatedRobot
+from twin.episode.perception import episode_detector
 from twin.episode.resources import text_embedder
 from twin.episode.scene import EpisodeScene, build_scene, spawn_scene
 from twin.evaluation.found import FoundJudge
@@ -81,7 +82,7 @@ def run_episode_traced(
         robot = EvaluatedRobot(spawned.robot, truth, frames, config.robot.perception_latency_s)
         embedder = text_embedder(config.perception.text_embedder)
         agent = build_method(
-            config.method, robot=robot, detector=GroundTruthDetector(frames, spawned.camera),
+            config.method, robot=robot, detector=episode_detector(config.perception, frames, spawned.camera),
             scene_scorer=scene_scorer(config.perception.scene_scorer, embedder, resolved(config.method).scene_prompt),
             embedder=embedder,
             map_spec=_map_spec(scene.world, config.method.map_resolution_m), targets=scene.targets,

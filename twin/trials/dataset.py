@@ -50,6 +50,7 @@ MAX_TARGETS = 16
 MAX_PATH_CHARS = 500
 MAX_INT_DIGITS = 40  # seeds are below 2^32: a longer integer literal is refused while parsing
 LAYOUTS = ("semantic", "shuffled")
+DATASET_ASSETS = ("primitive", "sh3d")  # "auto" would name whatever a machine has installed
 
 
 class DatasetFileError(ConfigError):
@@ -72,6 +73,7 @@ class EpisodeDataset:
     layout: str
     splits: Mapping[str, tuple[DatasetEpisode, ...]]
     root: Path | None = field(default=None, compare=False)  # the folder world files are relative to
+    assets: str = "primitive"  # the furniture its houses were generated with (their digests depend on it)
 
     def episodes(self, split: str, count: int | None = None, offset: int = 0) -> tuple[DatasetEpisode, ...]:
         """Episodes ``offset .. offset + count - 1`` of ``split`` (all from ``offset`` when ``count`` is None)."""
@@ -86,15 +88,19 @@ class EpisodeDataset:
 
     def configs(self, split: str, base: EpisodeConfig, count: int | None = None, offset: int = 0,
                 ) -> list[EpisodeConfig]:  # fmt: skip
-        """``base`` set to each episode: house (or world file), layout, recorded digest, seed, start and targets."""
+        """``base`` set to each episode: house (or world file), layout, recorded digest, seed, start and targets;
+        a generated house also gets the dataset's furniture (its digest depends on it), a world file keeps
+        ``base``'s."""
         root = self.root or Path.cwd()
-        return [
-            override(base, {"world.seed": e.world_seed, "world.generator.layout": self.layout,
-                            "world.file": None if e.world_file is None else str((root / e.world_file).resolve()),
-                            "world.preset": None, "world.digest": e.world_digest, "task.seed": e.task_seed,
-                            "task.start": e.start, "task.targets": e.targets, "task.n_targets": len(e.targets)})
-            for e in self.episodes(split, count, offset)
-        ]  # fmt: skip
+        configs = []
+        for e in self.episodes(split, count, offset):
+            world_file = None if e.world_file is None else str((root / e.world_file).resolve())
+            assets = {"world.assets": self.assets} if world_file is None else {}
+            configs.append(override(base, {
+                "world.seed": e.world_seed, "world.generator.layout": self.layout, **assets, "world.file": world_file,
+                "world.preset": None, "world.digest": e.world_digest, "task.seed": e.task_seed, "task.start": e.start,
+                "task.targets": e.targets, "task.n_targets": len(e.targets)}))  # fmt: skip
+        return configs
 
 
 def make_dataset(name: str, layout: str, split_sizes: Mapping[str, int], n_targets: int = 3,
@@ -126,7 +132,7 @@ def make_dataset(name: str, layout: str, split_sizes: Mapping[str, int], n_targe
                 continue
             episodes.append(DatasetEpisode(seed, 0, scene.start, scene.targets, world_digest(scene.world)))
         splits[split] = tuple(episodes)
-    return EpisodeDataset(name, layout, splits), skipped
+    return EpisodeDataset(name, layout, splits, assets=base.world.assets), skipped
 
 
 def make_world_dataset(name: str, files: Sequence[Path], split: str, episodes_per_world: int, out_dir: Path,
@@ -162,6 +168,7 @@ def make_world_dataset(name: str, files: Sequence[Path], split: str, episodes_pe
 def dataset_to_dict(dataset: EpisodeDataset) -> dict[str, Any]:
     return {
         "format": DATASET_FORMAT, "version": DATASET_VERSION, "name": dataset.name, "layout": dataset.layout,
+        **({} if dataset.assets == "primitive" else {"assets": dataset.assets}),
         "splits": {split: [{"world_seed": e.world_seed, "task_seed": e.task_seed,
                             "start": [e.start.x_m, e.start.y_m, e.start.yaw_rad],
                             "targets": list(e.targets), "world_digest": e.world_digest,
@@ -229,6 +236,9 @@ def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
         raise fail("layout", f"expected one of {LAYOUTS}, got {short_repr(layout)}")
     if not isinstance(splits, dict) or not splits:
         raise fail("splits", "expected an object of split name -> episode list")
+    assets = data.get("assets", "primitive")
+    if assets not in DATASET_ASSETS:
+        raise fail("assets", f"expected one of {DATASET_ASSETS}, got {short_repr(assets)}")
     parsed: dict[str, tuple[DatasetEpisode, ...]] = {}
     for split, episodes in splits.items():
         if not isinstance(split, str) or split not in SPLITS:
@@ -245,7 +255,7 @@ def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
         if len(set(ids)) != len(ids):
             raise fail(f"splits.{split}", "two episodes would share an id: world files of the same name with the "
                                           "same task_seed; rename one or give another task_seed")  # fmt: skip
-    return EpisodeDataset(name, layout, parsed)
+    return EpisodeDataset(name, layout, parsed, assets=assets)
 
 
 def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
