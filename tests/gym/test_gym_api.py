@@ -107,3 +107,27 @@ def test_render_actions_and_truncation() -> None:
         env.close()
     with pytest.warns(UserWarning, match="render_mode=None"):
         assert FinderSearchEnv(FinderSearchEnvConfig(episode=EPISODE)).render() is None
+
+
+def test_the_label_observation_paints_the_episodes_detector() -> None:
+    """Opt-in: ``labels`` holds per pixel the vocabulary index of what the detector saw (here the
+    ground-truth camera, so every label is a category of the house), -1 elsewhere; the space contains it."""
+    from dataclasses import replace
+
+    from twin.gym.env import _CATEGORY_INDEX
+
+    env = small_env(budget_steps=3)
+    env = type(env)(replace(env.config, label_observation=True))
+    try:
+        obs, _ = env.reset(seed=0)
+        assert env.observation_space.contains(obs)
+        labels = np.asarray(obs["labels"], dtype=np.int16)
+        assert labels.shape == obs["depth"].shape and (labels >= 0).any() and (labels == -1).any()
+        run = env.ground_truth
+        assert run is not None
+        in_house = {_CATEGORY_INDEX[o.category] for o in run.scene.world.objects}
+        assert set(np.unique(labels[labels >= 0]).tolist()) <= in_house
+        obs, *_ = env.step(np.zeros(2, dtype=np.float32))
+        assert env.observation_space.contains(obs)
+    finally:
+        env.close()

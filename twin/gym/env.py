@@ -10,6 +10,7 @@ metadata.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -21,7 +22,7 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from finder.errors import ConfigError
-from finder.types import VelocityCommand
+from finder.types import Detection, VelocityCommand
 from finder.vocabulary import VOCABULARY
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig
@@ -49,6 +50,9 @@ class FinderSearchEnvConfig:
     ticks_per_step: int = 4  # control ticks per env step: 4 at 10 Hz control = 2.5 Hz decisions
     reward: RewardWeights = field(default_factory=RewardWeights)
     min_visible_px: int = 1  # segmentation pixels of an instance for it to count as seen
+    # Add the observation "labels": the episode's detector (episode.perception.detector: the ground-truth
+    # camera, or SSD on the pixels) painted per pixel. Off by default: it costs the detector every step.
+    label_observation: bool = False
 
     def __post_init__(self) -> None:
         if self.ticks_per_step < 1 or self.min_visible_px < 1:
@@ -69,14 +73,27 @@ def _world_file_option(value: Any) -> str | None:
     return str(Path(value).resolve())
 
 
+def label_image(detections: Sequence[Detection], shape: tuple[int, ...]) -> np.ndarray:
+    """Per pixel the vocabulary index of the best-scoring detection whose mask holds it, -1 where none."""
+    out = np.full(shape[:2], -1, dtype=np.int16)
+    for det in sorted(detections, key=lambda d: d.score):  # the best paints last
+        index = _CATEGORY_INDEX.get(det.label)
+        if index is not None:
+            out[np.asarray(det.mask, dtype=bool)] = index
+    return out
+
+
 class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
     """Find every target category of a seeded furnished house with a TurtleBot2 and its Kinect.
 
     Observation (Dict): ``rgb`` uint8 (H, W, 3); ``depth`` float32 (H, W) metres, 0 = invalid;
     ``odometry`` float32 (x, y, yaw) of the wheel odometry in the odom frame (it drifts from the
     truth); ``remaining`` MultiBinary over ``finder.vocabulary.VOCABULARY``, 1 for each target still
-    to find. Action: Box float32 [linear m/s, angular rad/s] within the drive limits, held for
-    ``ticks_per_step`` control ticks (with the robot's acceleration limits).
+    to find; with ``config.label_observation``, ``labels`` int16 (H, W): the index in ``VOCABULARY`` of
+    the label the episode's detector (``episode.perception.detector``) gave each pixel's mask, -1 where
+    none (a higher-scoring detection paints over a lower one). Action: Box float32 [linear m/s, angular
+    rad/s] within the drive limits, held for ``ticks_per_step`` control ticks (with the robot's
+    acceleration limits).
 
     A target is found when the true robot pose is within ``success_distance_m`` of the footprint of
     one of its instances AND that instance is visible (>= ``min_visible_px`` pixels) in the
@@ -125,8 +142,10 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
                     np.array([-np.inf, -np.inf, -math.pi], np.float32), np.array([np.inf, np.inf, math.pi], np.float32)
                 ),
                 "remaining": spaces.MultiBinary(len(VOCABULARY)),
+                **({"labels": spaces.Box(-1, len(VOCABULARY) - 1, (h, w), np.int16)}
+                   if self.config.label_observation else {}),
             }
-        )
+        )  # fmt: skip
         high = np.array([limits.max_linear_mps, limits.max_angular_radps], np.float32)
         self._high = high
         self.action_space = spaces.Box(-high, high, dtype=np.float32)
@@ -141,7 +160,7 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(2**31))
         run = SearchRun.start(override(episode, {"task.seed": episode_seed}), self.config.ticks_per_step,
-                              self.config.min_visible_px)  # fmt: skip
+                              self.config.min_visible_px, self.config.label_observation)  # fmt: skip
         self.close()
         self._run = run
         return self._observation(run), self._info(run)
@@ -224,6 +243,7 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
             ),
             "odometry": np.array([odom.x_m, odom.y_m, yaw], dtype=np.float32),
             "remaining": remaining,
+            **({} if run.detector is None else {"labels": label_image(run.detect(), frame.rgb.shape[:2])}),
         }
 
     def _info(self, run: SearchRun) -> dict[str, Any]:

@@ -13,8 +13,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from finder.types import Pose2D, VelocityCommand
+from finder.errors import ConfigError
+from finder.perception.detector import Detector
+from finder.types import Detection, Pose2D, VelocityCommand
 from twin.episode.config import EpisodeConfig
+from twin.episode.evaluated_robot import DeliveredFrames
+from twin.episode.perception import episode_detector
 from twin.episode.scene import EpisodeScene, build_scene, spawn_scene
 from twin.gym.goals import GoalDistances
 from twin.sim.kinect import KinectCapture
@@ -60,6 +64,7 @@ class SearchRun:
         goals: GoalDistances,
         ticks_per_step: int,
         min_visible_px: int,
+        with_detector: bool = False,
     ) -> None:
         self.episode = episode
         self.scene = scene
@@ -72,6 +77,10 @@ class SearchRun:
         except BaseException:
             self.sim.close()
             raise
+        self._frames = DeliveredFrames()
+        self.detector: Detector | None = (
+            episode_detector(episode.perception, self._frames, spawned.camera) if with_detector else None
+        )
         self.objects_by_body = spawned.spawned.objects_by_body
         self.robot: TurtleBot2 = spawned.robot
         self.remaining: list[str] = list(dict.fromkeys(scene.targets))
@@ -84,12 +93,20 @@ class SearchRun:
         self.capture: KinectCapture = self.robot.capture_with_truth()
 
     @classmethod
-    def start(cls, episode: EpisodeConfig, ticks_per_step: int, min_visible_px: int) -> SearchRun:
+    def start(cls, episode: EpisodeConfig, ticks_per_step: int, min_visible_px: int, with_detector: bool = False,
+              ) -> SearchRun:  # fmt: skip
         """Build the scene of ``episode`` (pure, may raise ConfigError) and spawn it in a new simulator."""
         scene = build_scene(episode)
         goals = GoalDistances.build(scene.world, scene.costmap, scene.targets, scene.reachable,
                                     scene.success_distance_m)  # fmt: skip
-        return cls(episode, scene, goals, ticks_per_step, min_visible_px)
+        return cls(episode, scene, goals, ticks_per_step, min_visible_px, with_detector)
+
+    def detect(self) -> list[Detection]:
+        """The episode's detector on the last capture (the env's ``labels`` observation)."""
+        if self.detector is None:
+            raise ConfigError("this run has no detector: FinderSearchEnvConfig.label_observation is off")
+        self._frames.last_capture = self.capture
+        return self.detector.detect(self.capture.frame)
 
     def advance(self, command: VelocityCommand) -> StepOutcome:
         """Hold ``command`` for one env step, capture a frame and judge the remaining targets."""
