@@ -1,10 +1,17 @@
 """Spawn a ``World`` into a PyBullet client: floors, walls with door openings, static objects.
 
-Each object is one static multi-body with one link per coloured part (PyBullet draws a mesh in a
-single colour). A primitive part collides as its own box, cylinder or sphere; a real asset as its
-bounding box. Shapes are created once per asset and size and shared by its instances. Real Sweet
-Home 3D assets come from the asset cache; any object whose asset is a primitive, unknown or
-unavailable gets the primitive of its category scaled to the object's size.
+Each object is one static multi-body with one link per part of one colour and texture (PyBullet
+draws a mesh in one colour and one texture). A primitive part collides as its own box, cylinder or
+sphere; a real asset as its bounding box. Shapes are created once per asset and size and shared by
+its instances. Real Sweet Home 3D assets come from the asset cache; any object whose asset is a
+primitive, unknown or unavailable gets the primitive of its category scaled to the object's size.
+
+A textured part's OBJ names its own MTL and image, and PyBullet loads the image with the visual
+shape, for TinyRenderer and the EGL plugin alike; its ``rgbaColor`` multiplies the texture. A
+texture cannot be set afterwards with ``changeVisualShape(textureUniqueId=...)``: in maximal
+coordinates every shape of a body sits on link -1, where the texture goes to all of them (the EGL
+plugin ignores ``shapeIndex``; TinyRenderer textures all of them for index 0, none for any other),
+and on links 0.. the call changes nothing.
 """
 
 from __future__ import annotations
@@ -141,6 +148,7 @@ class _Spawner:
         return visuals, collisions
 
     def _real_visual(self, spec: AssetSpec, size: tuple[float, float, float]) -> _Visual | None:
+        """One mesh shape per part of the converted asset; a textured part brings its texture (its MTL)."""
         if self.cache is None:
             return None
         try:

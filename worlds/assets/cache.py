@@ -1,6 +1,7 @@
 """The converted-asset cache (outside the repository) and its ATTRIBUTION file.
 
-Layout: ``<cache_dir>/v<converter>/<catalogue>/<model id>/{part_*.obj, asset.json}`` and
+Layout: ``<cache_dir>/v<converter>/<catalogue>/<model id>/{part_*.obj, asset.json}`` (a textured
+part also has its ``part_*.mtl`` and ``part_*.png``) and
 ``<cache_dir>/ATTRIBUTION.json`` + ``ATTRIBUTION.txt`` crediting every converted model.
 """
 
