@@ -30,7 +30,7 @@ from finder.perception.detector import Detector
 from twin.episode.config import EpisodeConfig, RobotConfig, WorldConfig
 from twin.evaluation.detection import LARGE_COCO_CATEGORIES, DetectionTally, FrameJudgement
 from twin.evaluation.detection_run import JudgedView, judge_views, judgement_from_record, view_record
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect import KinectConfig, RenderLighting
 from twin.sim.robot import TurtleBot2Config
 from twin.sim.simulation import SimConfig
 from twin.trials.splits import split_seeds
@@ -83,7 +83,9 @@ def save_frame(folder: Path, view: JudgedView) -> None:
 
 
 def make_config(args: argparse.Namespace) -> EpisodeConfig:
-    kinect = KinectConfig(width_px=args.width, height_px=args.height)
+    direction = None if args.light_dir is None else tuple(float(v) for v in args.light_dir.split(","))
+    lighting = RenderLighting(direction, args.ambient, args.diffuse, args.specular, args.shadows)  # type: ignore[arg-type]
+    kinect = KinectConfig(width_px=args.width, height_px=args.height, lighting=lighting)
     robot = RobotConfig(sim=SimConfig(renderer=args.renderer), turtlebot=TurtleBot2Config(kinect=kinect))
     return replace(EpisodeConfig(), world=WorldConfig(assets="sh3d"), robot=robot)
 
@@ -101,6 +103,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--width", type=int, default=320)
     p.add_argument("--height", type=int, default=240)
     p.add_argument("--renderer", default="tiny", choices=("tiny", "egl", "auto"))
+    p.add_argument("--light-dir", help="x,y,z toward the light (world frame); default PyBullet's")
+    p.add_argument("--ambient", type=float, help="TinyRenderer's ambient coefficient (default PyBullet's)")
+    p.add_argument("--diffuse", type=float, help="TinyRenderer's diffuse coefficient")
+    p.add_argument("--specular", type=float, help="TinyRenderer's specular coefficient")
+    p.add_argument("--shadows", action="store_true", help="TinyRenderer's shadow pass")
     p.add_argument("--score", type=float, default=0.5, help="the table's score threshold")
     p.add_argument("--min-score", type=float, default=0.2, help="lowest score written to --out")
     p.add_argument("--min-area", type=float, default=0.02)

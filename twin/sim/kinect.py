@@ -14,7 +14,7 @@ Depth is rendered in the RGB optical frame (the driver's "depth_registered" stre
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 import numba
@@ -43,6 +43,35 @@ class RenderHook(Protocol):
 
 
 @dataclass(frozen=True)
+class RenderLighting:
+    """TinyRenderer's light (the EGL plugin uses only ``direction``). ``None``: PyBullet's default. The
+    direction points from the scene toward the light, in the world frame; shadows cost a second pass."""
+
+    direction: tuple[float, float, float] | None = None
+    ambient: float | None = None
+    diffuse: float | None = None
+    specular: float | None = None
+    shadows: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("ambient", "diffuse", "specular"):
+            value = getattr(self, name)
+            if value is not None and not 0.0 <= value <= 2.0:
+                raise ConfigError(f"RenderLighting.{name} must be in [0, 2], got {value}")
+        if self.direction is not None and not any(self.direction):
+            raise ConfigError("RenderLighting.direction must not be the zero vector")
+
+    def camera_image_arguments(self) -> dict[str, object]:
+        """The keyword arguments of ``pybullet.getCameraImage`` this lighting sets."""
+        out: dict[str, object] = {"shadow": int(self.shadows)}
+        for key, value in (("lightDirection", self.direction), ("lightAmbientCoeff", self.ambient),
+                           ("lightDiffuseCoeff", self.diffuse), ("lightSpecularCoeff", self.specular)):  # fmt: skip
+            if value is not None:
+                out[key] = list(value) if isinstance(value, tuple) else value
+        return out
+
+
+@dataclass(frozen=True)
 class KinectConfig:
     width_px: int = 640
     height_px: int = 480
@@ -57,6 +86,7 @@ class KinectConfig:
     clip_far_m: float = 12.0
     # Skip drawing bodies in rooms no ray reaches (TinyRenderer only, see twin.sim.occlusion): same image.
     occlusion_culling: bool = True
+    lighting: RenderLighting = field(default_factory=lambda: RenderLighting())
 
     def __post_init__(self) -> None:
         if self.width_px < 8 or self.height_px < 8:
@@ -143,6 +173,7 @@ class Kinect:
         )
         self._jitter_table = _rounded_normal_table(config.lateral_noise_px)
         self.culler: RenderHook | None = None  # set by twin.sim.occlusion.attach_culler
+        self._lighting = config.lighting.camera_image_arguments()
 
     def capture(
         self, T_world_camera_true: FloatArray, stamp_s: float, T_world_camera_reported: FloatArray | None = None
@@ -159,8 +190,8 @@ class Kinect:
             projectionMatrix=self._projection,
             renderer=self.sim.renderer.pybullet_flag,
             flags=self._flags,
-            shadow=0,
             physicsClientId=self.sim.client_id,
+            **self._lighting,
         )
         rgb = np.ascontiguousarray(np.reshape(rgba, (cfg.height_px, cfg.width_px, 4))[:, :, :3], dtype=np.uint8)
         depth = self._depth_from_buffer(np.reshape(gl_depth, (cfg.height_px, cfg.width_px)))
