@@ -28,8 +28,8 @@ import cv2
 from finder.perception.coco_ssd import CocoSsdConfig, CocoSsdDetector
 from finder.perception.detector import Detector
 from twin.episode.config import EpisodeConfig, RobotConfig, WorldConfig
+from twin.episode.detection_views import JudgedView, judge_views, judgement_from_record, view_record
 from twin.evaluation.detection import LARGE_COCO_CATEGORIES, DetectionTally, FrameJudgement
-from twin.evaluation.detection_run import JudgedView, judge_views, judgement_from_record, view_record
 from twin.sim.kinect import KinectConfig, RenderLighting
 from twin.sim.robot import TurtleBot2Config
 from twin.sim.simulation import SimConfig

@@ -94,7 +94,7 @@ def test_method_profiles_set_the_parts_their_published_code_fixes() -> None:
 
 def test_profiles_reach_the_parts_build_method_builds() -> None:
     from finder.baselines.vlfm import VLFM_PROMPT
-    from twin.episode.run import scene_scorer
+    from twin.episode.perception import episode_scene_scorer
 
     agent, _, _ = make("vlfm")
     assert isinstance(agent, FinderAgent)
@@ -103,5 +103,5 @@ def test_profiles_reach_the_parts_build_method_builds() -> None:
     assert agent.maps.config.frontier.value_reduction == "median" and agent.config.found_distance_m == 0.9
     plain, _, _ = make("finder")
     assert isinstance(plain, FinderAgent) and plain.maps.config.frontier.value_reduction == "max"
-    scorer = scene_scorer("caption", HashingEmbedder(), VLFM_PROMPT)
+    scorer = episode_scene_scorer("caption", HashingEmbedder(), VLFM_PROMPT)
     assert scorer.config.target_prompt == VLFM_PROMPT  # type: ignore[attr-defined]

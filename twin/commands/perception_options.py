@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-DETECTORS = ("perfect", "moderate", "ssd")
+DETECTORS = ("perfect", "moderate", "calibrated", "ssd")
 REAL_DETECTORS = ("ssd",)  # read the rendered pixels: they need real furniture
+CALIBRATED = ("calibrated",)  # fitted on real furniture: its houses should have it too
 ASSETS = ("primitive", "auto", "sh3d")
 
 
@@ -19,9 +20,13 @@ def add_assets_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_perception_arguments(parser: argparse.ArgumentParser, default: str | None = None) -> None:
     parser.add_argument("--detector", choices=DETECTORS, default=default,
-                        help="perfect / moderate: the ground-truth camera (segmentation) with no or a hand-set error "
-                             "model; ssd: SSD-MobileNet-v2 COCO on the rendered pixels (the coco extra)"
+                        help="perfect / moderate / calibrated: the ground-truth camera (segmentation) with no error, a "
+                             "hand-set one or the one measured of SSD in the twin; ssd: SSD-MobileNet-v2 COCO on the "
+                             "rendered pixels (the coco extra)"
                              + ("" if default is None else f" (default {default})"))  # fmt: skip
+    parser.add_argument("--scene-scorer", choices=("caption", "image"), default=None,
+                        help="S(I, o) of the StO map: caption (object-level: a caption of the detections) or image "
+                             "(image-level: the frame's ImageNet labels); default the config's (caption)")  # fmt: skip
     add_assets_argument(parser)
 
 
@@ -31,8 +36,10 @@ def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
     detector = getattr(args, "detector", None)
     if detector is not None:
         changes["perception.detector"] = detector
+    if getattr(args, "scene_scorer", None) is not None:
+        changes["perception.scene_scorer"] = args.scene_scorer
     if args.assets is not None:
         changes["world.assets"] = args.assets
-    elif detector in REAL_DETECTORS:
+    elif detector in REAL_DETECTORS + CALIBRATED:
         changes["world.assets"] = "sh3d"
     return changes

@@ -86,22 +86,27 @@ class RobotConfig:
             raise ConfigError(f"RobotConfig.perception_latency_s must be in [0, 10) s: {self.perception_latency_s}")
 
 
-DetectorName = Literal["perfect", "moderate", "ssd"]
+DetectorName = Literal["perfect", "moderate", "calibrated", "ssd"]
+DETECTOR_NAMES = ("perfect", "moderate", "calibrated", "ssd")
 
 
 @dataclass(frozen=True)
 class PerceptionConfig:
-    """``detector``: the ground-truth camera (``perfect``, ``moderate``) or a real detector on the rendered
-    pixels (``ssd``); see :mod:`twin.episode.perception`."""
+    """``detector``: the ground-truth camera (``perfect``, ``moderate``, ``calibrated``) or a real detector on
+    the rendered pixels (``ssd``); ``scene_scorer``: ``caption`` (object-level: a caption of the detections)
+    or ``image`` (image-level: the frame's ImageNet labels); see :mod:`twin.episode.perception`."""
 
     detector: DetectorName = "perfect"
     ssd_score_threshold: float = 0.5
     text_embedder: EmbedderName = "minilm"
-    scene_scorer: Literal["caption"] = "caption"  # StO from a caption of the detections (object-level)
+    scene_scorer: Literal["caption", "image"] = "caption"
 
     def __post_init__(self) -> None:
-        if self.detector not in ("perfect", "moderate", "ssd"):
-            raise ConfigError(f"PerceptionConfig.detector must be perfect, moderate or ssd, got {self.detector!r}")
+        if self.detector not in DETECTOR_NAMES:
+            raise ConfigError(f"PerceptionConfig.detector must be one of {', '.join(DETECTOR_NAMES)}, "
+                              f"got {self.detector!r}")  # fmt: skip
+        if self.scene_scorer not in ("caption", "image"):
+            raise ConfigError(f"PerceptionConfig.scene_scorer must be caption or image, got {self.scene_scorer!r}")
         if not 0.0 < self.ssd_score_threshold <= 1.0:
             raise ConfigError(f"PerceptionConfig.ssd_score_threshold must be in (0, 1], got {self.ssd_score_threshold}")
 

@@ -13,6 +13,7 @@ least that long ago (a remote GPU's answer arrives late), posed where the robot 
 from __future__ import annotations
 
 from collections import deque
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,7 +23,6 @@ from finder.robot import DriveLimits
 from finder.types import CameraIntrinsics, Detection, OdometryReading, Pose2D, RgbdFrame, VelocityCommand
 from twin.sim.kinect import KinectCapture
 from twin.sim.robot import TurtleBot2
-from twin.sim.semantic_camera import SemanticCamera
 
 
 class EpisodeTruth:
@@ -105,10 +105,16 @@ class EvaluatedRobot:
         self._truth.true_path.append(self._robot.ground_truth_pose())
 
 
-class GroundTruthDetector:
-    """The Detector Protocol over the ground-truth semantic camera: labels a delivered frame from its segmentation."""
+class SegmentationCamera(Protocol):
+    """A camera that labels a frame from its per-pixel body ids (the semantic or the calibrated camera)."""
 
-    def __init__(self, frames: DeliveredFrames, camera: SemanticCamera) -> None:
+    def detect(self, frame: RgbdFrame, body_ids: NDArray[np.int32]) -> list[Detection]: ...
+
+
+class GroundTruthDetector:
+    """The Detector Protocol over a ground-truth camera: labels a delivered frame from its segmentation."""
+
+    def __init__(self, frames: DeliveredFrames, camera: SegmentationCamera) -> None:
         self._frames = frames
         self._camera = camera
 

@@ -14,21 +14,19 @@ from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from finder.agent.navigation import PlannedNavigator
-from finder.errors import ConfigError, FinderError
+from finder.errors import FinderError
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps
 from finder.methods import AgentLike, OracleInputs, build_method, method_spec, resolved
-from finder.perception.embedding import TextEmbedder
-from finder.perception.scene_scorer import CaptionSceneScorer, CaptionScorerConfig, SceneScorer
 from finder.types import Pose2D, RgbdFrame, StopReason
 from twin.episode.config import EpisodeConfig
 from twin.episode.evaluated_robot import DeliveredFrames, EpisodeTruth, EvaluatedRobot
-from twin.episode.perception import episode_detector
+from twin.episode.perception import episode_detector, episode_scene_scorer
 from twin.episode.resources import text_embedder
 from twin.episode.scene import EpisodeScene, build_scene, spawn_scene
 from twin.evaluation.found import FoundJudge
@@ -83,7 +81,8 @@ def run_episode_traced(
         embedder = text_embedder(config.perception.text_embedder)
         agent = build_method(
             config.method, robot=robot, detector=episode_detector(config.perception, frames, spawned.camera),
-            scene_scorer=scene_scorer(config.perception.scene_scorer, embedder, resolved(config.method).scene_prompt),
+            scene_scorer=episode_scene_scorer(config.perception.scene_scorer, embedder,
+                                             resolved(config.method).scene_prompt),
             embedder=embedder,
             map_spec=_map_spec(scene.world, config.method.map_resolution_m), targets=scene.targets,
             planner_rng=np.random.default_rng(scene.planner_seed), method_rng=np.random.default_rng(scene.method_seed),
@@ -106,13 +105,6 @@ def run_episode_traced(
                 recorder.record_metrics(row, robot.now_s())
     trace = EpisodeTrace(scene.world, scene.start, tuple(truth.true_path), outcome.found_at, agent.maps, agent)
     return row, trace
-
-
-def scene_scorer(name: Literal["caption"], embedder: TextEmbedder, target_prompt: str | None = None) -> SceneScorer:
-    """The StO scorer of ``PerceptionConfig.scene_scorer``, with the method's target prompt if it has one."""
-    if name == "caption":
-        return CaptionSceneScorer(embedder, None if target_prompt is None else CaptionScorerConfig(target_prompt))
-    raise ConfigError(f"unknown scene scorer {name!r}; known: caption")
 
 
 def _map_spec(world: World, resolution_m: float) -> GridSpec:

@@ -23,13 +23,13 @@ import numpy as np
 from finder.errors import ConfigError
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.types import Pose2D
-from twin.episode.perception import camera_config, check_real_furniture
+from twin.episode.evaluated_robot import SegmentationCamera
+from twin.episode.perception import check_real_furniture, ground_truth_camera
 from twin.evaluation.found import FoundJudge
 from twin.evaluation.route import OptimalRoute, optimal_route
 from twin.evaluation.sampler import draw_start, draw_targets, reachable_instances
 from twin.sim.occlusion import attach_culler
 from twin.sim.robot import TurtleBot2
-from twin.sim.semantic_camera import SemanticCamera
 from twin.sim.simulation import Simulation
 from twin.sim.world_builder import BuilderConfig, SpawnedWorld, spawn_world
 from worlds.assets.catalog import AssetCatalog, load_catalog
@@ -83,7 +83,7 @@ class SpawnedScene:
 
     spawned: SpawnedWorld
     robot: TurtleBot2
-    camera: SemanticCamera
+    camera: SegmentationCamera
 
 
 def episode_world(config: WorldConfig, catalog: AssetCatalog) -> World:
@@ -138,6 +138,6 @@ def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig) -> 
     robot = TurtleBot2(sim, robot_rng, scene.start, robot_config, frozenset(spawned.floor_body_ids))
     attach_culler(robot.kinect, spawned)
     check_real_furniture(config.perception, spawned, config.world.name)
-    cam_cfg = camera_config(config.perception.detector)
-    camera = SemanticCamera(spawned.objects_by_body, np.random.default_rng(scene.camera_seed), cam_cfg)
+    camera = ground_truth_camera(config.perception.detector, spawned.objects_by_body,
+                                 np.random.default_rng(scene.camera_seed))  # fmt: skip
     return SpawnedScene(spawned, robot, camera)
