@@ -21,10 +21,17 @@ by a detection of another label) or missed; the other detections are background 
   (the instance's box touches the image border: ``--width``/``--height`` give the image's size), with a
   per-category intercept, ``z`` slope and ``dd`` slope. Each category's coefficients are the shared ones
   plus a deviation with a Gaussian prior N(0, tau^2) (``--tau-intercept``, ``--tau-slope``,
-  ``--tau-distance``): a rare category is pooled toward the shared curve. Maximum a posteriori, by L-BFGS;
+  ``--tau-distance``): a rare category is pooled toward the shared curve. On top, a per-asset intercept
+  ``a_k ~ N(0, tau_asset^2)`` (``--tau-asset``; 0: none) for the furniture model of each instance: the
+  detector finds some models of a category far more often than others, and houses mix them differently
+  (tau_asset = 1.0 maximises the Laplace-approximated evidence of the shipped model's fit data; 0.5 and 2 are
+  4-6 log units below). An asset the fit never saw gets 0 in the camera: its category's curve.
+  The asset of an instance is not in the views files: :class:`WorldAssets` rebuilds each house from its
+  seed. Maximum a posteriori, by L-BFGS;
 * confusion, over the instances not reported as themselves: the same features, shared slopes, a
-  per-category intercept with prior N(shared, tau_intercept^2); each category's label distribution is the
-  empirical one of its confusions (a category never seen confused is never confused);
+  per-category intercept with prior N(shared, tau_intercept^2) and a per-asset one with prior
+  N(0, tau_asset^2); each category's label distribution is the empirical one of its confusions (a category
+  never seen confused is never confused);
 * scores: quantile tables (deciles) of correct scores per category, shrunk toward the pooled table as
   ``(n q_c + k q_pool) / (n + k)`` with ``k = --score-prior``; one table for confusions, one for false
   positives;
@@ -33,8 +40,8 @@ by a detection of another label) or missed; the other detections are background 
   two (``rho``: Spearman's).
 
 Prints, per category, the instances in view (>= 2% of the image), the observed recall at ``s0`` and the
-model's (the mean predicted probability over the same instances); ``--check`` prints the same for other
-(held-out) views files.
+model's (the mean predicted probability over the same instances, each with its asset's term), and the same
+per asset of the large COCO categories; ``--check`` prints the same for other (held-out) views files.
 """
 
 from __future__ import annotations
@@ -46,8 +53,8 @@ import math
 import shlex
 import sys
 from collections import Counter
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -66,7 +73,9 @@ from twin.sim.calibrated_camera import (
     detector_model_from_dict,
     touches_border,
 )
+from worlds.assets.catalog import AssetCatalog, AssetSource, load_catalog
 from worlds.assets.convert import CONVERTER_VERSION
+from worlds.generator import GeneratorConfig, generate_world
 
 QUANTILE_LEVELS = tuple(round(0.1 * i, 1) for i in range(11))
 SHARED_PRIOR_STD = (10.0, 5.0, 5.0, 5.0, 3.0, 3.0)  # intercept, z, z^2, dd, m, t: weak, only to keep the fit finite
@@ -87,6 +96,11 @@ MODEL_FORM = {  # the equations, written into the model file (twin/sim/calibrate
         "confusion.categories[c].intercept, the rest confusion.shared; label ~ confusion.categories[c].labels; 0 for "
         "a category not listed"
     ),
+    "assets": (
+        "an instance of furniture model k (worlds.model.PlacedObject.asset_id) listed in assets with its category "
+        "adds assets[k].detection to A_c and assets[k].confusion to A'_c; any other instance adds 0 (its category's "
+        "curves)"
+    ),
     "scores": "inverse empirical CDF: scores.*[k] is the quantile at scores.quantile_levels[k], linear between",
     "false_positives": (
         "N ~ Poisson(mean_per_frame) per frame; label ~ labels; (width, height) fractions = (Q_w(Phi(x)), "
@@ -102,6 +116,38 @@ class Views:
     frames: tuple[FrameJudgement, ...]
     world_seeds: tuple[int, ...]
     files: tuple[str, ...]
+    frame_seeds: tuple[int, ...] = ()  # the house of each frame
+
+
+@dataclass
+class WorldAssets:
+    """(world seed, instance id) -> asset id of the houses the views were judged in, each house built once.
+
+    A view record's world is the generated house of its seed as ``twin.episode.scene.episode_world`` builds it
+    for ``bench_detection.py`` (``WorldConfig(assets="sh3d")``, the default generator):
+    ``generate_world(seed, GeneratorConfig(), load_catalog("sh3d"))``; its instance ids are the
+    ``PlacedObject.instance_id`` of the world's objects and the asset their ``asset_id``."""
+
+    assets: AssetSource = "sh3d"
+    generator: GeneratorConfig = field(default_factory=GeneratorConfig)
+    _catalog: AssetCatalog | None = None
+    _worlds: dict[int, dict[str, str]] = field(default_factory=dict)
+
+    def of_world(self, world_seed: int) -> Mapping[str, str]:
+        """instance id -> asset id of one house."""
+        if world_seed not in self._worlds:
+            if self._catalog is None:
+                self._catalog = load_catalog(self.assets)
+            world = generate_world(world_seed, self.generator, self._catalog)
+            self._worlds[world_seed] = {o.instance_id: o.asset_id for o in world.objects}
+        return self._worlds[world_seed]
+
+    def __call__(self, world_seed: int, instance_id: str) -> str | None:
+        return self.of_world(world_seed).get(instance_id)
+
+    def of_frames(self, views: Views) -> list[Mapping[str, str]]:
+        """The instance -> asset map of each frame's house."""
+        return [self.of_world(seed) for seed in views.frame_seeds]
 
 
 @dataclass(frozen=True)
@@ -109,6 +155,7 @@ class Outcomes:
     """Every visible instance of some frames at one threshold, and the background false positives."""
 
     category: tuple[str, ...]
+    asset: tuple[str | None, ...]  # the instance's furniture model, None when not known
     area: NDArray[np.float64]
     distance: NDArray[np.float64]  # NaN: no valid depth
     border: NDArray[np.bool_]  # the box touches the image's border
@@ -130,7 +177,7 @@ class Outcomes:
 
 
 def read_views(paths: Sequence[Path]) -> Views:
-    frames, seeds = [], set()
+    frames, frame_seeds = [], []
     for path in paths:
         for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
             if not line.strip():
@@ -138,20 +185,28 @@ def read_views(paths: Sequence[Path]) -> Views:
             try:
                 record = json.loads(line)
                 frames.append(judgement_from_record(record))
-                seeds.add(int(record["world_seed"]))
+                frame_seeds.append(int(record["world_seed"]))
             except (ValueError, KeyError, TypeError) as error:
                 raise ConfigError(f"{path}:{n}: not a judged view record ({type(error).__name__}: {error})") from error
     if not frames:
         raise ConfigError(f"no judged views in {', '.join(map(str, paths))}")
-    return Views(tuple(frames), tuple(sorted(seeds)), tuple(str(p) for p in paths))
+    return Views(tuple(frames), tuple(sorted(set(frame_seeds))), tuple(str(p) for p in paths), tuple(frame_seeds))
 
 
-def outcomes(frames: Sequence[FrameJudgement], threshold: float, width_px: int, height_px: int) -> Outcomes:
+def outcomes(
+    frames: Sequence[FrameJudgement], threshold: float, width_px: int, height_px: int,
+    assets: Sequence[Mapping[str, str]] | None = None,
+) -> Outcomes:  # fmt: skip
+    """The outcomes at ``threshold``; ``assets``: each frame's instance id -> asset id (None: assets unknown)."""
+    if assets is not None and len(assets) != len(frames):
+        raise ValueError(f"{len(assets)} asset maps for {len(frames)} frames")
     cats: list[str] = []
+    inst_assets: list[str | None] = []
     areas, dists, borders, scores, fp_scores, fp_boxes = [], [], [], [], [], []
     labels: list[str | None] = []
     fp_labels: list[str] = []
-    for frame in frames:
+    for k, frame in enumerate(frames):
+        frame_assets = assets[k] if assets is not None else {}
         reported: dict[str, tuple[str, float]] = {}
         for m in frame.detections:
             if m.detection.score < threshold:
@@ -164,6 +219,7 @@ def outcomes(frames: Sequence[FrameJudgement], threshold: float, width_px: int, 
                 reported[m.instance_id] = (m.detection.label, m.detection.score)
         for inst in frame.instances:
             cats.append(inst.category)
+            inst_assets.append(frame_assets.get(inst.instance_id))
             areas.append(inst.area_fraction)
             dists.append(inst.distance_m)
             borders.append(touches_border(inst.box_xyxy_px, width_px, height_px))
@@ -172,6 +228,7 @@ def outcomes(frames: Sequence[FrameJudgement], threshold: float, width_px: int, 
             scores.append(score)
     return Outcomes(
         category=tuple(cats),
+        asset=tuple(inst_assets),
         area=np.array(areas),
         distance=np.array(dists),
         border=np.array(borders, dtype=bool),
@@ -193,33 +250,63 @@ def detector_labels(seen: Sequence[str]) -> list[str]:
 # --- the penalised logistic regression ------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class GroupTerm:
+    """Per-group deviations of some columns: row ``i`` adds ``x[i] @ delta[groups[i]]`` to its logit, with the
+    prior ``delta[g] ~ N(0, std^2)`` (a row with zero ``x`` has no deviation of this term)."""
+
+    groups: NDArray[np.int64]
+    x: NDArray[np.float64]
+    n_groups: int
+    std: Sequence[float]
+
+
 def fit_logistic(
-    y: NDArray[np.float64], shared_x: NDArray[np.float64], groups: NDArray[np.int64], group_x: NDArray[np.float64],
-    n_groups: int, shared_std: Sequence[float], group_std: Sequence[float],
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # fmt: skip
-    """MAP of ``logit P(y=1) = shared_x @ theta + group_x @ delta[group]`` under ``theta ~ N(0, shared_std^2)``,
-    ``delta[g] ~ N(0, group_std^2)``: (theta, delta of shape (n_groups, group columns))."""
-    p0, pg = shared_x.shape[1], group_x.shape[1]
+    y: NDArray[np.float64], shared_x: NDArray[np.float64], shared_std: Sequence[float], terms: Sequence[GroupTerm]
+) -> tuple[NDArray[np.float64], list[NDArray[np.float64]]]:
+    """MAP of ``logit P(y=1) = shared_x @ theta + sum over terms of x @ delta[group]`` under
+    ``theta ~ N(0, shared_std^2)`` and each term's prior: (theta, each term's delta of shape (n_groups, columns))."""
+    p0 = shared_x.shape[1]
     inv0 = 1.0 / np.asarray(shared_std, dtype=np.float64) ** 2
-    invg = 1.0 / np.asarray(group_std, dtype=np.float64) ** 2
+    sizes = [t.n_groups * t.x.shape[1] for t in terms]
+    offsets = np.cumsum([p0, *sizes])
+    invs = [1.0 / np.asarray(t.std, dtype=np.float64) ** 2 for t in terms]
+
+    def split(params: NDArray[np.float64]) -> tuple[NDArray[np.float64], list[NDArray[np.float64]]]:
+        deltas = [params[lo:hi].reshape(t.n_groups, t.x.shape[1])
+                  for t, lo, hi in zip(terms, offsets[:-1], offsets[1:], strict=True)]  # fmt: skip
+        return params[:p0], deltas
 
     def loss(params: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
-        theta, delta = params[:p0], params[p0:].reshape(n_groups, pg)
-        eta = shared_x @ theta + np.einsum("ij,ij->i", group_x, delta[groups])
+        theta, deltas = split(params)
+        eta = shared_x @ theta
+        for t, delta in zip(terms, deltas, strict=True):
+            eta = eta + np.einsum("ij,ij->i", t.x, delta[t.groups])
         nll = float(np.sum(np.logaddexp(0.0, eta) - y * eta))
         r = 1.0 / (1.0 + np.exp(-eta)) - y
-        g_theta = shared_x.T @ r + theta * inv0
-        g_delta = np.zeros((n_groups, pg))
-        np.add.at(g_delta, groups, group_x * r[:, None])
-        g_delta += delta * invg
-        penalty = 0.5 * float(np.sum(theta**2 * inv0) + np.sum(delta**2 * invg))
-        return nll + penalty, np.concatenate([g_theta, g_delta.ravel()])
+        grads = [shared_x.T @ r + theta * inv0]
+        penalty = float(np.sum(theta**2 * inv0))
+        for t, delta, inv in zip(terms, deltas, invs, strict=True):
+            g_delta = np.zeros_like(delta)
+            np.add.at(g_delta, t.groups, t.x * r[:, None])
+            grads.append((g_delta + delta * inv).ravel())
+            penalty += float(np.sum(delta**2 * inv))
+        return nll + 0.5 * penalty, np.concatenate(grads)
 
-    start = np.zeros(p0 + n_groups * pg)
+    start = np.zeros(int(offsets[-1]))
     result = optimize.minimize(loss, start, jac=True, method="L-BFGS-B", options={"maxiter": 5000})
     if not result.success:
         print(f"warning: the logistic fit stopped early: {result.message}", file=sys.stderr)
-    return result.x[:p0], result.x[p0:].reshape(n_groups, pg)
+    return split(result.x)
+
+
+def asset_term(assets: Sequence[str | None], tau: float) -> tuple[GroupTerm, list[str]]:
+    """The per-asset intercept of some rows (none for a row of unknown asset) and the assets, in group order."""
+    names = sorted({a for a in assets if a is not None})
+    index = {a: i for i, a in enumerate(names)}
+    groups = np.array([index.get(a, 0) if a is not None else 0 for a in assets], dtype=np.int64)
+    x = np.array([[1.0 if a is not None else 0.0] for a in assets]).reshape(-1, 1)
+    return GroupTerm(groups, x, max(len(names), 1), (tau,)), names
 
 
 @dataclass(frozen=True)
@@ -288,8 +375,14 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
     det_index = {c: i for i, c in enumerate(det_names)}
     groups = np.array([det_index[c] for c, keep in zip(data.category, rows, strict=True) if keep], dtype=np.int64)
     xr = x[rows]
-    theta, delta = fit_logistic(correct[rows].astype(np.float64), xr, groups, xr[:, [0, 1, 3]], len(det_names),
-                                SHARED_PRIOR_STD, (args.tau_intercept, args.tau_slope, args.tau_distance))  # fmt: skip
+    use_assets = args.tau_asset > 0.0
+    det_assets = [a for a, keep in zip(data.asset, rows, strict=True) if keep]
+    det_term = GroupTerm(groups, xr[:, [0, 1, 3]], len(det_names),
+                         (args.tau_intercept, args.tau_slope, args.tau_distance))  # fmt: skip
+    det_asset_term, det_asset_names = asset_term(det_assets if use_assets else [None] * len(det_assets),
+                                                 args.tau_asset if use_assets else 1.0)  # fmt: skip
+    theta, (delta, det_asset_delta) = fit_logistic(correct[rows].astype(np.float64), xr, SHARED_PRIOR_STD,
+                                                   [det_term, det_asset_term])  # fmt: skip
     detection_categories = {}
     for c, i in det_index.items():
         mine = rows & np.array([cat == c for cat in data.category])
@@ -304,8 +397,13 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
     conf_index = {c: i for i, c in enumerate(conf_names)}
     cgroups = np.array([conf_index[c] for c, keep in zip(data.category, rest, strict=True) if keep], dtype=np.int64)
     xc = x[rest]
-    ctheta, cdelta = fit_logistic(confused[rest].astype(np.float64), xc, cgroups, xc[:, [0]], len(conf_names),
-                                  SHARED_PRIOR_STD, (args.tau_intercept,))  # fmt: skip
+    conf_assets = [a for a, keep in zip(data.asset, rest, strict=True) if keep]
+    conf_asset_term, conf_asset_names = asset_term(conf_assets if use_assets else [None] * len(conf_assets),
+                                                   args.tau_asset if use_assets else 1.0)  # fmt: skip
+    ctheta, (cdelta, conf_asset_delta) = fit_logistic(
+        confused[rest].astype(np.float64), xc, SHARED_PRIOR_STD,
+        [GroupTerm(cgroups, xc[:, [0]], len(conf_names), (args.tau_intercept,)), conf_asset_term],
+    )  # fmt: skip
     confusion_categories = {}
     for c, i in conf_index.items():
         mine = rest & np.array([cat == c for cat in data.category])
@@ -313,6 +411,27 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
         if seen_as:
             confusion_categories[c] = {"intercept": _r(ctheta[0] + cdelta[i, 0]), "labels": _distribution(seen_as),
                                        "instances": int(mine.sum()), "confused": len(seen_as)}  # fmt: skip
+
+    # Assets: those of the detector's labels and of the categories ever confused (another has no term to add).
+    det_a = {a: float(det_asset_delta[i, 0]) for i, a in enumerate(det_asset_names)}
+    conf_a = {a: float(conf_asset_delta[i, 0]) for i, a in enumerate(conf_asset_names)}
+    asset_rows: dict[str, list[int]] = {}
+    for j, a in enumerate(data.asset):
+        if a is not None:
+            asset_rows.setdefault(a, []).append(j)
+    assets: dict[str, dict[str, Any]] = {}
+    for a in sorted(asset_rows):
+        js = asset_rows[a]
+        category = data.category[js[0]]
+        if len({data.category[j] for j in js}) > 1:
+            raise ConfigError(f"asset {a} is the model of several categories: "
+                              f"{sorted({data.category[j] for j in js})}")  # fmt: skip
+        if category not in labels and category not in confusion_categories:
+            continue
+        assets[a] = {
+            "category": category, "detection": _r(det_a.get(a, 0.0)), "confusion": _r(conf_a.get(a, 0.0)),
+            "instances": len(js), "detected": int(correct[js].sum()), "confused": int(confused[js].sum()),
+        }  # fmt: skip
 
     # Scores.
     good_scores = data.score[correct]
@@ -341,7 +460,9 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
 
     priors = (
         f"per-category deviations ~ N(0, tau^2): tau intercept {args.tau_intercept}, log_area {args.tau_slope}, "
-        f"distance {args.tau_distance}; score tables shrunk toward the pooled one with k = {args.score_prior}"
+        f"distance {args.tau_distance}; per-asset intercepts (detection and confusion) ~ N(0, tau_asset^2): "
+        f"tau_asset {args.tau_asset}" + (" (none fitted)" if not use_assets else "") + "; score tables shrunk "
+        f"toward the pooled one with k = {args.score_prior}"
     )
     return {
         "format": MODEL_FORMAT,
@@ -376,6 +497,7 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
         },
         "detection": {"shared": _terms(theta), "categories": detection_categories},
         "confusion": {"shared": _terms(ctheta), "categories": confusion_categories},
+        "assets": assets,
         "scores": {
             "quantile_levels": list(QUANTILE_LEVELS),
             "correct": {"pooled": _table(pooled), "categories": per_category},
@@ -387,10 +509,15 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
 
 
 def to_json(value: Any, indent: str = "") -> str:
-    """JSON with one key a line, and every list of numbers or short strings and every small object of numbers on
-    one line (a readable model file)."""
+    """JSON with one key a line, and every list of numbers or short strings and every small object of numbers (and
+    at most one short string) on one line (a readable model file)."""
     inner = indent + " "
-    flat = isinstance(value, dict) and len(value) <= 6 and all(isinstance(v, int | float) for v in value.values())
+    flat = (
+        isinstance(value, dict)
+        and len(value) <= 6
+        and sum(isinstance(v, str) for v in value.values()) <= 1
+        and all(isinstance(v, int | float) or (isinstance(v, str) and len(v) <= 40) for v in value.values())
+    )
     if isinstance(value, dict) and value and not flat:
         items = [f"{inner}{json.dumps(k)}: {to_json(v, inner)}" for k, v in value.items()]
         return "{\n" + ",\n".join(items) + "\n" + indent + "}"
@@ -406,9 +533,9 @@ def to_json(value: Any, indent: str = "") -> str:
 
 def predicted(model: CalibratedDetectorModel, data: Outcomes) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(p, (1 - p) q) of every instance: reported as itself, reported as another label."""
-    rows = list(zip(data.category, data.area, data.distance, data.border, strict=True))
-    p = np.array([model.detection_probability(c, float(a), float(d), bool(t)) for c, a, d, t in rows])
-    q = np.array([model.confusion_probability(c, float(a), float(d), bool(t)) for c, a, d, t in rows])
+    rows = list(zip(data.category, data.area, data.distance, data.border, data.asset, strict=True))
+    p = np.array([model.detection_probability(c, float(a), float(d), bool(t), k) for c, a, d, t, k in rows])
+    q = np.array([model.confusion_probability(c, float(a), float(d), bool(t), k) for c, a, d, t, k in rows])
     return p, (1.0 - p) * q
 
 
@@ -445,6 +572,21 @@ def summarise(model: CalibratedDetectorModel, data: Outcomes, title: str) -> Non
         if sel.any():
             cells.append(f"[{lo:g}, {min(hi, 1):g}): {correct[sel].mean():.1%}/{p[sel].mean():.1%} (n={sel.sum()})")
     print("recall/model by area fraction: " + "; ".join(cells))
+    assets = np.array([a if a is not None else "" for a in data.asset])
+    lines = []
+    for c in LARGE_COCO_CATEGORIES:
+        mine = in_view & (cats == c)
+        if c not in model.labels or not mine.any():
+            continue
+        parts = []
+        for a in sorted(set(assets[mine]), key=lambda a: -int(np.sum(mine & (assets == a)))):
+            sel = mine & (assets == a)
+            fitted = "" if model.asset_terms(c, a or None) is not None else " new"
+            parts.append(f"{a.rsplit(':', 1)[-1] or '?'}{fitted} {correct[sel].mean():.0%}/{p[sel].mean():.0%} "
+                         f"(n={sel.sum()})")  # fmt: skip
+        lines.append(f"  {c}: " + ", ".join(parts))
+    if any(a for a in data.asset):
+        print("recall/model in view by asset (new: not in the fit):\n" + "\n".join(lines))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -471,14 +613,24 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tau-intercept", type=float, default=1.5)
     p.add_argument("--tau-slope", type=float, default=0.5)
     p.add_argument("--tau-distance", type=float, default=0.5)
+    p.add_argument(
+        "--tau-asset",
+        type=float,
+        default=1.0,
+        help="prior std of the per-asset intercepts (0: none); 1.0: where the Laplace evidence of the shipped "
+        "model's fit data peaks, for detection and confusion alike",
+    )
     p.add_argument("--score-prior", type=float, default=10.0)
     args = p.parse_args(argv)
     if not 0.0 < args.score <= 1.0:
         p.error("--score must be in (0, 1]")
+    if not args.tau_asset >= 0.0:
+        p.error("--tau-asset must be >= 0")
     args.command = shlex.join(["benchmarks/fit_detector_model.py", *(sys.argv[1:] if argv is None else argv)])
 
     views = read_views(args.views)
-    data = outcomes(views.frames, args.score, args.width, args.height)
+    world_assets = WorldAssets()
+    data = outcomes(views.frames, args.score, args.width, args.height, world_assets.of_frames(views))
     content = fit(data, views, args)
     model = detector_model_from_dict(content, "the fitted model")  # the camera's own checks
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -493,7 +645,8 @@ def main(argv: list[str] | None = None) -> int:
         if overlap:
             print(f"warning: {path} shares houses {overlap} with the fit", file=sys.stderr)
         print()
-        summarise(model, outcomes(held.frames, args.score, args.width, args.height), f"check {path}")
+        held_data = outcomes(held.frames, args.score, args.width, args.height, world_assets.of_frames(held))
+        summarise(model, held_data, f"check {path}")
     return 0
 
 

@@ -187,6 +187,13 @@ def test_a_seeded_generator_gives_the_same_detections() -> None:
         ({"false_positives.mean_per_frame": 0.5}, "false_positives.labels must name at least one label"),
         ({"fitted_on.world_seeds": [1, "2"]}, "fitted_on.world_seeds must be a list of integers"),
         ({"features": []}, "features must be an object"),
+        ({"assets": {"lib#tv": {"category": "tv", "confusion": 0.0, "instances": 1, "detected": 0, "confused": 0}}},
+         "assets.lib#tv.detection is missing"),
+        ({"assets": {"lib#tv": {"category": "telly", "detection": 1.0, "confusion": 0.0, "instances": 1,
+                                "detected": 0, "confused": 0}}}, "assets.lib#tv.category holds 'telly'"),
+        ({"assets": {"lib#tv": {"category": "tv", "detection": 1.0, "confusion": 0.0, "instances": 1,
+                                "detected": 1, "confused": 1}}}, "assets.lib#tv.instances must be at least"),
+        ({"assets": []}, "assets must be an object"),
     ],
 )  # fmt: skip
 def test_malformed_models_name_the_field(changes: dict[str, Any], field: str) -> None:
@@ -216,6 +223,55 @@ def test_the_shipped_model_loads_and_reports_vocabulary_labels() -> None:
     cam = CalibratedCamera(BODIES, np.random.default_rng(0), model)
     dets = [d for _ in range(200) for d in cam.detect(frame(), ids)]
     assert dets and all(canonical_name(d.label) == d.label and model.score_threshold <= d.score <= 1 for d in dets)
+
+
+def test_an_assets_term_moves_its_instances_and_an_unknown_asset_keeps_the_category_curve() -> None:
+    """logit p = A_c + a_k + ...: a tv of a quarter of the image has p = sigmoid(0) = 0.5 on its category's curve
+    and sigmoid(2) with an asset of a_k = 2; an asset the model does not list (or lists for another category), or
+    an instance the camera is not told the asset of, keeps 0.5. a'_k moves the confusion logit likewise."""
+    assets = {
+        "lib#bright_tv": {"category": "tv", "detection": 2.0, "confusion": 0.0, "instances": 9, "detected": 8,
+                          "confused": 0},
+        "lib#chair_like": {"category": "chair", "detection": -SURE, "confusion": 0.0, "instances": 3,
+                           "detected": 0, "confused": 0},
+        "lib#plain_armchair": {"category": "armchair", "detection": 0.0, "confusion": -2 * SURE, "instances": 4,
+                               "detected": 0, "confused": 0},
+    }  # fmt: skip
+    model = detector_model_from_dict(tiny_model(assets=assets))
+    assert model.assets["lib#bright_tv"].detected == 8
+
+    def sigmoid(x: float) -> float:
+        return 1.0 / (1.0 + math.exp(-x))
+
+    assert model.detection_probability("tv", 0.25, 2.0, asset="lib#bright_tv") == pytest.approx(sigmoid(2.0))
+    assert model.detection_probability("tv", 0.25, 2.0, asset="lib#unseen_tv") == pytest.approx(0.5)
+    assert model.detection_probability("tv", 0.25, 2.0, asset="lib#chair_like") == pytest.approx(0.5)  # a chair's
+    assert model.detection_probability("tv", 0.25, 2.0) == pytest.approx(0.5)
+    assert model.confusion_probability("armchair", 0.1, 2.0, asset="lib#plain_armchair") < 1e-20
+    assert model.confusion_probability("armchair", 0.1, 2.0, asset="lib#other_armchair") == 1.0
+
+    ids = np.full((H, W), -1, dtype=np.int32)
+    ids[0:10, 0:20] = 4  # tv_1, a quarter of the image
+    ids[12:16, 22:30] = 2  # armchair_1
+
+    def rates(instance_assets: dict[str, str] | None, n: int = 3000) -> tuple[float, float]:
+        cam = CalibratedCamera(BODIES, np.random.default_rng(5), model, instance_assets)
+        dets = [d for _ in range(n) for d in cam.detect(frame(), ids)]
+        return sum(d.label == "tv" for d in dets) / n, sum(d.box_xyxy_px[0] == 22 for d in dets) / n
+
+    tv, armchair = rates({"tv_1": "lib#bright_tv", "armchair_1": "lib#plain_armchair"})
+    assert tv == pytest.approx(sigmoid(2.0), abs=0.025) and armchair == 0.0
+    assert rates({"tv_1": "lib#unseen_tv"}) == rates(None)  # the category curve, drawn from the same stream
+    tv, armchair = rates(None)
+    assert tv == pytest.approx(0.5, abs=0.03) and armchair == 1.0
+
+
+def test_the_shipped_model_has_asset_terms_of_its_own_categories() -> None:
+    model = load_detector_model()
+    assert model.assets, "the shipped model is fitted with per-asset terms"
+    for asset, terms in model.assets.items():
+        assert ":" in asset and terms.instances >= terms.detected + terms.confused  # sh3d:..., prim:<category>
+        assert terms.category in model.labels or terms.category in model.confusion_categories
 
 
 def test_a_model_holds_its_labels_and_confusions() -> None:
@@ -252,7 +308,8 @@ def clustered_standard_error(outcomes: list[tuple[int, bool]]) -> float:
 @pytest.mark.sim
 def test_the_model_predicts_the_real_detectors_recall_on_held_out_houses() -> None:
     """Per large category with enough instances in view (>= 2% of the image): the real detector's recall at the
-    model's threshold, and the model's (its mean probability over the same instances), within 10 points, or 2.5
+    model's threshold, and the model's (its mean probability over the same instances, each with the term of its
+    furniture model, recovered from the house's seed), within 10 points, or 2.5
     house-clustered standard errors where 12 houses cannot pin a category that closely; over all large categories
     within 5 points; false positives per frame, on background and in all, within three Poisson standard errors
     (and 0.05) of the model's."""
@@ -265,6 +322,7 @@ def test_the_model_predicts_the_real_detectors_recall_on_held_out_houses() -> No
     from finder.perception.coco_ssd import CocoSsdConfig, CocoSsdDetector
     from twin.episode.config import EpisodeConfig, RobotConfig, WorldConfig
     from twin.episode.detection_views import judge_views
+    from twin.episode.scene import episode_world
     from twin.evaluation.detection import LARGE_COCO_CATEGORIES
     from twin.sim.kinect import KinectConfig
     from twin.sim.rendering import RendererChoice
@@ -290,6 +348,11 @@ def test_the_model_predicts_the_real_detectors_recall_on_held_out_houses() -> No
     def make_detector() -> CocoSsdDetector:
         return CocoSsdDetector(CocoSsdConfig(score_threshold=model.score_threshold, mask_mode="box"))
 
+    catalog = load_catalog(config.world.assets)
+    assets = {  # instance id -> asset id of each house, as its episode builds it
+        seed: {o.instance_id: o.asset_id for o in episode_world(replace(config.world, seed=seed), catalog).objects}
+        for seed in seeds
+    }
     observed: dict[str, list[tuple[int, bool]]] = {}
     predicted: dict[str, list[float]] = {}
     frames = background = wrong = 0
@@ -301,7 +364,8 @@ def test_the_model_predicts_the_real_detectors_recall_on_held_out_houses() -> No
         background += sum(m.instance_id is None for m in kept)
         wrong += sum(not m.correct for m in kept)
         for inst in view.judgement.instances:
-            features = (inst.area_fraction, inst.distance_m, touches_border(inst.box_xyxy_px, r.width_px, r.height_px))
+            border = touches_border(inst.box_xyxy_px, r.width_px, r.height_px)
+            features = (inst.area_fraction, inst.distance_m, border, assets[view.world_seed].get(inst.instance_id))
             p = model.detection_probability(inst.category, *features)
             expected_wrong += (1.0 - p) * model.confusion_probability(inst.category, *features)
             if inst.category in LARGE_COCO_CATEGORIES and inst.area_fraction >= IN_VIEW_AREA:

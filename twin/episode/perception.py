@@ -54,12 +54,15 @@ GROUND_TRUTH_DETECTORS = ("perfect", "moderate", "calibrated")
 REAL_DETECTORS = ("ssd",)
 
 
-def ground_truth_camera(detector: str, body_to_object: Mapping[int, tuple[str, str]], rng: np.random.Generator
-                        ) -> SegmentationCamera:  # fmt: skip
+def ground_truth_camera(
+    detector: str, body_to_object: Mapping[int, tuple[str, str]], rng: np.random.Generator,
+    instance_assets: Mapping[str, str] | None = None,
+) -> SegmentationCamera:  # fmt: skip
     """The camera that labels the segmentation for a ground-truth detector name (``perfect`` for a real
-    detector: its camera is not used)."""
+    detector: its camera is not used). ``instance_assets``: instance id -> asset id of the world's objects
+    (``PlacedObject.asset_id``), for the calibrated model's per-asset terms (None: its category curves)."""
     if detector == "calibrated":
-        return CalibratedCamera(body_to_object, rng, _detector_model())
+        return CalibratedCamera(body_to_object, rng, _detector_model(), instance_assets)
     config = SemanticCameraConfig.moderate() if detector == "moderate" else SemanticCameraConfig.perfect()
     return SemanticCamera(body_to_object, rng, config)
 

@@ -138,6 +138,7 @@ def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig) -> 
     robot = TurtleBot2(sim, robot_rng, scene.start, robot_config, frozenset(spawned.floor_body_ids))
     attach_culler(robot.kinect, spawned)
     check_real_furniture(config.perception, spawned, config.world.name)
+    assets = {o.instance_id: o.asset_id for o in scene.world.objects}
     camera = ground_truth_camera(config.perception.detector, spawned.objects_by_body,
-                                 np.random.default_rng(scene.camera_seed))  # fmt: skip
+                                 np.random.default_rng(scene.camera_seed), assets)  # fmt: skip
     return SpawnedScene(spawned, robot, camera)

@@ -14,22 +14,25 @@ Features of a visible instance: its area fraction ``a`` (visible pixels / image 
     dd = 0,                         m = 1      (when none is)
     t  = 1 when the box of its visible mask touches the image's border (the object is cut off), else 0
 
-**Detection.** An instance of category ``c`` is reported with its own label (a match at score >= s0)
-with probability
+**Detection.** An instance of category ``c`` and furniture model (asset) ``k`` is reported with its own
+label (a match at score >= s0) with probability
 
-    logit p_c = A_c + B_c z + C z^2 + G_c dd + M m + T t
+    logit p_c = A_c + a_k + B_c z + C z^2 + G_c dd + M m + T t
 
 where ``A_c, B_c, G_c`` are the category's coefficients (the shared ``A, B, G`` for a detector label
-the fit never saw in view) and ``C, M, T`` are shared. A category that is not one of the detector's labels
-is never reported as itself: ``p_c = 0``.
+the fit never saw in view), ``C, M, T`` are shared and ``a_k`` is the asset's deviation from its
+category (the detector finds some models of a category far more often than others; partially pooled by a
+prior ``a_k ~ N(0, tau_asset^2)``). An asset the fit never saw, or an instance whose asset the camera is
+not told, has ``a_k = 0``: its category's curve. A category that is not one of the detector's labels is
+never reported as itself: ``p_c = 0``.
 
 **Confusion.** An instance not reported as itself is reported as another label with probability
 
-    logit q_c = A'_c + B' z + C' z^2 + G' dd + M' m + T' t
+    logit q_c = A'_c + a'_k + B' z + C' z^2 + G' dd + M' m + T' t
 
-the label drawn from the category's distribution ``pi_c(l)``; a category the fit never saw confused
-has ``q_c = 0``. Otherwise the instance is missed. A reported instance's box is the box of its visible
-mask and its mask that mask.
+(``a'_k`` the asset's confusion deviation, 0 for an unknown asset), the label drawn from the category's
+distribution ``pi_c(l)``; a category the fit never saw confused has ``q_c = 0``. Otherwise the instance
+is missed. A reported instance's box is the box of its visible mask and its mask that mask.
 
 **Scores.** A score is drawn by the inverse of an empirical CDF given as a quantile table (levels
 ``0 = u_0 < ... < u_K = 1``, values linear in between): per category for correct reports (the
@@ -51,7 +54,7 @@ import itertools
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
@@ -116,6 +119,19 @@ class ConfusionTerms:
 
 
 @dataclass(frozen=True)
+class AssetTerms:
+    """One furniture model's deviations ``a_k`` (detection) and ``a'_k`` (confusion) from its category's logits,
+    and the counts of its instances in view they were fitted on."""
+
+    category: str
+    detection: float
+    confusion: float
+    instances: int = 0
+    detected: int = 0
+    confused: int = 0
+
+
+@dataclass(frozen=True)
 class FalsePositiveModel:
     """Background false positives per frame (see the module docstring)."""
 
@@ -163,6 +179,8 @@ class CalibratedDetectorModel:
     fitted_world_seeds: tuple[int, ...]
     fitted_frames: int
     fitted_instances: int
+    # asset id -> a_k, a'_k (the file's optional ``assets`` section); none: the category curves only
+    assets: Mapping[str, AssetTerms] = field(default_factory=lambda: MappingProxyType({}))
 
     def features(self, area_fraction: float, distance_m: float) -> tuple[float, float, float]:
         """(z, dd, m) of the module docstring; ``distance_m`` NaN when no depth of the instance is valid."""
@@ -172,28 +190,41 @@ class CalibratedDetectorModel:
         d = min(max(distance_m, self.distance_min_m), self.distance_max_m)
         return z, d - self.distance_center_m, 0.0
 
+    def asset_terms(self, category: str, asset: str | None) -> AssetTerms | None:
+        """The fitted terms of an instance's asset; None (its category's curves) for no asset, an asset the fit
+        never saw, or one it saw as another category."""
+        own = self.assets.get(asset) if asset is not None else None
+        return own if own is not None and own.category == category else None
+
     def detection_probability(
-        self, category: str, area_fraction: float, distance_m: float, at_border: bool = False
-    ) -> float:
-        """``p_c``: the probability an instance is reported with its own label at score >= the threshold."""
+        self, category: str, area_fraction: float, distance_m: float, at_border: bool = False,
+        asset: str | None = None,
+    ) -> float:  # fmt: skip
+        """``p_c``: the probability an instance (of furniture model ``asset``, when known) is reported with its
+        own label at score >= the threshold."""
         if category not in self.labels or area_fraction <= 0.0:
             return 0.0
         s = self.detection_shared
         own = self.detection_categories.get(category)
         a, b, g = (own.intercept, own.log_area, own.distance) if own else (s.intercept, s.log_area, s.distance)
+        terms = self.asset_terms(category, asset)
+        a += terms.detection if terms is not None else 0.0
         z, dd, m = self.features(area_fraction, distance_m)
         return _sigmoid(a + b * z + s.log_area_sq * z * z + g * dd + s.no_depth * m + s.border * at_border)
 
     def confusion_probability(
-        self, category: str, area_fraction: float, distance_m: float, at_border: bool = False
-    ) -> float:
+        self, category: str, area_fraction: float, distance_m: float, at_border: bool = False,
+        asset: str | None = None,
+    ) -> float:  # fmt: skip
         """``q_c``: the probability an instance not reported as itself is reported as another label."""
         own = self.confusion_categories.get(category)
         if own is None or area_fraction <= 0.0:
             return 0.0
         s = self.confusion_shared
+        terms = self.asset_terms(category, asset)
+        a = own.intercept + (terms.confusion if terms is not None else 0.0)
         z, dd, m = self.features(area_fraction, distance_m)
-        logit = own.intercept + s.log_area * z + s.log_area_sq * z * z + s.distance * dd + s.no_depth * m
+        logit = a + s.log_area * z + s.log_area_sq * z * z + s.distance * dd + s.no_depth * m
         return _sigmoid(logit + s.border * at_border)
 
     def confusion_labels(self, category: str) -> tuple[tuple[str, float], ...]:
@@ -236,9 +267,13 @@ class CalibratedCamera:
         body_to_object: Mapping[int, tuple[InstanceKey, str]],
         rng: np.random.Generator,
         model: CalibratedDetectorModel | None = None,
+        instance_assets: Mapping[str, str] | None = None,
     ) -> None:
+        """``instance_assets``: instance id -> the asset id of its furniture model (``PlacedObject.asset_id``),
+        for the model's per-asset terms; None, or an instance it does not name: its category's curves."""
         self.model = model if model is not None else load_detector_model()
         self._body_to_object = dict(body_to_object)
+        self._instance_assets = dict(instance_assets) if instance_assets is not None else {}
         self._rng = rng
 
     def detect_capture(self, capture: SegmentedCapture) -> list[Detection]:
@@ -249,14 +284,15 @@ class CalibratedCamera:
         if body_ids.shape != frame.depth_m.shape:
             raise ConfigError(f"body_ids shape {body_ids.shape} != depth shape {frame.depth_m.shape}")
         found: list[Detection] = []
-        for category, mask in instance_masks(body_ids, self._body_to_object).values():
-            det = self._report(frame, category, mask)
+        for instance, (category, mask) in instance_masks(body_ids, self._body_to_object).items():
+            det = self._report(frame, category, mask, self._instance_assets.get(str(instance)))
             if det is not None:
                 found.append(det)
         found.extend(self._false_positives(body_ids.shape))
         return found
 
-    def _report(self, frame: RgbdFrame, category: str, mask: NDArray[np.bool_]) -> Detection | None:
+    def _report(self, frame: RgbdFrame, category: str, mask: NDArray[np.bool_], asset: str | None
+                ) -> Detection | None:  # fmt: skip
         model = self.model
         u_detect, u_confuse, u_label, u_score = (float(u) for u in self._rng.random(4))
         area = float(np.count_nonzero(mask)) / mask.size
@@ -267,9 +303,9 @@ class CalibratedCamera:
         if box is None:  # instance_masks gives no empty mask
             return None
         border = touches_border(box, mask.shape[1], mask.shape[0])
-        if u_detect < model.detection_probability(category, area, distance, border):
+        if u_detect < model.detection_probability(category, area, distance, border, asset):
             return Detection(category, model.quantile_at(model.correct_score_table(category), u_score), box, mask)
-        if u_confuse < model.confusion_probability(category, area, distance, border):
+        if u_confuse < model.confusion_probability(category, area, distance, border, asset):
             label = _pick(model.confusion_labels(category), u_label)
             return Detection(label, model.quantile_at(model.confused_scores, u_score), box, mask)
         return None
@@ -461,6 +497,8 @@ def detector_model_from_dict(data: Any, source: str = "detector model") -> Calib
     false_positives = FalsePositiveModel(fp_mean, fp_labels, widths, heights,
                                          fp.number("size_copula_correlation", -1.0, 1.0))  # fmt: skip
 
+    assets = _asset_terms(top) if "assets" in top.data else {}
+
     rendering = top.obj("rendering")
     renderer = rendering.text("renderer")
     if renderer not in RENDERERS:
@@ -498,7 +536,26 @@ def detector_model_from_dict(data: Any, source: str = "detector model") -> Calib
         fitted_world_seeds=tuple(raw_seeds),
         fitted_frames=fitted.integer("frames"),
         fitted_instances=fitted.integer("instances"),
+        assets=MappingProxyType(assets),
     )
+
+
+def _asset_terms(top: _Fields) -> dict[str, AssetTerms]:
+    """The optional ``assets`` section: asset id -> {category, detection, confusion, instances, detected, confused}."""
+    section = top.obj("assets")
+    out: dict[str, AssetTerms] = {}
+    for asset in sorted(section.data):
+        if not asset.strip():
+            raise section.fail(repr(asset), "is not an asset id (an empty name)")
+        a = section.obj(asset)
+        category = a.label("category", a.text("category"))
+        instances = a.integer("instances")
+        detected, confused = a.integer("detected"), a.integer("confused")
+        if detected + confused > instances:
+            raise a.fail("instances", f"must be at least detected + confused ({detected} + {confused}), got "
+                                      f"{instances}")  # fmt: skip
+        out[asset] = AssetTerms(category, a.number("detection"), a.number("confusion"), instances, detected, confused)
+    return out
 
 
 def detector_model_from_json(raw: bytes | str, source: str = "detector model") -> CalibratedDetectorModel:
