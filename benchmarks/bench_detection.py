@@ -5,7 +5,7 @@ Run: .venv/bin/python benchmarks/bench_detection.py [--houses 12 --views 40 --sp
 
 Views are drawn 1-4 m from objects of the large COCO categories with a clear line of sight, in
 held-out houses (the ``test`` split by default) with real Sweet Home 3D furniture, rendered by the
-episode's Kinect (320x240 TinyRenderer by default, as ``finder bench`` renders). Per category: the
+episode's Kinect (320x240 and the EGL renderer by default, as an episode with a real detector renders). Per category: the
 instances in view (>= 2% of the image), recall at the score threshold, and false positives (the
 detections of that label that matched nothing of it); then the totals, precision and the label
 confusions. Every judged frame is written to ``--out`` as a JSON line, so a table at another
@@ -102,7 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--views", type=int, default=40, help="views drawn per house")
     p.add_argument("--width", type=int, default=320)
     p.add_argument("--height", type=int, default=240)
-    p.add_argument("--renderer", default="tiny", choices=("tiny", "egl", "auto"))
+    p.add_argument("--renderer", default="egl", choices=("tiny", "egl", "auto"),
+                   help="egl (default: what episodes with a real detector render with) or tiny")
     p.add_argument("--light-dir", help="x,y,z toward the light (world frame); default PyBullet's")
     p.add_argument("--ambient", type=float, help="TinyRenderer's ambient coefficient (default PyBullet's)")
     p.add_argument("--diffuse", type=float, help="TinyRenderer's diffuse coefficient")

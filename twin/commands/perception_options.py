@@ -31,7 +31,9 @@ def add_perception_arguments(parser: argparse.ArgumentParser, default: str | Non
 
 
 def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
-    """The config changes the options ask for; a real detector brings real furniture unless --assets says."""
+    """The config changes the options ask for. A real detector brings real furniture (unless --assets says)
+    and the EGL renderer where it loads: on EGL's frames SSD finds twice what it finds on TinyRenderer's
+    (benchmarks/bench_detection.py: 25.7% against 13.2% of the large objects in view)."""
     changes: dict[str, Any] = {}
     detector = getattr(args, "detector", None)
     if detector is not None:
@@ -42,4 +44,6 @@ def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
         changes["world.assets"] = args.assets
     elif detector in REAL_DETECTORS + CALIBRATED:
         changes["world.assets"] = "sh3d"
+    if detector in REAL_DETECTORS:
+        changes["robot.sim.renderer"] = "auto"
     return changes
