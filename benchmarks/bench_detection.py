@@ -5,8 +5,8 @@ Run: .venv/bin/python benchmarks/bench_detection.py [--houses 12 --views 40 --sp
 
 Views are drawn 1-4 m from objects of the large COCO categories with a clear line of sight, in
 held-out houses (the ``test`` split by default) with real Sweet Home 3D furniture, rendered by the
-episode's Kinect (320x240 and the EGL renderer by default, as an episode with a real detector renders). Per category: the
-instances in view (>= 2% of the image), recall at the score threshold, and false positives (the
+episode's Kinect (320x240 and the EGL renderer by default, as an episode with a real detector renders).
+Per category: the instances in view (>= 2% of the image), recall at the score threshold, and false positives (the
 detections of that label that matched nothing of it); then the totals, precision and the label
 confusions. Every judged frame is written to ``--out`` as a JSON line, so a table at another
 threshold, or the calibrated detector's fit (``benchmarks/fit_detector_model.py``), needs no
