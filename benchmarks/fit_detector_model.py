@@ -2,13 +2,13 @@
 
 Run (the shipped model; test-split houses 10016-10027 stay out of the fit: tests/twin/test_calibrated_camera.py
 judges the model on them), after any change to rendering or to the detector (bench_detection.py's defaults: 40 views
-per house, detections from score 0.2 on, 320x240 TinyRenderer):
+per house, detections from score 0.2 on, 320x240, EGL as episodes with a real detector render):
 
-    .venv/bin/python benchmarks/bench_detection.py --offset 0 --houses 16 --out /tmp/calib/fit.jsonl
-    .venv/bin/python benchmarks/bench_detection.py --offset 28 --houses 24 --out /tmp/calib/fit2.jsonl
-    .venv/bin/python benchmarks/bench_detection.py --offset 16 --houses 12 --out /tmp/calib/heldout.jsonl
-    .venv/bin/python benchmarks/fit_detector_model.py --views /tmp/calib/fit.jsonl /tmp/calib/fit2.jsonl --score 0.5 \
-        --out twin/sim/detector_models/ssd_mobilenet_v2_coco.json --check /tmp/calib/heldout.jsonl
+    .venv/bin/python benchmarks/bench_detection.py --offset 0 --houses 16 --min-score 0.2 --out /tmp/c/fit.jsonl
+    .venv/bin/python benchmarks/bench_detection.py --offset 28 --houses 24 --min-score 0.2 --out /tmp/c/fit2.jsonl
+    .venv/bin/python benchmarks/bench_detection.py --offset 16 --houses 12 --min-score 0.2 --out /tmp/c/heldout.jsonl
+    .venv/bin/python benchmarks/fit_detector_model.py --views /tmp/c/fit.jsonl /tmp/c/fit2.jsonl --score 0.5 \
+        --out twin/sim/detector_models/ssd_mobilenet_v2_coco.json --check /tmp/c/heldout.jsonl
 
 The views files are the JSON lines of ``benchmarks/bench_detection.py`` (``twin.episode.detection_views.
 view_record``), recorded at a score below ``--score``. At the threshold ``s0 = --score`` every visible
@@ -602,7 +602,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--width", type=int, default=320, help="the frames' width (bench_detection.py --width)")
     p.add_argument("--height", type=int, default=240, help="the frames' height (bench_detection.py --height)")
-    p.add_argument("--renderer", default="tiny", help="the frames' renderer (bench_detection.py --renderer)")
+    p.add_argument("--renderer", default="egl", help="the frames' renderer (bench_detection.py --renderer)")
     p.add_argument("--lighting", default="default", help="the frames' light (bench_detection.py --light-dir etc.)")
     p.add_argument(
         "--views-command",
