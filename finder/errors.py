@@ -1,5 +1,6 @@
 """User-facing errors: the CLI prints their message as one sentence, without a traceback."""
 
+import json
 from pathlib import Path
 from reprlib import Repr
 from typing import Any
@@ -54,3 +55,20 @@ def strict_json_hooks(error: type[FinderError], what: str, max_int_digits: int) 
         return int(digits)
 
     return {"parse_constant": constant, "parse_int": integer}
+
+
+def parse_strict_json(raw: bytes | str, source: str, error: type[FinderError], what: str, max_bytes: int,
+                      max_int_digits: int) -> Any:  # fmt: skip
+    """The JSON value of a user's file text, strictly (see :func:`strict_json_hooks`); whatever is wrong with
+    it (too large, not UTF-8, not JSON, nested thousands deep) is one ``error`` naming ``source``."""
+    if len(raw) > max_bytes:
+        raise error(f"{source}: {len(raw)} bytes, more than the {max_bytes} a {what} may hold")
+    try:
+        text = raw.decode("utf-8") if isinstance(raw, bytes) else raw
+        return json.loads(text, **strict_json_hooks(error, what, max_int_digits))
+    except UnicodeDecodeError as exc:
+        raise error(f"{source}: not UTF-8 text (byte {exc.start} cannot be decoded)") from exc
+    except error as exc:
+        raise error(f"{source}: {exc}") from exc
+    except (ValueError, RecursionError) as exc:  # not JSON, or lists nested thousands deep
+        raise error(f"{source}: not JSON: {short_repr(str(exc), 120)}") from exc

@@ -51,7 +51,6 @@ the stream does not depend on which branch an earlier draw took.
 from __future__ import annotations
 
 import itertools
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -62,7 +61,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from finder.errors import ConfigError, read_bounded, short_repr, strict_json_hooks
+from finder.errors import ConfigError, parse_strict_json, read_bounded, short_repr
 from finder.perception.detector import mask_box
 from finder.types import Detection, RgbdFrame
 from finder.vocabulary import canonical_name
@@ -560,17 +559,7 @@ def _asset_terms(top: _Fields) -> dict[str, AssetTerms]:
 
 def detector_model_from_json(raw: bytes | str, source: str = "detector model") -> CalibratedDetectorModel:
     """Parse and check the text of a model file (strict JSON: NaN and Infinity are refused)."""
-    if len(raw) > MAX_MODEL_BYTES:
-        raise ConfigError(f"{source}: {len(raw)} bytes, more than the {MAX_MODEL_BYTES} a detector model may hold")
-    try:
-        text = raw.decode("utf-8") if isinstance(raw, bytes) else raw
-        data = json.loads(text, **strict_json_hooks(ConfigError, "detector model", MAX_INT_DIGITS))
-    except UnicodeDecodeError as error:
-        raise ConfigError(f"{source}: not UTF-8 text (byte {error.start} cannot be decoded)") from error
-    except ConfigError as error:
-        raise ConfigError(f"{source}: {error}") from error
-    except (ValueError, RecursionError) as error:
-        raise ConfigError(f"{source}: not JSON: {short_repr(str(error), 120)}") from error
+    data = parse_strict_json(raw, source, ConfigError, "detector model", MAX_MODEL_BYTES, MAX_INT_DIGITS)
     return detector_model_from_dict(data, source)
 
 

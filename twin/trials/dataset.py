@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from finder.errors import ConfigError, read_bounded, short_repr, strict_json_hooks
+from finder.errors import ConfigError, parse_strict_json, read_bounded, short_repr
 from finder.types import Pose2D
 from finder.vocabulary import canonical_name
 from twin.config_files import override
@@ -205,17 +205,7 @@ def load_dataset(name_or_path: str | Path) -> EpisodeDataset:
 
 def dataset_from_json(raw: bytes | str, source: str = "<string>") -> EpisodeDataset:
     """Parse and check the text of a dataset file (strict JSON: NaN and Infinity are refused)."""
-    if len(raw) > MAX_FILE_BYTES:
-        raise DatasetFileError(f"{source}: {len(raw)} bytes, more than the {MAX_FILE_BYTES} a dataset file may hold")
-    try:
-        text = raw.decode("utf-8") if isinstance(raw, bytes) else raw
-        data = json.loads(text, **strict_json_hooks(DatasetFileError, "dataset file", MAX_INT_DIGITS))
-    except UnicodeDecodeError as error:
-        raise DatasetFileError(f"{source}: not UTF-8 text (byte {error.start} cannot be decoded)") from error
-    except DatasetFileError as error:
-        raise DatasetFileError(f"{source}: {error}") from error
-    except (ValueError, RecursionError) as error:  # not JSON, or lists nested thousands deep
-        raise DatasetFileError(f"{source}: not JSON: {short_repr(str(error), 120)}") from error
+    data = parse_strict_json(raw, source, DatasetFileError, "dataset file", MAX_FILE_BYTES, MAX_INT_DIGITS)
     return dataset_from_dict(data, source)
 
 
