@@ -14,7 +14,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -131,9 +131,14 @@ def _free(costmap: Costmap, pose: Pose2D) -> bool:
     return not bool(costmap.blocked_at_cells(row, col))
 
 
-def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig) -> SpawnedScene:
+def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig, segmentation: bool = True
+                ) -> SpawnedScene:  # fmt: skip
+    """``segmentation=False``: the Kinect renders no segmentation (for an episode whose detector reads pixels
+    only: the EGL plugin draws it in a pass of its own, a third of a frame's cost). The same frames otherwise."""
     spawned = spawn_world(scene.world, sim.client_id, BuilderConfig(asset_source=config.world.assets), scene.catalog)
     robot_config = config.robot.turtlebot
+    if not segmentation:
+        robot_config = replace(robot_config, kinect=replace(robot_config.kinect, segmentation=False))
     robot_rng = np.random.default_rng(scene.robot_seed)
     robot = TurtleBot2(sim, robot_rng, scene.start, robot_config, frozenset(spawned.floor_body_ids))
     attach_culler(robot.kinect, spawned)
