@@ -1,6 +1,6 @@
 """The detection benchmark: a detector on rendered twin frames against the ground-truth segmentation.
 
-Run: .venv/bin/python benchmarks/bench_detection.py [--houses 12 --views 40 --split test --detector ssd]
+Run: .venv/bin/python benchmarks/bench_detection.py [--houses 12 --views 40 --split test --renderer egl|tiny]
      .venv/bin/python benchmarks/bench_detection.py --from out/detection/views.jsonl --score 0.3
 
 Views are drawn 1-4 m from objects of the large COCO categories with a clear line of sight, in
@@ -116,6 +116,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--frames", type=Path, help="also save every view's RGB here (PNG)")
     p.add_argument("--from", dest="source", type=Path, help="tabulate a views file instead of rendering")
     args = p.parse_args(argv)
+    if args.score < args.min_score:
+        p.error(f"--score {args.score} is below --min-score {args.min_score}: the detections under it are not kept")
 
     if args.source is not None:
         records = [json.loads(line) for line in args.source.read_text(encoding="utf-8").splitlines() if line]

@@ -6,7 +6,8 @@ Run: .venv/bin/python benchmarks/bench_episode.py [--episodes 4] [--repeats 3] [
 Stages are timed by wrapping the methods each stage runs (in this script only): render (Kinect
 capture), perception (the GT semantic camera, or the real detector with its depth masks), scene
 scoring, maps (update), frontiers (unified map + extraction), navigation (global planning + DWA,
-per control tick), physics (control ticks). With a real detector the houses have real furniture.
+per control tick), physics (control ticks). With a real detector the houses have real furniture and
+the frames come from EGL, as in ``finder bench --detector ssd``.
 ``--pool`` also runs the same episodes serially and with 2 worker processes and prints the ratio.
 """
 
@@ -29,7 +30,7 @@ from finder.mapping.maps import FinderMaps
 from finder.perception.coco_ssd import CocoSsdDetector
 from finder.perception.scene_scorer import CaptionSceneScorer
 from twin.config_files import override
-from twin.episode.config import EpisodeConfig
+from twin.episode.config import EpisodeConfig, perception_settings
 from twin.episode.run import run_episode
 from twin.sim.kinect import KinectConfig
 from twin.sim.robot import TurtleBot2
@@ -62,9 +63,9 @@ def instrument(totals: dict[str, float]) -> None:
 
 def configs(episodes: int, kinect: tuple[int, int], detector: str = "perfect") -> list[EpisodeConfig]:
     camera = KinectConfig(width_px=kinect[0], height_px=kinect[1])
-    real = {"world.assets": "sh3d"} if detector == "ssd" else {}
+    brought = perception_settings(detector)  # a real detector: real furniture and EGL, as finder bench runs it
     return [override(EpisodeConfig(), {"world.seed": w, "robot.turtlebot.kinect": camera,
-                                       "perception.detector": detector, **real})
+                                       "perception.detector": detector, **brought})
             for w in range(episodes)]  # fmt: skip
 
 

@@ -20,9 +20,9 @@ WHEEL_Y_M = 0.115
 CASTER_RADIUS_M = 0.017
 # The hexagon stack of turtlebot_description's current hexagons.urdf.xacro: plates at 0.1306 / 0.1874 /
 # 0.3966 m above base_link, collision discs r 0.170 m centred on base_link. (Its older revision had
-# 0.1006 / 0.1574 / 0.3666 m; with the top plate that low its front edge reaches 19 deg above the Kinect's
-# axis, inside the 21.5 deg half field of view, and the top tenth of every frame showed its underside.
-# At 0.3966 m the edge is 22.5 deg up: out of view, as on the real robot.)
+# 0.1006 / 0.1574 / 0.3666 m; with the top plate that low the front edge of its mesh, 0.217 m ahead of the
+# Kinect, is 19 deg above the optical axis, inside the 21.5 deg half field of view, and the top twentieth
+# of every frame showed its underside. At 0.3966 m that edge is 26 deg up: out of view, as on the robot.)
 # The plates' meshes span x -0.157..0.130 m (a flat front edge 0.217 m ahead of the Kinect) and y +-0.170 m:
 # drawn as that box; they collide as the xacro's discs. A disc drawn instead reaches 0.170 m ahead and the
 # middle plate then shows along the bottom of the frame.

@@ -90,3 +90,10 @@ def test_a_methods_own_switches_are_refused_in_a_config(tmp_path: Path) -> None:
         load_config(write(tmp_path, "method: {name: finder, agent: {sequential: true}}\n"), EpisodeConfig)
     with pytest.raises(ConfigError, match="choose the method instead"):
         load_config(write(tmp_path, "method: {maps: {fusion: {use_object_to_object: false}}}\n"), EpisodeConfig)
+
+
+def test_the_command_lines_detectors_are_the_configs() -> None:
+    from twin.commands.perception_options import DETECTORS
+    from twin.episode.config import DETECTOR_NAMES
+
+    assert DETECTORS == DETECTOR_NAMES

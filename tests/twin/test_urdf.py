@@ -115,8 +115,9 @@ def test_camera_sits_where_the_turtlebot_has_it() -> None:
 
 
 def test_the_kinect_sees_none_of_the_robot() -> None:
-    """The real TurtleBot2's Kinect does not see its own plates: the top plate's front edge
-    (r 0.170 m at 0.3966 m) lies 22.5 deg above the optical axis, outside the 21.5 deg half field of view."""
+    """The real TurtleBot2's Kinect does not see its own plates: the top plate's front edge (0.217 m ahead of
+    the camera, underside at 0.3936 m) lies 26 deg above the optical axis, outside the 21.5 deg half field of
+    view, and the middle plate's 24 deg below it."""
     from tests.twin.helpers import make_robot
     from twin.sim.kinect import KinectConfig
     from twin.sim.robot import TurtleBot2Config

@@ -99,14 +99,19 @@ def dataset_for(name: str | None, layout: str, assets: str = "primitive") -> Epi
 
     name = name or (DEFAULT_DATASET if assets == "primitive" else DEFAULT_FURNISHED_DATASET)
     family_file = SHIPPED_DIR / f"{name}-{layout}.json"
+    if name == DEFAULT_FURNISHED_DATASET and not family_file.exists():
+        raise ConfigError(f"{DEFAULT_FURNISHED_DATASET} holds semantic houses only; make a shuffled one with "
+                          f"`finder dataset --make NAME --layout {layout} --assets sh3d --out FILE`")  # fmt: skip
     dataset = load_dataset(family_file if family_file.exists() else name)
     if dataset.layout != layout:
         raise ConfigError(
             f"dataset {dataset.name!r} holds {dataset.layout} houses: run it with --layout {dataset.layout}"
         )
-    if assets != "primitive" and dataset.assets == "primitive":
-        raise ConfigError(f"dataset {dataset.name!r} holds houses of primitive boxes, which a real detector cannot "
-                          f"see: run the {DEFAULT_FURNISHED_DATASET} dataset (the default with --detector ssd)")
+    generated = any(e.world_file is None for episodes in dataset.splits.values() for e in episodes)
+    if assets != "primitive" and dataset.assets == "primitive" and generated:  # world files keep their furniture
+        raise ConfigError(f"dataset {dataset.name!r} holds houses generated with primitive furniture, not the real "
+                          f"furniture asked for (--assets, or a calibrated or real detector): run the "
+                          f"{DEFAULT_FURNISHED_DATASET} dataset (their default)")
     return dataset
 
 

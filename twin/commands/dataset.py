@@ -65,6 +65,9 @@ def run(args: argparse.Namespace) -> int:
                                               args.targets)  # fmt: skip
     else:
         sizes = {split: n for split, n in (("val", args.val), ("test", args.test)) if n > 0}
+        if args.assets == "auto":
+            raise ConfigError("--assets auto names whatever this machine has installed; a dataset records primitive "
+                              "or sh3d")  # fmt: skip
         base = EpisodeConfig() if args.assets is None else override(EpisodeConfig(), {"world.assets": args.assets})
         dataset, skipped = make_dataset(args.make, args.layout, sizes, args.targets, base)
     for line in skipped:

@@ -38,7 +38,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--out", type=Path, default=Path("out/rehearse"), help="output directory")
     parser.add_argument("--seed", type=int, default=0, help="first trial seed (start pose and targets)")
     parser.add_argument("--latency", type=float, default=0.4, help="perception latency of the rehearsal (s)")
-    add_perception_arguments(parser, default="ssd")  # a rehearsal with a perfect detector rehearses no perception
+    add_perception_arguments(parser, rehearsal=True)
     parser.add_argument("--steps", type=int, default=None,
                         help="decision-step budget per trial (default: the config's, 1000 = 400 s)")
     add_world_argument(parser)
@@ -114,6 +114,8 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1 or args.workers < 1 or (args.steps is not None and args.steps < 1) or args.latency < 0.0:
         raise ConfigError("--trials, --workers and --steps must be positive and --latency non-negative")
     runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers)
+    if args.detector is None and args.config is None:
+        args.detector = "ssd"  # a rehearsal with a perfect detector rehearses nothing of the perception
     base = episode_config(args.config, perception_changes(args))
     world_file = None if args.world is None else str(world_files(args.world)[0])
     counts = TARGET_COUNTS if world_file is None else feasible_counts(args.trials, args.seed, world_file, base)

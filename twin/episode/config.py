@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Literal, get_args
 
 from finder.errors import ConfigError
 from finder.footprint import TURTLEBOT2
@@ -87,7 +87,21 @@ class RobotConfig:
 
 
 DetectorName = Literal["perfect", "moderate", "calibrated", "ssd"]
-DETECTOR_NAMES = ("perfect", "moderate", "calibrated", "ssd")
+DETECTOR_NAMES: tuple[str, ...] = get_args(DetectorName)
+REAL_DETECTORS = ("ssd",)  # read the rendered pixels
+SCENE_SCORERS = ("caption", "image")
+
+
+def perception_settings(detector: str) -> dict[str, str]:
+    """What a detector brings with it, as dotted config changes: a real one reads pixels, so it needs real
+    furniture and the EGL renderer (on EGL's frames SSD finds twice what it finds on TinyRenderer's; where
+    the plugin does not load, the episode is an error rather than a silently different benchmark); the
+    calibrated camera was fitted on such houses."""
+    if detector in REAL_DETECTORS:
+        return {"world.assets": "sh3d", "robot.sim.renderer": "egl"}
+    if detector == "calibrated":
+        return {"world.assets": "sh3d"}
+    return {}
 
 
 @dataclass(frozen=True)
@@ -105,7 +119,7 @@ class PerceptionConfig:
         if self.detector not in DETECTOR_NAMES:
             raise ConfigError(f"PerceptionConfig.detector must be one of {', '.join(DETECTOR_NAMES)}, "
                               f"got {self.detector!r}")  # fmt: skip
-        if self.scene_scorer not in ("caption", "image"):
+        if self.scene_scorer not in SCENE_SCORERS:
             raise ConfigError(f"PerceptionConfig.scene_scorer must be caption or image, got {self.scene_scorer!r}")
         if not 0.0 < self.ssd_score_threshold <= 1.0:
             raise ConfigError(f"PerceptionConfig.ssd_score_threshold must be in (0, 1], got {self.ssd_score_threshold}")

@@ -54,15 +54,21 @@ def judge_views(
         raise ConfigError("the detection benchmark needs real furniture (assets 'sh3d' or 'auto'): a COCO detector "
                           "cannot see primitive boxes")  # fmt: skip
     detector = make_detector()
+    # The scene's episode is not used (views depend on the world alone): one target from any category, no route.
+    config = replace(config, evaluation=replace(config.evaluation, compute_optimal=False),
+                     task=replace(config.task, n_targets=1, targets=None, target_pool=None))  # fmt: skip
     for world_seed in world_seeds:
         cfg = replace(config, world=replace(config.world, seed=world_seed))
-        scene = build_scene(cfg)
+        try:
+            scene = build_scene(cfg)
+        except ConfigError as error:
+            raise ConfigError(f"house {world_seed}: {error}") from error
         if scene.catalog.has_real_assets is False:
             raise ConfigError("no real furniture models are installed (Debian package sweethome3d-furniture)")
         rng = np.random.default_rng([seed, world_seed])
         views = list(draw_views(scene.world, scene.truth, scene.costmap, categories, views_per_house, rng, sampler))
         with Simulation(cfg.robot.sim) as sim:
-            spawned = spawn_scene(sim, scene, cfg)
+            spawned = spawn_scene(sim, scene, cfg, segmentation=True)
             for k, view in enumerate(views):
                 spawned.robot.reset(view.pose)
                 capture = spawned.robot.capture_with_truth()

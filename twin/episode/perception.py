@@ -44,14 +44,13 @@ from finder.perception.image_scorer import (
     ImageScorerConfig,
 )
 from finder.perception.scene_scorer import CaptionSceneScorer, CaptionScorerConfig, SceneScorer
-from twin.episode.config import PerceptionConfig
+from twin.episode.config import REAL_DETECTORS, PerceptionConfig
 from twin.episode.evaluated_robot import DeliveredFrames, GroundTruthDetector, SegmentationCamera
 from twin.sim.calibrated_camera import CalibratedCamera, CalibratedDetectorModel, load_detector_model
 from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig
 from twin.sim.world_builder import SpawnedWorld
 
 GROUND_TRUTH_DETECTORS = ("perfect", "moderate", "calibrated")
-REAL_DETECTORS = ("ssd",)
 
 
 def ground_truth_camera(

@@ -26,7 +26,7 @@ from finder.methods import AgentLike, OracleInputs, build_method, method_spec, r
 from finder.types import Pose2D, RgbdFrame, StopReason
 from twin.episode.config import EpisodeConfig
 from twin.episode.evaluated_robot import DeliveredFrames, EpisodeTruth, EvaluatedRobot
-from twin.episode.perception import REAL_DETECTORS, episode_detector, episode_scene_scorer
+from twin.episode.perception import episode_detector, episode_scene_scorer
 from twin.episode.resources import text_embedder
 from twin.episode.scene import EpisodeScene, build_scene, spawn_scene
 from twin.evaluation.found import FoundJudge
@@ -75,7 +75,7 @@ def run_episode_traced(
         oracle = OracleInputs(_oracle_waypoints(scene, config.evaluation.success_distance_m), scene.truth)
 
     with Simulation(config.robot.sim) as sim:
-        spawned = spawn_scene(sim, scene, config, segmentation=config.perception.detector not in REAL_DETECTORS)
+        spawned = spawn_scene(sim, scene, config)
         truth, frames = EpisodeTruth(spawned.robot), DeliveredFrames()
         robot = EvaluatedRobot(spawned.robot, truth, frames, config.robot.perception_latency_s)
         embedder = text_embedder(config.perception.text_embedder)

@@ -23,6 +23,7 @@ import numpy as np
 from finder.errors import ConfigError
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.types import Pose2D
+from twin.episode.config import REAL_DETECTORS
 from twin.episode.evaluated_robot import SegmentationCamera
 from twin.episode.perception import check_real_furniture, ground_truth_camera
 from twin.evaluation.found import FoundJudge
@@ -131,10 +132,13 @@ def _free(costmap: Costmap, pose: Pose2D) -> bool:
     return not bool(costmap.blocked_at_cells(row, col))
 
 
-def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig, segmentation: bool = True
+def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig, segmentation: bool | None = None
                 ) -> SpawnedScene:  # fmt: skip
-    """``segmentation=False``: the Kinect renders no segmentation (for an episode whose detector reads pixels
-    only: the EGL plugin draws it in a pass of its own, a third of a frame's cost). The same frames otherwise."""
+    """``segmentation``: whether the Kinect renders the segmentation; ``None``: unless the episode's detector
+    reads pixels only (the EGL plugin draws it in a pass of its own, a third of a frame's cost; the frames are
+    the same). The Gymnasium env and the detection benchmark judge by it, so they ask for it."""
+    if segmentation is None:
+        segmentation = config.perception.detector not in REAL_DETECTORS
     spawned = spawn_world(scene.world, sim.client_id, BuilderConfig(asset_source=config.world.assets), scene.catalog)
     robot_config = config.robot.turtlebot
     if not segmentation:

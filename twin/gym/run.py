@@ -72,15 +72,15 @@ class SearchRun:
         self._ticks = ticks_per_step
         self._min_visible_px = min_visible_px
         self.sim = Simulation(episode.robot.sim)
+        self._frames = DeliveredFrames()
         try:
-            spawned = spawn_scene(self.sim, scene, episode)
+            spawned = spawn_scene(self.sim, scene, episode, segmentation=True)  # found is judged by it
+            self.detector: Detector | None = (
+                episode_detector(episode.perception, self._frames, spawned.camera) if with_detector else None
+            )
         except BaseException:
             self.sim.close()
             raise
-        self._frames = DeliveredFrames()
-        self.detector: Detector | None = (
-            episode_detector(episode.perception, self._frames, spawned.camera) if with_detector else None
-        )
         self.objects_by_body = spawned.spawned.objects_by_body
         self.robot: TurtleBot2 = spawned.robot
         self.remaining: list[str] = list(dict.fromkeys(scene.targets))
