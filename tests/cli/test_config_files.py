@@ -97,3 +97,25 @@ def test_the_command_lines_detectors_are_the_configs() -> None:
     from twin.episode.config import DETECTOR_NAMES
 
     assert DETECTORS == DETECTOR_NAMES
+
+
+def test_a_detector_brings_its_furniture_and_renderer_unless_told_otherwise() -> None:
+    import argparse
+
+    from twin.commands.bench import dataset_for
+    from twin.commands.perception_options import perception_changes
+
+    def changes(detector: str | None, assets: str | None = None) -> dict[str, object]:
+        return perception_changes(argparse.Namespace(detector=detector, assets=assets, scene_scorer=None))
+
+    assert changes("ssd") == {"perception.detector": "ssd", "world.assets": "sh3d", "robot.sim.renderer": "egl"}
+    assert changes("calibrated") == {"perception.detector": "calibrated", "world.assets": "sh3d"}
+    assert changes("perfect") == {"perception.detector": "perfect"}
+    assert changes("ssd", "primitive")["world.assets"] == "primitive"  # then spawning it is the clear error
+    assert changes(None) == {}
+    assert dataset_for(None, "semantic", "sh3d").name == "furnished-v1"
+    assert dataset_for(None, "semantic").name == "houses-v1-semantic"
+    with pytest.raises(ConfigError, match="semantic houses only"):
+        dataset_for(None, "shuffled", "sh3d")
+    with pytest.raises(ConfigError, match="primitive furniture"):
+        dataset_for("houses-v1", "semantic", "sh3d")
