@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import multiprocessing
 import zipfile
 from pathlib import Path
 
@@ -151,3 +152,32 @@ def test_real_catalogue_has_every_paper_target() -> None:
     paper = {"garbage bin", "fireplace", "laptop", "shoes", "backpack", "lamp", "umbrella"}
     hm3d = {"chair", "bed", "plant", "toilet", "tv", "sofa"}
     assert paper | hm3d <= real
+
+
+def _convert_in_process(args: tuple[Path, Path]) -> tuple[str, ...]:
+    furniture_dir, cache_dir = args
+    (spec,) = read_furniture_dir(furniture_dir)
+    asset = AssetCache(AssetCacheConfig(cache_dir=cache_dir, furniture_dir=furniture_dir)).get(spec)
+    return tuple(p.mesh_path.read_text() for p in asset.parts)
+
+
+def test_processes_converting_the_same_asset_at_once_all_get_complete_files(furniture_dir: Path,
+                                                                            tmp_path: Path) -> None:
+    cache_dir = tmp_path / "cache"
+    with multiprocessing.get_context("spawn").Pool(4) as pool:
+        meshes = pool.map(_convert_in_process, [(furniture_dir, cache_dir)] * 8)
+    assert all(m == meshes[0] and all(m) for m in meshes)
+    (spec,) = read_furniture_dir(furniture_dir)
+    folder = AssetCache(AssetCacheConfig(cache_dir=cache_dir, furniture_dir=furniture_dir)).asset_dir(spec)
+    assert [p.name for p in folder.parent.iterdir()] == [folder.name]  # no private folder left behind
+    assert list(read_attribution(cache_dir)) == [spec.asset_id]
+
+
+def test_a_folder_left_half_written_is_converted_again(furniture_dir: Path, tmp_path: Path) -> None:
+    (spec,) = read_furniture_dir(furniture_dir)
+    cache = AssetCache(AssetCacheConfig(cache_dir=tmp_path / "cache", furniture_dir=furniture_dir))
+    folder = cache.asset_dir(spec)
+    folder.mkdir(parents=True)
+    (folder / "part_0.obj").write_text("v 0 0")  # a conversion killed before its manifest
+    asset = cache.get(spec)
+    assert read_manifest(folder / "asset.json") == asset and len(asset.parts) == 2
