@@ -45,7 +45,7 @@ def test_table1_runs_the_datasets_episodes(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(("args", "message"), [
-    (["--dataset", "houses-v0"], "shipped datasets: houses-v1-semantic"),
+    (["--dataset", "houses-v0"], "shipped datasets: furnished-v1-semantic, houses-v1-semantic"),
     (["--dataset", "houses-v1-shuffled"], "run it with --layout shuffled"),
     (["--episodes", "101"], "holds 100 episodes"),
     (["--suite", "scale", "--dataset", "houses-v1"], "--dataset is for table1 and ablation"),

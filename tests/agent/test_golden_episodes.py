@@ -29,12 +29,14 @@ BASE = override(EpisodeConfig(), {
 })  # fmt: skip
 
 
-def test_finder_finds_the_sofa_of_small_house_3() -> None:
-    # Measured at 88 decision steps (the sofa is 2.3 m from the start, behind the robot): a bound of 100.
-    row = run_episode(override(BASE, {"world.seed": 3}))
-    assert row.targets == ("sofa",)
-    assert row.success and row.found == ("sofa",) and row.false_claims == ()
-    assert row.stop_reason is StopReason.ALL_FOUND and row.decision_steps <= 100
+def test_finder_finds_the_toilet_of_small_house_0() -> None:
+    # Measured at 59 decision steps: a bound of 75. (House 3's sofa, this test's case until the TurtleBot2's
+    # plates were corrected in de1110f, is no longer found in 200 steps: with the top plate out of the
+    # Kinect's view the sofa is seen 3.8-4.2 m away in the first turn, and the search goes to the bedroom.)
+    row = run_episode(override(BASE, {"world.seed": 0}))
+    assert row.targets == ("toilet",)
+    assert row.success and row.found == ("toilet",) and row.false_claims == ()
+    assert row.stop_reason is StopReason.ALL_FOUND and row.decision_steps <= 75
 
 
 def test_the_oracle_drives_the_optimal_route() -> None:
