@@ -2,11 +2,14 @@
 
 The picture: the house from above (walls, objects, targets highlighted), the robot's true path,
 where targets were declared found, the final frontiers, and the agent's unified score map.
+``--record FILE.mcap`` keeps every decision step for Foxglove; ``--live`` serves the same channels
+while the robot searches (a Foxglove WebSocket server, loopback unless ``--live-host`` says otherwise).
 """
 
 from __future__ import annotations
 
 import argparse
+from contextlib import ExitStack
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -15,6 +18,7 @@ import numpy as np
 from finder.errors import ConfigError
 from finder.mapping.fusion import minmax_normalise
 from twin.commands.perception_options import add_perception_arguments, perception_changes
+from twin.commands.recording_options import add_recording_arguments, open_recording
 from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument
 
@@ -36,8 +40,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--steps", type=int, default=None,
                         help="decision-step budget (default: the config's, 1000 = 400 s)")
     add_config_argument(parser)
-    parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
-                        help="also write an MCAP recording of every decision step (opens in Foxglove)")
+    add_recording_arguments(parser)
     parser.add_argument("--gif", action="store_true", help="also write demo.gif: the Kinect view at every decision")
     add_perception_arguments(parser)
     parser.set_defaults(func=run)
@@ -59,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
     if world_file is not None:  # instead of the config's world, whatever it was
         config = override(config, {"world.file": world_file, "world.preset": None, "world.digest": None})
     watcher = _Watcher(keep_frames=args.gif)
-    result, trace = run_episode_traced(config, args.record, watcher)
+    with ExitStack() as stack:
+        result, trace = run_episode_traced(config, open_recording(stack, args), watcher)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "demo.png"
     _plot(path, result, trace, watcher.per_target)

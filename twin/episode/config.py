@@ -13,7 +13,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal, get_args
+from typing import Literal, NamedTuple, get_args
+
+import numpy as np
 
 from finder.errors import ConfigError
 from finder.footprint import TURTLEBOT2
@@ -158,3 +160,19 @@ class EpisodeConfig:
     def budget_s(self) -> float:
         """The decision-step budget in simulated seconds (decisions run at ``method.agent.decision_hz``)."""
         return self.task.max_decision_steps / self.method.agent.decision_hz
+
+
+class EpisodeSeeds(NamedTuple):
+    """The episode's independent random streams, ``SeedSequence([world.seed, task.seed]).spawn(6)`` in this
+    order: an in-process episode and ``finder run`` on a robot draw the method's streams alike."""
+
+    start: np.random.SeedSequence
+    target: np.random.SeedSequence
+    robot: np.random.SeedSequence
+    camera: np.random.SeedSequence
+    planner: np.random.SeedSequence
+    method: np.random.SeedSequence
+
+
+def episode_seeds(config: EpisodeConfig) -> EpisodeSeeds:
+    return EpisodeSeeds(*np.random.SeedSequence([config.world.seed, config.task.seed]).spawn(len(EpisodeSeeds._fields)))

@@ -13,12 +13,14 @@ import time
 from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
+from os import PathLike
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from finder.agent.navigation import PlannedNavigator
+from finder.agent.state import FoundTarget
 from finder.errors import FinderError
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps
@@ -37,7 +39,7 @@ from twin.sim.simulation import Simulation
 from worlds.model import World
 
 if TYPE_CHECKING:
-    from twin.recording.mcap_writer import McapRecorder
+    from twin.recording.recorder import Recorder
     from twin.sim.robot import TurtleBot2
 
 ORACLE_APPROACH_MARGIN_M = 0.4  # navigator goal tolerance (0.25 m) + cell rounding + margin
@@ -55,7 +57,7 @@ class EpisodeTrace:
     agent: AgentLike
 
 
-def run_episode(config: EpisodeConfig, recording: Path | None = None) -> EpisodeRow:
+def run_episode(config: EpisodeConfig, recording: Path | Recorder | None = None) -> EpisodeRow:
     return run_episode_traced(config, recording)[0]
 
 
@@ -63,9 +65,10 @@ StepObserver = Callable[["AgentLike", "RgbdFrame | None"], None]
 
 
 def run_episode_traced(
-    config: EpisodeConfig, recording: Path | None = None, observer: StepObserver | None = None
+    config: EpisodeConfig, recording: Path | Recorder | None = None, observer: StepObserver | None = None
 ) -> tuple[EpisodeRow, EpisodeTrace]:
-    """One episode; with ``recording``, also an MCAP file of every decision step (needs the ``record`` extra);
+    """One episode; with ``recording``, every decision step and the row also go to an MCAP file (a path,
+    needs the ``record`` extra) or to a recorder (an MCAP, a live one or both; the caller closes it);
     ``observer`` is called after every decision step with the agent and the frame it last saw."""
     wall_start = time.perf_counter()
     scene = build_scene(config)
@@ -90,6 +93,8 @@ def run_episode_traced(
         )  # fmt: skip
         with ExitStack() as stack:
             recorder = _open_recorder(stack, recording)
+            if recorder is not None and not recorder.has_camera_mount:  # a step ends away from its frame
+                recorder.set_camera_mount(spawned.robot.T_footprint_optical)
             hooks = [] if recorder is None else [_recording_hook(recorder, agent, robot, truth, frames)]
             if observer is not None:
                 hooks.append(lambda: observer(agent, frames.last_frame))
@@ -99,18 +104,26 @@ def run_episode_traced(
                     hook()
 
             outcome = _run_agent(agent, truth, scene.judge, config.task.max_decision_steps, after_step)
-            row = _row(config, scene, outcome, truth.true_path, sim.time_s, time.perf_counter() - wall_start,
-                       spawned.robot)
+            row = episode_row(config, scene, outcome, truth.true_path, sim.time_s,
+                              time.perf_counter() - wall_start, spawned.robot)  # fmt: skip
             if recorder is not None:
                 recorder.record_metrics(row, robot.now_s())
     trace = EpisodeTrace(scene.world, scene.start, tuple(truth.true_path), outcome.found_at, agent.maps, agent)
     return row, trace
 
 
-def _map_spec(world: World, resolution_m: float) -> GridSpec:
-    """The agent's map: the house's bounds and a metre of margin (a deployment sets its map's extent)."""
+MAP_MARGIN_M = 1.0
+
+
+def agent_map_bounds(world: World) -> tuple[float, float, float, float]:
+    """The agent's map extent (x0, y0, x1, y1): the house's bounds and a metre of margin (a deployment
+    sets its map's extent; ``finder serve`` prints these for ``finder run --map-bounds``)."""
     x0, y0, x1, y1 = world.bounds
-    return GridSpec.from_bounds(x0 - 1.0, y0 - 1.0, x1 + 1.0, y1 + 1.0, resolution_m)
+    return x0 - MAP_MARGIN_M, y0 - MAP_MARGIN_M, x1 + MAP_MARGIN_M, y1 + MAP_MARGIN_M
+
+
+def _map_spec(world: World, resolution_m: float) -> GridSpec:
+    return GridSpec.from_bounds(*agent_map_bounds(world), resolution_m)
 
 
 def _oracle_waypoints(scene: EpisodeScene, success_distance_m: float) -> tuple[tuple[str, tuple[float, float]], ...]:
@@ -125,7 +138,7 @@ def _oracle_waypoints(scene: EpisodeScene, success_distance_m: float) -> tuple[t
 
 
 @dataclass(frozen=True)
-class _Outcome:
+class EpisodeOutcome:
     """What the episode loop saw: the evaluator's verdicts on the method's claims, and why it ended."""
 
     found: tuple[str, ...]
@@ -138,31 +151,45 @@ class _Outcome:
 def _run_agent(
     agent: AgentLike, truth: EpisodeTruth, judge: FoundJudge, max_decision_steps: int,
     after_step: Callable[[], None],
-) -> _Outcome:  # fmt: skip
+) -> EpisodeOutcome:  # fmt: skip
     """Step the agent to the budget; the evaluator judges every target it declares found."""
     found: list[str] = []
     false_claims: list[str] = []
     found_at: list[tuple[str, Pose2D]] = []
-    stop_reason, steps = StopReason.BUDGET, 0
+
+    def judged(claim: FoundTarget) -> None:
+        pose = truth.true_pose_at(claim.stamp_s)
+        (found if judge.is_found(claim.label, pose) else false_claims).append(claim.label)
+        found_at.append((claim.label, pose))
+
+    stop_reason, steps = step_agent(agent, max_decision_steps, after_step, judged)
+    return EpisodeOutcome(tuple(found), tuple(false_claims), tuple(found_at), stop_reason, steps)
+
+
+def step_agent(
+    agent: AgentLike, max_decision_steps: int, after_step: Callable[[], None],
+    on_claim: Callable[[FoundTarget], None],
+) -> tuple[StopReason, int]:  # fmt: skip
+    """The episode loop of every method, in the twin or on a robot: decision steps to the budget or the
+    agent's own stop, ``after_step`` after each, ``on_claim`` for each target it declares found.
+    Returns the stop reason and the decision steps taken."""
+    steps = 0
     while steps < max_decision_steps:
         status = agent.step()
         steps += 1
         after_step()
         declared = {f.label: f for f in agent.found}
         for label in status.found_now:
-            pose = truth.true_pose_at(declared[label].stamp_s)
-            (found if judge.is_found(label, pose) else false_claims).append(label)
-            found_at.append((label, pose))
+            on_claim(declared[label])
         if status.done:
             if status.stop_reason is None:
                 raise FinderError(f"{type(agent).__name__} stopped without a stop reason")
-            stop_reason = status.stop_reason
-            break
-    return _Outcome(tuple(found), tuple(false_claims), tuple(found_at), stop_reason, steps)
+            return status.stop_reason, steps
+    return StopReason.BUDGET, steps
 
 
-def _row(
-    config: EpisodeConfig, scene: EpisodeScene, outcome: _Outcome, path: Sequence[Pose2D], sim_time_s: float,
+def episode_row(
+    config: EpisodeConfig, scene: EpisodeScene, outcome: EpisodeOutcome, path: Sequence[Pose2D], sim_time_s: float,
     wall_time_s: float, body: TurtleBot2 | None = None,
 ) -> EpisodeRow:  # fmt: skip
     """The results row: the evaluator's metrics (:mod:`twin.evaluation.metrics`) of the outcome."""
@@ -181,30 +208,39 @@ def _row(
     )  # fmt: skip
 
 
-def _open_recorder(stack: ExitStack, path: Path | None) -> McapRecorder | None:
-    """An MCAP recorder closed with ``stack`` (so a crash mid-episode still leaves a readable file)."""
-    if path is None:
-        return None
+def _open_recorder(stack: ExitStack, recording: Path | Recorder | None) -> Recorder | None:
+    """A path: an MCAP recorder closed with ``stack`` (so a crash mid-episode still leaves a readable file);
+    a recorder: itself, left open for its owner."""
+    if recording is None or not isinstance(recording, str | PathLike):
+        return recording
     from twin.recording.mcap_writer import McapRecorder
 
-    return stack.enter_context(McapRecorder(path))
+    return stack.enter_context(McapRecorder(recording))
 
 
 def _recording_hook(
-    recorder: McapRecorder, agent: AgentLike, robot: EvaluatedRobot, truth: EpisodeTruth, frames: DeliveredFrames
+    recorder: Recorder, agent: AgentLike, robot: EvaluatedRobot, truth: EpisodeTruth, frames: DeliveredFrames
 ) -> Callable[[], None]:
     """A per-decision-step callback writing the step to the recording."""
 
     def after_step() -> None:
-        frame = frames.last_frame
-        if frame is None:  # an agent that never looked (the oracle on the ground-truth grid)
-            return
-        nav = agent.navigator
-        path_xy_m = nav.path_xy_m if isinstance(nav, PlannedNavigator) else None
-        recorder.record_step(
-            robot.now_s(), frame, robot.odometry().pose, detections=getattr(agent, "last_detections", ()),
-            maps=agent.maps, frontiers=agent.frontiers, path_xy_m=path_xy_m,
-            ground_truth_pose=truth.true_path[-1],
-        )  # fmt: skip
+        record_agent_step(recorder, agent, frames.last_frame, robot.now_s(), robot.odometry().pose,
+                          truth.true_path[-1])  # fmt: skip
 
     return after_step
+
+
+def record_agent_step(
+    recorder: Recorder, agent: AgentLike, frame: RgbdFrame | None, stamp_s: float, odom_pose: Pose2D,
+    ground_truth_pose: Pose2D | None = None,
+) -> None:  # fmt: skip
+    """One decision step to a recording: the frame the agent last saw, its detections, maps, frontiers
+    and planned path (nothing when it never looked: the oracle on the ground-truth grid)."""
+    if frame is None:
+        return
+    nav = agent.navigator
+    path_xy_m = nav.path_xy_m if isinstance(nav, PlannedNavigator) else None
+    recorder.record_step(
+        stamp_s, frame, odom_pose, detections=getattr(agent, "last_detections", ()), maps=agent.maps,
+        frontiers=agent.frontiers, path_xy_m=path_xy_m, ground_truth_pose=ground_truth_pose,
+    )  # fmt: skip

@@ -23,7 +23,7 @@ import numpy as np
 from finder.errors import ConfigError
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.types import Pose2D
-from twin.episode.config import REAL_DETECTORS
+from twin.episode.config import REAL_DETECTORS, episode_seeds
 from twin.episode.evaluated_robot import SegmentationCamera
 from twin.episode.perception import check_real_furniture, ground_truth_camera
 from twin.evaluation.found import FoundJudge
@@ -105,8 +105,7 @@ def episode_world(config: WorldConfig, catalog: AssetCatalog) -> World:
 def build_scene(config: EpisodeConfig) -> EpisodeScene:
     catalog = load_catalog(config.world.assets)
     world = episode_world(config.world, catalog)
-    seeds = np.random.SeedSequence([config.world.seed, config.task.seed]).spawn(6)
-    start_seq, target_seq, robot_seq, camera_seq, planner_seq, method_seq = seeds
+    start_seq, target_seq, robot_seq, camera_seq, planner_seq, method_seq = episode_seeds(config)
     truth = ground_truth_grid(world)
     costmap = build_costmap(truth, CostmapConfig(inflation_radius_m=config.method.navigator.costmap.inflation_radius_m))
     task, evaluation = config.task, config.evaluation
