@@ -18,6 +18,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "twin.commands.rehearse",
     "twin.commands.config",
     "twin.commands.view",
+    "twin.commands.serve",
+    "twin.commands.run",
 )
 
 

@@ -149,6 +149,11 @@ class TurtleBot2:
     def link_index(self, name: str) -> int:
         return self._links[name]
 
+    @property
+    def T_footprint_optical(self) -> FloatArray:
+        """The Kinect's mount: ``base_footprint`` -> ``camera_rgb_optical_frame`` (a copy)."""
+        return self._T_footprint_optical.copy()
+
     # -- Robot Protocol ---------------------------------------------------------------------
     @property
     def control_period_s(self) -> float:

@@ -1,0 +1,95 @@
+"""What clients send the served twin, decoded on the server's thread and queued, in arrival order, for the
+simulation thread: velocity commands, the targets the method declares found, and its status.
+
+A malformed message is logged and dropped (the client's problem, never the twin's crash).
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+from dataclasses import dataclass
+from typing import Any
+
+from finder.ros.messages import (
+    FoundReport,
+    RosMessageError,
+    StatusReport,
+    found_from_message,
+    status_from_message,
+    twist_to_command,
+)
+from finder.ros.topics import RosTopics
+from finder.types import VelocityCommand
+from twin.ros.bridge_protocol import MessageCallback
+from twin.ros.rosbridge_server import RosbridgeServer
+
+LOG = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Command:
+    command: VelocityCommand
+
+
+@dataclass(frozen=True)
+class Claim:
+    report: FoundReport
+
+
+@dataclass(frozen=True)
+class Status:
+    report: StatusReport
+
+
+Event = Command | Claim | Status
+
+
+class Inbox:
+    """The served twin's incoming events (thread-safe: filled by the server, emptied by the simulation)."""
+
+    def __init__(self) -> None:
+        self._queue: queue.Queue[Event] = queue.Queue()
+
+    def listen(self, server: RosbridgeServer, topics: RosTopics) -> None:
+        """Take the velocity, found and status topics of ``server``."""
+        server.on_message(topics.velocity, self._on_velocity(topics.velocity))
+        server.on_message(topics.found, self._on_found(topics.found))
+        server.on_message(topics.status, self._on_status(topics.status))
+
+    def get(self, timeout_s: float | None = None) -> Event | None:
+        """The next event, waiting up to ``timeout_s`` (None: not at all); None when there is none."""
+        try:
+            return self._queue.get(block=timeout_s is not None, timeout=timeout_s)
+        except queue.Empty:
+            return None
+
+    def put(self, event: Event) -> None:
+        self._queue.put(event)
+
+    def _on_velocity(self, topic: str) -> MessageCallback:
+        def on_message(msg: dict[str, Any]) -> None:
+            try:
+                self.put(Command(twist_to_command(msg, topic)))
+            except RosMessageError as error:
+                LOG.warning("velocity command dropped: %s", error)
+
+        return on_message
+
+    def _on_found(self, topic: str) -> MessageCallback:
+        def on_message(msg: dict[str, Any]) -> None:
+            try:
+                self.put(Claim(found_from_message(msg, topic)))
+            except RosMessageError as error:
+                LOG.warning("found claim dropped: %s", error)
+
+        return on_message
+
+    def _on_status(self, topic: str) -> MessageCallback:
+        def on_message(msg: dict[str, Any]) -> None:
+            try:
+                self.put(Status(status_from_message(msg, topic)))
+            except RosMessageError as error:
+                LOG.warning("status dropped: %s", error)
+
+        return on_message

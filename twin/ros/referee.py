@@ -1,0 +1,82 @@
+"""The evaluator of a served episode: it stays on the twin's side of the door.
+
+Each target a client declares found (``/finder/found``) is judged by the scene's
+:class:`twin.evaluation.found.FoundJudge` at the TRUE pose at the claim's stamp (robot time, the
+stamps of the twin's messages), as :func:`twin.episode.run.run_episode` judges its agent's claims.
+A label's first claim is final (later ones are ignored); a label that is not one of the episode's
+targets is a false claim. The status topic ends the episode when it says ``done``; its stop reason
+and, when it reports them, the method's decision steps go to the row.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+from finder.ros.messages import FoundReport, StatusReport
+from finder.types import Pose2D, StopReason
+from twin.episode.evaluated_robot import EpisodeTruth
+from twin.episode.run import EpisodeOutcome
+from twin.episode.scene import EpisodeScene
+
+LOG = logging.getLogger(__name__)
+
+
+class Referee:
+    """Judges claims and keeps what the row needs (see the module docstring)."""
+
+    def __init__(self, scene: EpisodeScene, truth: EpisodeTruth) -> None:
+        self._scene = scene
+        self._truth = truth
+        self._found: list[str] = []
+        self._false: list[str] = []
+        self._found_at: list[tuple[str, Pose2D]] = []
+        self._stop_reason: StopReason | None = None
+        self._decision_steps: int | None = None
+
+    @property
+    def done(self) -> bool:
+        """Whether the method said it has finished."""
+        return self._stop_reason is not None
+
+    @property
+    def found(self) -> tuple[str, ...]:
+        return tuple(self._found)
+
+    def claim(self, report: FoundReport) -> bool | None:
+        """Judge a claim: True found, False a false claim, None ignored (the label was claimed before)."""
+        label = report.label
+        if label in self._found or label in self._false:
+            LOG.info("claim of %s at %.2f s ignored: %s was claimed before", label, report.stamp_s, label)
+            return None
+        pose = self._truth.true_pose_at(report.stamp_s)  # a finite stamp (the message reader checks)
+        found = label in self._scene.targets and self._scene.judge.is_found(label, pose)
+        (self._found if found else self._false).append(label)
+        self._found_at.append((label, pose))
+        LOG.info("claim of %s at %.2f s: %s (true pose %.2f, %.2f)", label, report.stamp_s,
+                 "found" if found else "false claim", pose.x_m, pose.y_m)  # fmt: skip
+        return found
+
+    def status(self, report: StatusReport) -> None:
+        if report.decision_steps is not None:
+            self._decision_steps = report.decision_steps
+        if not report.done or self.done:
+            return
+        try:
+            self._stop_reason = StopReason(report.stop_reason or "")
+        except ValueError:
+            self._stop_reason = StopReason.ALL_FOUND if self._all_found() else StopReason.NO_FRONTIER
+            LOG.warning("status: stop reason %r is not one of %s; the row says %s", report.stop_reason,
+                        ", ".join(r.value for r in StopReason), self._stop_reason.value)  # fmt: skip
+
+    def outcome(self, elapsed_s: float, decision_hz: float, budget_steps: int) -> EpisodeOutcome:
+        """The outcome after ``elapsed_s`` of simulated time: the method's stop reason, else the budget's;
+        its reported decision steps, else the decisions that time held at ``decision_hz``."""
+        steps = self._decision_steps
+        if steps is None:
+            steps = min(budget_steps, math.floor(elapsed_s * decision_hz + 1e-6))
+        reason = self._stop_reason or StopReason.BUDGET
+        return EpisodeOutcome(tuple(self._found), tuple(self._false), tuple(self._found_at), reason, steps)
+
+    def _all_found(self) -> bool:
+        return set(self._scene.targets) <= set(self._found)
