@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from finder.robot import Robot
 from finder.ros import messages as m
 from finder.ros.bridge import RosbridgeConnection
 from finder.ros.robot import RosbridgeRobot, RosRobotConfig
@@ -49,19 +50,23 @@ def episode_config(width_px: int, height_px: int, steps: int) -> EpisodeConfig:
     })  # fmt: skip
 
 
+def tick_and_capture_ms(robot: Robot, ticks: int) -> float:
+    """Median ms of a command, a control tick and a capture."""
+    times = []
+    for _ in range(ticks):
+        t0 = time.perf_counter()
+        robot.command_velocity(COMMAND)
+        robot.tick()
+        robot.capture()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
 def in_process_ms(config: EpisodeConfig, ticks: int) -> float:
     """Median ms of one tick + capture of the twin's TurtleBot2 in this process."""
     scene = build_scene(config)
     with Simulation(config.robot.sim) as sim:
-        robot = spawn_scene(sim, scene, config).robot
-        times = []
-        for _ in range(ticks):
-            t0 = time.perf_counter()
-            robot.command_velocity(COMMAND)
-            robot.tick()
-            robot.capture()
-            times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+        return tick_and_capture_ms(spawn_scene(sim, scene, config).robot, ticks)
 
 
 def served(config: EpisodeConfig, serve: ServeConfig, out_dir: Path) -> tuple[RosbridgeServer, ServedTwin,
@@ -82,18 +87,11 @@ def lockstep_ms(config: EpisodeConfig, ticks: int, out_dir: Path) -> float:
                               max_range_m=config.robot.turtlebot.kinect.max_range_m)  # fmt: skip
         with RosbridgeRobot(door) as robot:
             robot.capture()
-            times = []
-            for _ in range(ticks):
-                t0 = time.perf_counter()
-                robot.command_velocity(COMMAND)
-                robot.tick()
-                robot.capture()
-                times.append(time.perf_counter() - t0)
+            return tick_and_capture_ms(robot, ticks)
     finally:
         twin.stop()
         thread.join(30.0)
         server.__exit__(None, None, None)
-    return 1e3 * statistics.median(times)
 
 
 class StreamProbe:
@@ -128,9 +126,10 @@ class StreamProbe:
         self.connection.publish(PING_TOPIC, {"data": str(k)})
 
 
-def real_time(config: EpisodeConfig, seconds: float, out_dir: Path) -> tuple[float, float, float, float]:
+def real_time(config: EpisodeConfig, seconds: float, out_dir: Path, camera_hz: float | None = None
+              ) -> tuple[float, float, float, float]:  # fmt: skip
     """(RGB frames/s, depth frames/s received and decoded, median and 95th-percentile round trip in ms)."""
-    server, twin, thread = served(config, ServeConfig(), out_dir)
+    server, twin, thread = served(config, ServeConfig(camera_hz=camera_hz), out_dir)
     try:
         probe = StreamProbe(f"ws://127.0.0.1:{server.port}")
         velocity = ServeConfig().topics.velocity
@@ -159,18 +158,23 @@ def main() -> None:
     parser.add_argument("--kinect", default="320x240", help="WxH of the Kinect")
     parser.add_argument("--ticks", type=int, default=200, help="control ticks of the lockstep comparison")
     parser.add_argument("--seconds", type=float, default=20.0, help="wall seconds of the real-time stream")
+    parser.add_argument("--camera-hz", type=float, default=None, help="the served Kinect's rate (default 10 Hz)")
+    parser.add_argument("--real-time-only", action="store_true", help="skip the lockstep comparison")
     args = parser.parse_args()
     width, height = (int(v) for v in args.kinect.split("x"))
     config = episode_config(width, height, steps=10_000)
     with tempfile.TemporaryDirectory() as tmp:
-        local = in_process_ms(config, args.ticks)
-        door = lockstep_ms(config, args.ticks, Path(tmp) / "lockstep")
-        rgb_hz, depth_hz, rtt_median, rtt_p95 = real_time(config, args.seconds, Path(tmp) / "real_time")
-    print(f"Kinect {width}x{height}, Sweet Home 3D furniture, {config.robot.sim.renderer} renderer, house 4")
-    print(f"lockstep tick + capture: {door:.1f} ms through rosbridge vs {local:.1f} ms in-process "
-          f"(x{door / local:.2f}); {1e3 / door:.1f} control ticks/s with a frame each")
-    print(f"real time, camera every control tick (10 Hz asked): {rgb_hz:.1f} RGB + {depth_hz:.1f} depth frames/s "
-          f"received and decoded; round trip of a small message {rtt_median:.1f} ms median, {rtt_p95:.1f} ms p95")
+        print(f"Kinect {width}x{height}, Sweet Home 3D furniture, {config.robot.sim.renderer} renderer, house 4")
+        if not args.real_time_only:
+            local = in_process_ms(config, args.ticks)
+            door = lockstep_ms(config, args.ticks, Path(tmp) / "lockstep")
+            print(f"lockstep tick + capture: {door:.1f} ms through rosbridge vs {local:.1f} ms in-process "
+                  f"(x{door / local:.2f}); {1e3 / door:.1f} control ticks/s with a frame each")
+        rgb_hz, depth_hz, rtt_median, rtt_p95 = real_time(config, args.seconds, Path(tmp) / "real_time",
+                                                          args.camera_hz)  # fmt: skip
+    asked = "every control tick (10 Hz)" if args.camera_hz is None else f"{args.camera_hz:g} Hz"
+    print(f"real time, camera {asked}: {rgb_hz:.1f} RGB + {depth_hz:.1f} depth frames/s received and decoded; "
+          f"round trip of a small message {rtt_median:.1f} ms median, {rtt_p95:.1f} ms p95")
 
 
 if __name__ == "__main__":

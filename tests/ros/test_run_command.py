@@ -123,3 +123,29 @@ def test_a_short_run_on_a_lockstep_robot(tmp_path: Path, capsys: pytest.CaptureF
     assert m.status_from_message(statuses[-1]) == m.StatusReport(True, "budget", (), decision_steps=3)
     assert len(velocities) == 13 and m.twist_to_command(velocities[-1]).angular_radps == 0.0  # 12 ticks, then close
     assert "found 0/2" in capsys.readouterr().out
+
+
+def test_the_door_file_and_flags_set_the_topics_the_episode_sets_the_drive(tmp_path: Path) -> None:
+    from twin.cli import build_parser
+    from twin.commands.run import robot_config, run_config
+
+    door = tmp_path / "door.yaml"
+    door.write_text("topics: {bumper: /bumper, ros2: false}\nwatchdog_s: 0.4\ncontrol_period_s: 0.5\n")
+    args = build_parser().parse_args(["run", "--robot", "ws://10.0.0.7:9090", "--targets", "tv", "--door", str(door),
+                                      "--velocity-topic", "/cmd_vel_mux/input/navi", "--ros2"])  # fmt: skip
+    config = run_config(args)
+    robot = robot_config(config, args)
+    assert (robot.url, robot.topics.bumper, robot.topics.velocity) == ("ws://10.0.0.7:9090", "/bumper",
+                                                                       "/cmd_vel_mux/input/navi")  # fmt: skip
+    assert robot.topics.ros2 and robot.topics.message_type("odometry") == "nav_msgs/msg/Odometry"
+    assert robot.watchdog_s == 0.4  # the file's
+    assert robot.control_period_s == config.robot.sim.control_dt_s  # the method's own, not the file's
+    assert robot.limits == config.robot.turtlebot.limits
+
+
+def test_a_door_file_with_an_unknown_key_is_one_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                                            ) -> None:  # fmt: skip
+    door = tmp_path / "door.yaml"
+    door.write_text("topics: {velocty: /x}\n")
+    err = error_of(["run", "--robot", closed_url(), "--targets", "tv", "--door", str(door)], capsys)
+    assert "unknown config key 'topics.velocty'" in err

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import queue
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -68,28 +69,21 @@ class Inbox:
         self._queue.put(event)
 
     def _on_velocity(self, topic: str) -> MessageCallback:
-        def on_message(msg: dict[str, Any]) -> None:
-            try:
-                self.put(Command(twist_to_command(msg, topic)))
-            except RosMessageError as error:
-                LOG.warning("velocity command dropped: %s", error)
-
-        return on_message
+        return self._handler(topic, lambda msg: Command(twist_to_command(msg, topic)), "velocity command")
 
     def _on_found(self, topic: str) -> MessageCallback:
-        def on_message(msg: dict[str, Any]) -> None:
-            try:
-                self.put(Claim(found_from_message(msg, topic)))
-            except RosMessageError as error:
-                LOG.warning("found claim dropped: %s", error)
-
-        return on_message
+        return self._handler(topic, lambda msg: Claim(found_from_message(msg, topic)), "found claim")
 
     def _on_status(self, topic: str) -> MessageCallback:
+        return self._handler(topic, lambda msg: Status(status_from_message(msg, topic)), "status")
+
+    def _handler(self, topic: str, event_of: Callable[[dict[str, Any]], Event], what: str) -> MessageCallback:
+        """A callback queueing the event a message on ``topic`` makes; a malformed one is logged and dropped."""
+
         def on_message(msg: dict[str, Any]) -> None:
             try:
-                self.put(Status(status_from_message(msg, topic)))
+                self.put(event_of(msg))
             except RosMessageError as error:
-                LOG.warning("status dropped: %s", error)
+                LOG.warning("%s dropped: %s", what, error)
 
         return on_message
