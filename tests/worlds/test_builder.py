@@ -123,3 +123,30 @@ def test_real_assets_render_and_are_credited(tmp_path: Path) -> None:
     assert n_real > 0 and rgb_std > 10.0 and len(seen) >= 3
     credits = read_attribution(tmp_path / "cache")
     assert credits and all(e["creator"] and e["license"] for e in credits.values())
+
+
+@pytest.mark.skipif(not DEFAULT_FURNITURE_DIR.is_dir(), reason="sweethome3d-furniture not installed")
+def test_a_real_model_collides_as_its_mesh_not_as_its_bounding_box(tmp_path: Path) -> None:
+    # Horizontal rays through a chair's bounding box, every 5 cm across and up: its box stops them all,
+    # its mesh only those that meet a leg, the seat or the back (the robot is stopped by what the Kinect sees).
+    catalog = load_catalog("sh3d")
+    world = generate_world(0, catalog=catalog)
+    chair = next(o for o in world.objects if o.category == "chair" and o.asset_id.startswith("sh3d"))
+    share = {}
+    for collision in ("box", "mesh"):
+        config = BuilderConfig("sh3d", AssetCacheConfig(tmp_path / "cache"), real_asset_collision=collision)
+        with Simulation(SimConfig(renderer="tiny")) as sim:
+            spawned = spawn_world(replace(world, objects=(chair,)), sim.client_id, config)
+            body = spawned.body_by_instance[chair.instance_id]
+            w, d, h = chair.size_m
+            c, s = math.cos(chair.pose.yaw_rad), math.sin(chair.pose.yaw_rad)
+            rays = [(u, z) for u in np.arange(-w / 2 + 0.025, w / 2, 0.05) for z in np.arange(0.025, h, 0.05)]
+            starts, ends = [], []
+            for u, z in rays:  # along the chair's depth axis, from a metre in front to a metre behind
+                x, y = chair.pose.x_m + c * u, chair.pose.y_m + s * u
+                starts.append((x + s * (d / 2 + 1.0), y - c * (d / 2 + 1.0), z))
+                ends.append((x - s * (d / 2 + 1.0), y + c * (d / 2 + 1.0), z))
+            hits = pb.rayTestBatch(starts, ends, physicsClientId=sim.client_id)
+            share[collision] = sum(hit[0] == body for hit in hits) / len(rays)
+    assert share["box"] == 1.0
+    assert share["mesh"] < 0.8, share

@@ -43,10 +43,13 @@ class WorldConfig:
     file: str | None = None  # a world file (worlds.io format, e.g. from `finder world --from-ros-map`)
     assets: AssetSource = "primitive"  # "auto": real Sweet Home 3D furniture where installed (other world sizes)
     digest: str | None = None  # the world an episode dataset recorded (worlds.io.world_digest); checked when built
+    real_asset_collision: Literal["box", "mesh"] = "mesh"  # a real model collides as its mesh (or its bounding box)
 
     def __post_init__(self) -> None:
         if self.preset is not None and self.file is not None:
             raise ConfigError("WorldConfig: give a preset or a world file, not both")
+        if self.real_asset_collision not in ("box", "mesh"):
+            raise ConfigError(f"WorldConfig.real_asset_collision: box or mesh, not {self.real_asset_collision!r}")
         if self.preset not in (None, *PRESETS):
             raise ConfigError(f"WorldConfig.preset: unknown preset {self.preset!r}; presets: {', '.join(PRESETS)}")
 

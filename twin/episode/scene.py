@@ -138,7 +138,8 @@ def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig, seg
     the same). The Gymnasium env and the detection benchmark judge by it, so they ask for it."""
     if segmentation is None:
         segmentation = config.perception.detector not in REAL_DETECTORS
-    spawned = spawn_world(scene.world, sim.client_id, BuilderConfig(asset_source=config.world.assets), scene.catalog)
+    builder = BuilderConfig(asset_source=config.world.assets, real_asset_collision=config.world.real_asset_collision)
+    spawned = spawn_world(scene.world, sim.client_id, builder, scene.catalog)
     robot_config = config.robot.turtlebot
     if not segmentation:
         robot_config = replace(robot_config, kinect=replace(robot_config.kinect, segmentation=False))

@@ -43,12 +43,15 @@ FLOOR_RGBA: dict[str, Rgba] = {
 
 @dataclass(frozen=True)
 class BuilderConfig:
-    """``asset_source``: ``auto`` uses real models when the Debian package is installed."""
+    """``asset_source``: ``auto`` uses real models when the Debian package is installed.
+    ``real_asset_collision``: a real model collides as its bounding box, or as its own (decimated)
+    meshes, static triangle meshes that match what the Kinect sees."""
 
     asset_source: Literal["auto", "primitive", "sh3d"] = "auto"
     cache: AssetCacheConfig = field(default_factory=AssetCacheConfig)
     wall_rgba: Rgba = (0.93, 0.91, 0.86, 1.0)
     exterior_wall_rgba: Rgba = (0.85, 0.83, 0.80, 1.0)
+    real_asset_collision: Literal["box", "mesh"] = "mesh"
 
 
 @dataclass(frozen=True)
@@ -101,10 +104,12 @@ def static_parts_body(
 
 
 class _Spawner:
-    def __init__(self, client_id: int, catalog: AssetCatalog, cache: AssetCache | None) -> None:
+    def __init__(self, client_id: int, catalog: AssetCatalog, cache: AssetCache | None, mesh_collision: bool = False
+                 ) -> None:  # fmt: skip
         self.cid = client_id
         self.catalog = catalog
         self.cache = cache
+        self.mesh_collision = mesh_collision
         self._shapes: dict[tuple[str, tuple[float, float, float]], tuple[_Visual, _Collision | None]] = {}
 
     def _box_visual(self, half: tuple[float, float, float], rgba: Rgba,
@@ -147,8 +152,10 @@ class _Spawner:
             collisions.append(int(col))
         return visuals, collisions
 
-    def _real_visual(self, spec: AssetSpec, size: tuple[float, float, float]) -> _Visual | None:
-        """One mesh shape per part of the converted asset; a textured part brings its texture (its MTL)."""
+    def _real_parts(self, spec: AssetSpec, size: tuple[float, float, float]
+                    ) -> tuple[_Visual, _Collision | None] | None:  # fmt: skip
+        """One mesh shape per part of the converted asset (a textured part brings its texture, its MTL) and,
+        with mesh collision, one static triangle mesh per part; None where the asset cannot be converted."""
         if self.cache is None:
             return None
         try:
@@ -156,24 +163,31 @@ class _Spawner:
         except AssetConversionError:
             return None
         scale = [s / a for s, a in zip(size, asset.size_m, strict=True)]
-        return [int(pb.createVisualShape(pb.GEOM_MESH, fileName=str(p.mesh_path), meshScale=scale,
-                                         rgbaColor=p.rgba, physicsClientId=self.cid))
-                for p in asset.parts]
+        visuals = [int(pb.createVisualShape(pb.GEOM_MESH, fileName=str(p.mesh_path), meshScale=scale,
+                                            rgbaColor=p.rgba, physicsClientId=self.cid))
+                   for p in asset.parts]  # fmt: skip
+        if not self.mesh_collision:
+            return visuals, None
+        collisions = [int(pb.createCollisionShape(pb.GEOM_MESH, fileName=str(p.mesh_path), meshScale=scale,
+                                                  flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=self.cid))
+                      for p in asset.parts]  # fmt: skip
+        return visuals, collisions
 
     def shapes(self, obj: PlacedObject) -> tuple[_Visual, _Collision | None]:
-        """Visual shapes per part and, for primitives, matching collision shapes (None for a real
-        asset: it collides as its bounding box). Created once per asset and size."""
+        """Visual shapes per part and, for primitives (and real assets with mesh collision), matching
+        collision shapes (None for a real asset colliding as its bounding box). Created once per asset and size."""
         key = (obj.asset_id, obj.size_m)
         if key not in self._shapes:
             spec = self.catalog.by_id(obj.asset_id)
-            real = self._real_visual(spec, obj.size_m) if spec and spec.source == "sh3d" else None
-            self._shapes[key] = (real, None) if real else self._primitive_parts(obj.category, obj.size_m)
+            real = self._real_parts(spec, obj.size_m) if spec and spec.source == "sh3d" else None
+            self._shapes[key] = real or self._primitive_parts(obj.category, obj.size_m)
         return self._shapes[key]
 
     def spawn_object(self, obj: PlacedObject) -> tuple[int, bool]:
         """The object's body, and whether it is a real asset."""
         visual, collision = self.shapes(obj)
-        real = collision is None
+        spec = self.catalog.by_id(obj.asset_id)
+        real = collision is None or (spec is not None and spec.source == "sh3d" and self.mesh_collision)
         if collision is None:
             w, d, h = obj.size_m
             collision = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=(w / 2, d / 2, h / 2),
@@ -238,7 +252,7 @@ def spawn_world(world: World, client_id: int, config: BuilderConfig | None = Non
     cfg = config or BuilderConfig()
     cat = catalog or load_catalog(cfg.asset_source, cfg.cache.furniture_dir)
     cache = AssetCache(cfg.cache) if cat.has_real_assets else None
-    sp = _Spawner(client_id, cat, cache)
+    sp = _Spawner(client_id, cat, cache, cfg.real_asset_collision == "mesh")
     pb.configureDebugVisualizer(pb.COV_ENABLE_RENDERING, 0, physicsClientId=client_id)
     try:
         # Creation order is TinyRenderer's drawing order, and it shades every fragment that passes the
