@@ -101,7 +101,9 @@ def test_other_planners_respect_walls(planner_name: str) -> None:
 
 
 def test_200_random_pairs_are_collision_free_and_near_geodesic() -> None:
-    planner = OmplPlanner(OmplConfig(time_budget_s=0.3), np.random.default_rng(99))
+    # A wall-clock budget: 0.3 s timed out 14 of 200 plans on a machine busy with a benchmark; this test is
+    # about the paths, so it gives the planner room (the planning benchmark measures its speed).
+    planner = OmplPlanner(OmplConfig(time_budget_s=1.0), np.random.default_rng(99))
     rng = np.random.default_rng(2025)
     ratios: list[float] = []
     timeouts = 0

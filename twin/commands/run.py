@@ -21,7 +21,7 @@ import time
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,8 +34,11 @@ if TYPE_CHECKING:
     from finder.agent.state import FoundTarget
     from finder.mapping.grid import GridSpec
     from finder.methods import AgentLike
+    from finder.perception.detector import Detector
+    from finder.perception.embedding import TextEmbedder
+    from finder.perception.scene_scorer import SceneScorer
     from finder.ros.robot import RosbridgeRobot, RosRobotConfig
-    from finder.types import Pose2D, RgbdFrame
+    from finder.types import Detection, Pose2D, RgbdFrame
     from twin.episode.config import EpisodeConfig
     from twin.recording.recorder import Recorder
 
@@ -198,8 +201,17 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _perception(config: EpisodeConfig) -> tuple[Any, Any, Any]:
-    """(detector, scene scorer, text embedder) as an in-process episode builds them (loaded before connecting)."""
+@dataclass(frozen=True)
+class Perception:
+    """What the method perceives with, loaded before connecting (a model that fails to load fails first)."""
+
+    detector: Detector
+    scene_scorer: SceneScorer
+    embedder: TextEmbedder
+
+
+def _perception(config: EpisodeConfig) -> Perception:
+    """The detector, scene scorer and text embedder as an in-process episode builds them."""
     from finder.methods import resolved
     from twin.episode.evaluated_robot import DeliveredFrames
     from twin.episode.perception import episode_detector, episode_scene_scorer
@@ -208,23 +220,22 @@ def _perception(config: EpisodeConfig) -> tuple[Any, Any, Any]:
     embedder = text_embedder(config.perception.text_embedder)
     detector = episode_detector(config.perception, DeliveredFrames(), _NoSegmentation())
     scorer = episode_scene_scorer(config.perception.scene_scorer, embedder, resolved(config.method).scene_prompt)
-    return detector, scorer, embedder
+    return Perception(detector, scorer, embedder)
 
 
 class _NoSegmentation:
     """The ground-truth camera's place in a run on a robot: there is no segmentation to label."""
 
-    def detect(self, frame: RgbdFrame, body_ids: Any) -> list[Any]:
+    def detect(self, frame: RgbdFrame, body_ids: object) -> list[Detection]:
         raise FinderError("a robot publishes no segmentation: use a real detector (--detector ssd)")
 
 
-def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: tuple[Any, Any, Any], spec: GridSpec
-           ) -> AgentLike:  # fmt: skip
+def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception, spec: GridSpec) -> AgentLike:
     from finder.methods import build_method
 
-    detector, scorer, embedder = perception
     planner_rng, method_rng = episode_rngs(config)
-    return build_method(config.method, robot=robot, detector=detector, scene_scorer=scorer, embedder=embedder,
+    return build_method(config.method, robot=robot, detector=perception.detector,
+                        scene_scorer=perception.scene_scorer, embedder=perception.embedder,
                         map_spec=spec, targets=config.task.targets or (), planner_rng=planner_rng,
                         method_rng=method_rng)  # fmt: skip
 
