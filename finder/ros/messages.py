@@ -241,6 +241,7 @@ class StatusReport:
     stop_reason: str | None
     found: tuple[str, ...]
     decision_steps: int | None = None  # how many decisions the method took, when it says
+    method: str | None = None  # which method searched, when it says
 
 
 def _json_of(msg: Any, topic: str) -> dict[str, Any]:
@@ -265,12 +266,12 @@ def found_from_message(msg: Any, topic: str = "") -> FoundReport:
     return FoundReport(text(value, "label", topic), number(value, "stamp_s", topic), pose)
 
 
-def status_message(done: bool, stop_reason: str | None, found: Sequence[str], decision_steps: int | None = None
-                   ) -> dict[str, str]:  # fmt: skip
-    """The std_msgs/String of the method's status: JSON ``{done, stop_reason, found, decision_steps}``."""
+def status_message(done: bool, stop_reason: str | None, found: Sequence[str], decision_steps: int | None = None,
+                   method: str | None = None) -> dict[str, str]:  # fmt: skip
+    """The std_msgs/String of the method's status: JSON ``{done, stop_reason, found, decision_steps, method}``."""
     reason = None if stop_reason is None else str(stop_reason)
     return {"data": json.dumps({"done": bool(done), "stop_reason": reason, "found": [str(f) for f in found],
-                                "decision_steps": decision_steps})}  # fmt: skip
+                                "decision_steps": decision_steps, "method": method})}  # fmt: skip
 
 
 def status_from_message(msg: Any, topic: str = "") -> StatusReport:
@@ -284,4 +285,7 @@ def status_from_message(msg: Any, topic: str = "") -> StatusReport:
     steps = value.get("decision_steps")
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 0):
         raise RosMessageError(f"malformed status on {topic or 'a topic'}: decision_steps must be a count or null")
-    return StatusReport(done, reason, tuple(found), steps)
+    method = value.get("method")
+    if method is not None and not isinstance(method, str):
+        raise RosMessageError(f"malformed status on {topic or 'a topic'}: method must be a name or null")
+    return StatusReport(done, reason, tuple(found), steps, method)

@@ -329,12 +329,12 @@ class RosbridgeRobot:
         self._bridge.publish(self.config.topics.found, found_message(label, stamp_s, pose))
 
     def report_status(self, done: bool, stop_reason: StopReason | str | None, found: Sequence[str],
-                      decision_steps: int | None = None) -> None:  # fmt: skip
+                      decision_steps: int | None = None, method: str | None = None) -> None:  # fmt: skip
         from finder.ros.messages import status_message
 
         self._check_open()
         reason = None if stop_reason is None else str(stop_reason)
-        self._bridge.publish(self.config.topics.status, status_message(done, reason, found, decision_steps))
+        self._bridge.publish(self.config.topics.status, status_message(done, reason, found, decision_steps, method))
 
     # -- internals -------------------------------------------------------------------------------------
     def _timeout(self, topic_field: str, hint: str) -> RobotTimeoutError:

@@ -100,3 +100,4 @@ def test_finder_run_drives_the_served_twin_as_the_in_process_episode(tmp_path: P
     row = json.loads((tmp_path / "serve" / "results.jsonl").read_text().splitlines()[-1])
     assert row["decision_steps"] == run["decision_steps"] and row["found"] + row["false_claims"] == run["found"]
     assert row["stop_reason"] == run["stop_reason"] and row["error"] is None  # the method's end reached the twin
+    assert row["method"] == run["method"] == CONFIG.method.name

@@ -120,7 +120,7 @@ def test_a_short_run_on_a_lockstep_robot(tmp_path: Path, capsys: pytest.CaptureF
     assert [s["stamp_s"] for s in run["steps"]] == pytest.approx([0.4, 0.8, 1.2])  # 4 control ticks per decision
     assert all(s["linear_mps"] == 0.0 and s["angular_radps"] == pytest.approx(1.0) for s in run["steps"])  # look around
     assert run["steps"][-1]["yaw_rad"] == pytest.approx(1.2, abs=1e-6)  # 12 ticks of 0.1 rad
-    assert m.status_from_message(statuses[-1]) == m.StatusReport(True, "budget", (), decision_steps=3)
+    assert m.status_from_message(statuses[-1]) == m.StatusReport(True, "budget", (), decision_steps=3, method="finder")
     assert len(velocities) == 13 and m.twist_to_command(velocities[-1]).angular_radps == 0.0  # 12 ticks, then close
     assert "found 0/2" in capsys.readouterr().out
 

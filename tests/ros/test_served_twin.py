@@ -128,9 +128,10 @@ def test_lockstep_steps_one_period_per_command_in_order_and_serves_the_mount(tmp
         np.testing.assert_allclose(stamps, np.repeat(np.arange(1, n + 1) * DT_S, len(STEP_ORDER)), atol=1e-9)
         last_odom = m.odometry_pose_twist(steps[-5]["msg"])
         assert last_odom[2] > 0.05  # moving forward
-        _done(client, decision_steps=3)
+        _done(client, decision_steps=3, method="vlfm")
         row = run.row()
     assert row.error is None and row.stop_reason == "no_frontier" and row.decision_steps == 3
+    assert row.method == "vlfm"  # the method the client ran, not the serve config's
     assert row.sim_time_s == pytest.approx(n * DT_S) and row.path_length_m > 0.0
     assert read_results(tmp_path / "results.jsonl") == [row]
 

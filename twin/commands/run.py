@@ -188,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{config.method.name} searching for {', '.join(config.task.targets or ())} from "
                   f"({start.x_m:.2f}, {start.y_m:.2f}, {start.yaw_rad:.2f}) at t={start_s:.1f} s, "
                   f"{config.task.max_decision_steps} decision steps", flush=True)  # fmt: skip
-            run_agent(agent, robot, config.task.max_decision_steps, log, recorder)
+            run_agent(agent, robot, config.task.max_decision_steps, log, recorder, config.method.name)
     except (FinderError, KeyboardInterrupt) as error:  # what was done so far is written, then the error
         log.error = "interrupted" if isinstance(error, KeyboardInterrupt) else str(error)
         raise
@@ -241,7 +241,7 @@ def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception,
 
 
 def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, log: RunLog,
-              recorder: Recorder | None = None) -> None:  # fmt: skip
+              recorder: Recorder | None = None, method: str | None = None) -> None:  # fmt: skip
     """Step the agent to the budget (the loop of an episode in the twin, :func:`twin.episode.run.step_agent`),
     reporting every target it declares found and, at the end, its status; ``log`` keeps what happened."""
     from finder.ros.bridge import RobotConnectionError
@@ -269,7 +269,7 @@ def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, 
     stop_reason, steps = step_agent(agent, max_decision_steps, after_step, declared)
     log.stop_reason = str(stop_reason)
     try:
-        robot.report_status(True, stop_reason, [f.label for f in log.found], steps)
+        robot.report_status(True, stop_reason, [f.label for f in log.found], steps, method)
     except RobotConnectionError as error:  # the search is over: a robot that hung up first loses only this
         print(f"finder run: the end was not reported ({error})", flush=True)
 

@@ -33,6 +33,7 @@ class Referee:
         self._found_at: list[tuple[str, Pose2D]] = []
         self._stop_reason: StopReason | None = None
         self._decision_steps: int | None = None
+        self.method: str | None = None  # the method the client says it ran
 
     @property
     def done(self) -> bool:
@@ -60,6 +61,8 @@ class Referee:
     def status(self, report: StatusReport) -> None:
         if report.decision_steps is not None:
             self._decision_steps = report.decision_steps
+        if report.method is not None:
+            self.method = report.method
         if not report.done or self.done:
             return
         try:

@@ -160,6 +160,8 @@ class ServedTwin:
             outcome = run.referee.outcome(elapsed_s, config.method.agent.decision_hz, config.task.max_decision_steps)
             row = episode_row(config, self.scene, outcome, truth.true_path, sim.time_s,
                               time.perf_counter() - wall_start, robot)  # fmt: skip
+        if run.referee.method is not None:  # the row names the method that searched, not the serve config's
+            row = dataclasses.replace(row, method=run.referee.method)
         if failure is not None:
             row = dataclasses.replace(row, error=f"{type(failure).__name__}: {failure}")
         elif run.idle:
