@@ -7,22 +7,16 @@ import math
 
 import pytest
 
+from tests.small_house import small_episode
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig
 from twin.episode.run import run_episode
 from twin.evaluation.row import EpisodeRow
 from twin.sim.kinect import KinectConfig
-from worlds.floorplan import FloorPlanConfig
-from worlds.generator import GeneratorConfig
 
 pytestmark = pytest.mark.slow
 
-CONFIG = override(EpisodeConfig(), {
-    "world.seed": 1, "task.seed": 0, "task.n_targets": 2, "task.max_decision_steps": 60,
-    "robot.turtlebot.kinect": KinectConfig(width_px=160, height_px=120),
-    "world.generator": GeneratorConfig(floor_plan=FloorPlanConfig(min_rooms=3, max_rooms=4, min_area_m2=40,
-                                                                   max_area_m2=70)),
-})  # fmt: skip
+CONFIG = small_episode({"world.seed": 1, "task.seed": 0, "task.n_targets": 2, "task.max_decision_steps": 60})
 
 
 def _check(row: EpisodeRow) -> None:

@@ -13,20 +13,13 @@ import pytest
 
 from finder.methods import METHODS
 from finder.types import StopReason
+from tests.small_house import small_episode
 from twin.config_files import override
-from twin.episode.config import EpisodeConfig
 from twin.episode.run import run_episode
-from twin.sim.kinect import KinectConfig
-from worlds.floorplan import FloorPlanConfig
-from worlds.generator import GeneratorConfig
 
 pytestmark = pytest.mark.slow
 
-SMALL_HOUSE = GeneratorConfig(floor_plan=FloorPlanConfig(min_rooms=3, max_rooms=4, min_area_m2=40, max_area_m2=70))
-BASE = override(EpisodeConfig(), {
-    "task.seed": 0, "task.n_targets": 1, "task.max_decision_steps": 200, "world.generator": SMALL_HOUSE,
-    "robot.turtlebot.kinect": KinectConfig(width_px=160, height_px=120),
-})  # fmt: skip
+BASE = small_episode({"task.seed": 0, "task.n_targets": 1, "task.max_decision_steps": 200})
 
 
 def test_finder_finds_the_toilet_of_small_house_0() -> None:

@@ -7,21 +7,14 @@ import math
 import numpy as np
 
 from finder.types import Pose2D
+from tests.small_house import small_episode
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig
 from twin.episode.scene import EpisodeScene, build_scene
 from twin.evaluation.found import footprint_distance_m
 from twin.gym.env import FinderSearchEnv, FinderSearchEnvConfig, RewardWeights
-from twin.sim.kinect import KinectConfig
-from worlds.floorplan import FloorPlanConfig
-from worlds.generator import GeneratorConfig
 
-EPISODE = override(EpisodeConfig(), {
-    "world.seed": 1, "task.seed": 0, "task.n_targets": 2,
-    "robot.turtlebot.kinect": KinectConfig(width_px=80, height_px=60),
-    "world.generator": GeneratorConfig(floor_plan=FloorPlanConfig(min_rooms=3, max_rooms=4, min_area_m2=40,
-                                                                   max_area_m2=70)),
-})  # fmt: skip
+EPISODE = small_episode({"world.seed": 1, "task.seed": 0, "task.n_targets": 2}, kinect_px=(80, 60))
 SHAPING_ONLY = RewardWeights(found=0.0, shaping_per_m=1.0, step_cost=0.0, bump=0.0)
 
 

@@ -21,24 +21,21 @@ from pathlib import Path
 
 import pytest
 
+from tests.small_house import small_episode
 from twin.cli import main
-from twin.config_files import dump_config, override
-from twin.episode.config import EpisodeConfig, perception_settings
+from twin.config_files import dump_config
+from twin.episode.config import perception_settings
 from twin.episode.run import run_episode_traced
 from twin.sim.kinect import KinectConfig
 from worlds.assets.catalog import load_catalog
-from worlds.floorplan import FloorPlanConfig
-from worlds.generator import GeneratorConfig
 
 pytestmark = pytest.mark.sim
 
 STEPS = 30  # 12 s: the first look-around and the first drive toward a frontier
-CONFIG = override(EpisodeConfig(), {
+CONFIG = small_episode({
     "world.seed": 1, "task.seed": 1, "task.n_targets": 2, "task.max_decision_steps": STEPS,
     "perception.detector": "ssd", **perception_settings("ssd"),
     "robot.turtlebot.kinect": KinectConfig(width_px=160, height_px=120).noiseless(),
-    "world.generator": GeneratorConfig(floor_plan=FloorPlanConfig(min_rooms=3, max_rooms=4, min_area_m2=40,
-                                                                   max_area_m2=70)),
 })  # fmt: skip
 SERVE_TIMEOUT_S = 120.0
 BANNER_MAX_LINES = 20

@@ -19,6 +19,7 @@ from finder.errors import ConfigError
 from finder.ros import messages as m
 from finder.types import Pose2D
 from tests.ros.raw_client import RawClient, wait_until
+from tests.small_house import small_episode
 from tests.twin.helpers import make_robot
 from twin.commands.serve import banner
 from twin.config_files import override
@@ -26,21 +27,13 @@ from twin.episode.config import EpisodeConfig
 from twin.evaluation.row import EpisodeRow
 from twin.ros.rosbridge_server import RosbridgeServer
 from twin.ros.served_twin import ServeConfig, ServedTwin
-from twin.sim.kinect import KinectConfig
 from twin.sim.simulation import SimConfig, Simulation
 from twin.trials.results_io import read_results
-from worlds.floorplan import FloorPlanConfig
-from worlds.generator import GeneratorConfig
 
 pytestmark = pytest.mark.sim
 
 # The smoke episode's small house; task seed 1 starts within a metre of a plant, one of its two targets.
-CONFIG = override(EpisodeConfig(), {
-    "world.seed": 1, "task.seed": 1, "task.n_targets": 2, "task.max_decision_steps": 10,
-    "robot.turtlebot.kinect": KinectConfig(width_px=160, height_px=120),
-    "world.generator": GeneratorConfig(floor_plan=FloorPlanConfig(min_rooms=3, max_rooms=4, min_area_m2=40,
-                                                                   max_area_m2=70)),
-})  # fmt: skip
+CONFIG = small_episode({"world.seed": 1, "task.seed": 1, "task.n_targets": 2, "task.max_decision_steps": 10})
 TOPICS = ServeConfig().topics
 DT_S = 0.1
 STEP_ORDER = [TOPICS.odometry, TOPICS.rgb, TOPICS.depth, TOPICS.camera_info, TOPICS.clock]
