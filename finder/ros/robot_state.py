@@ -85,40 +85,30 @@ class RobotState:
         self.errors.pop(topic, None)
         self.changed.notify_all()
 
-    def on_odometry(self, msg: dict[str, Any]) -> None:
-        topic = self.topics.odometry
-        parsed = self._parse(topic, odometry_pose_twist, msg)
+    def _update(self, topic: str, parse: Callable[[dict[str, Any], str], T], msg: dict[str, Any],
+                apply: Callable[[T], None]) -> None:  # fmt: skip
+        """Parse ``msg`` (an unreadable one is remembered in ``errors``), then ``apply`` it under the lock."""
+        parsed = self._parse(topic, parse, msg)
         if parsed is not None:
             with self.changed:
-                self.odometry.add(OdometrySample(*parsed))
+                apply(parsed)
                 self._updated(topic)
+
+    def on_odometry(self, msg: dict[str, Any]) -> None:
+        self._update(self.topics.odometry, odometry_pose_twist, msg, lambda p: self.odometry.add(OdometrySample(*p)))
 
     def on_bumper(self, msg: dict[str, Any]) -> None:
-        topic = self.topics.bumper
-        parsed = self._parse(topic, bumper_state, msg)
-        if parsed is not None:
-            with self.changed:
-                self._bumpers[parsed[0]] = parsed[1] == PRESSED
-                self._updated(topic)
+        self._update(self.topics.bumper, bumper_state, msg, lambda p: self._bumpers.__setitem__(p[0], p[1] == PRESSED))
 
     def on_camera_info(self, msg: dict[str, Any]) -> None:
-        topic = self.topics.camera_info
-        parsed = self._parse(topic, camera_info_to_intrinsics, msg)
-        if parsed is not None:
-            with self.changed:
-                self.intrinsics = parsed
-                self._updated(topic)
+        self._update(self.topics.camera_info, camera_info_to_intrinsics, msg, lambda p: setattr(self, "intrinsics", p))
 
     def _on_image(self, topic: str, queue: StampedQueue, msg: dict[str, Any]) -> None:
         def stamp(m: dict[str, Any], name: str) -> float:
             frame_id(m, name)  # checked now: a message without one would fail only at capture
             return header_stamp_s(m, name)
 
-        parsed = self._parse(topic, stamp, msg)
-        if parsed is not None:
-            with self.changed:
-                queue.add(parsed, msg)
-                self._updated(topic)
+        self._update(topic, stamp, msg, lambda t: queue.add(t, msg))
 
     def on_rgb(self, msg: dict[str, Any]) -> None:
         self._on_image(self.topics.rgb, self._rgb, msg)
@@ -127,12 +117,11 @@ class RobotState:
         self._on_image(self.topics.depth, self._depth, msg)
 
     def _on_transforms(self, topic: str, msg: dict[str, Any]) -> None:
-        parsed = self._parse(topic, transforms_in, msg)
-        if parsed is not None:
-            with self.changed:
-                for parent, child, T in parsed:
-                    self._tf.set(parent, child, T)
-                self._updated(topic)
+        def store(transforms: list[tuple[str, str, FloatArray]]) -> None:
+            for parent, child, T in transforms:
+                self._tf.set(parent, child, T)
+
+        self._update(topic, transforms_in, msg, store)
 
     def on_tf(self, msg: dict[str, Any]) -> None:
         self._on_transforms(self.topics.tf, msg)
@@ -141,12 +130,7 @@ class RobotState:
         self._on_transforms(self.topics.tf_static, msg)
 
     def on_clock(self, msg: dict[str, Any]) -> None:
-        topic = self.topics.clock
-        parsed = self._parse(topic, clock_to_s, msg)
-        if parsed is not None:
-            with self.changed:
-                self._clock_s = parsed
-                self._updated(topic)
+        self._update(self.topics.clock, clock_to_s, msg, lambda t: setattr(self, "_clock_s", t))
 
     # -- reads (the method's thread, holding ``changed``) ----------------------------------------------
     def clock_s(self) -> float | None:
