@@ -5,7 +5,10 @@ optimal visiting order and instances on the ground-truth map); this agent only f
 the injected navigator and declares each label found when the navigator reports arrival. It
 plans on a given grid (the ground-truth map) or, without one, on the occupancy map it builds
 from its own depth frames. A waypoint the navigator fails ``max_failures`` times is skipped (the
-label stays in ``remaining``); with no waypoint left the agent stops.
+label stays in ``remaining``); with no waypoint left the agent stops. On the ground-truth grid it plans
+without its bumper marks: a contact there adds nothing the map does not already hold, and a mark left where
+it grazed a door frame closed the one-cell channel the inflated map leaves through a narrow doorway, so
+every retry within the mark's 30 s failed (test house 10005). Planning on its own maps, it keeps them.
 """
 
 from __future__ import annotations
@@ -94,7 +97,7 @@ class OracleAgent:
     def _current_grid(self) -> OccupancyGrid:
         if self.maps is None:
             assert self.grid is not None
-            return self.bumper_layer.overlay(self.grid, self.robot.now_s())
+            return self.grid
         pose = self.robot.odometry().pose
         frame = self.robot.capture()
         self.maps.update(frame, [], np.zeros(len(self.maps.targets), dtype=np.float32), footprint=pose)

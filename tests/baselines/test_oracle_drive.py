@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from finder.agent.navigation import NavStep
 from finder.baselines.oracle import OracleAgent
 from finder.mapping.grid import OccupancyGrid
+from finder.types import OdometryReading
 from tests.agent.fakes import KinematicRobot, RecordingNavigator
 from tests.baselines.helpers import NO_LOOK, SPEC
 
@@ -35,3 +37,20 @@ def test_arrival_is_stamped_with_the_time_and_pose_read_before_the_tick() -> Non
     found = oracle.found[0]
     assert found.label == "tv" and found.stamp_s == pytest.approx((robot.ticks - 1) * 0.1)
     assert found.robot_pose.x_m == pytest.approx((robot.ticks - 1) * 0.03) and found.robot_pose.x_m > 0.8
+
+
+def test_on_the_ground_truth_grid_a_contact_does_not_close_the_map(monkeypatch: pytest.MonkeyPatch) -> None:
+    oracle, robot = make_oracle()
+    seen: list[OccupancyGrid] = []
+    step = oracle.navigator.step
+
+    def recording_step(odom: OdometryReading, grid: OccupancyGrid, now_s: float) -> NavStep:
+        seen.append(grid)
+        return step(odom, grid, now_s)
+
+    monkeypatch.setattr(oracle.navigator, "step", recording_step)
+    robot.sticky_bump_ticks = 1
+    for _ in range(5):
+        oracle.step()
+    assert len(oracle.bumper_layer.marks) == 1  # the contact is felt and backed off from ...
+    assert seen and all(grid is oracle.grid for grid in seen)  # ... but planned on the true map as it is
