@@ -2,7 +2,8 @@
 
 One :meth:`FinderAgent.step` is one decision step (``decision_hz``, 2-3 Hz): capture a frame,
 detect, score the scene, update the maps, track target waypoints, mark targets found, choose a
-goal (a tracked target's waypoint if any, else the best frontier), then run the local controller
+goal (a tracked target's waypoint if any, else, in Finder+, a target seen beyond the depth range
+(:mod:`finder.agent.sightings`), else the best frontier), then run the local controller
 at the robot's control rate until the next decision. The episode starts with a 360 deg turn in
 place. A target is found when the robot is within ``found_distance_m`` of a target it has seen
 (its tracked waypoint, or a current detection); it then leaves the maps and the search list.
@@ -23,6 +24,7 @@ from collections.abc import Sequence
 from finder.agent.drive import DriveLoop
 from finder.agent.frontier_selection import FrontierSelector
 from finder.agent.navigation import BumperLayer, GoalNavigator, NavPhase, NavStep
+from finder.agent.sightings import SightingMemory, far_sighting
 from finder.agent.state import AgentConfig, AgentPhase, AgentStatus, FoundTarget, Goal, MotionPolicy, TargetSwitchHook
 from finder.geometry import FloatArray
 from finder.mapping.frontiers import Frontier
@@ -86,6 +88,7 @@ class FinderAgent:
         self._goal_decisions = 0
         self._rejected: list[tuple[str, XY]] = []
         self._near_hits: dict[str, int] = {}
+        self.sightings = SightingMemory(self.config.sightings)
         self._grid: OccupancyGrid | None = None
         self._decisions = 0
         self._stop: StopReason | None = None
@@ -145,11 +148,21 @@ class FinderAgent:
         scores = self.scene_scorer.score(frame, detections, active)
         self.maps.update(frame, detections, scores, footprint=pose)
         waypoints = []
+        unlocated = []
         for det in detections:
             if det.label in active and det.score >= self.config.min_target_score:
                 wp = closest_point_waypoint(frame, det, self.config.waypoint)
                 if wp is not None:
                     waypoints.append(wp)
+                else:
+                    unlocated.append(det)
+        if unlocated and self.config.sightings.follow:
+            located = {w.label for w in waypoints}
+            grid = self.maps.occupancy_grid()
+            for det in unlocated:
+                sighting = None if det.label in located else far_sighting(frame, det, grid, self.config.sightings)
+                if sighting is not None:
+                    self.sightings.observe(sighting)
         min_range = self.config.min_waypoint_range_m
         far = [w for w in waypoints if w.range_m >= min_range and not self._rejected_near(w.label, w.point_world)]
         self.tracker.update(far)
@@ -183,6 +196,7 @@ class FinderAgent:
         self.remaining.remove(label)
         self.maps.drop_target(label)
         self.tracker.forget(label)
+        self.sightings.forget(label)
         self._near_hits.pop(label, None)
         self.found.append(FoundTarget(label, self.robot.now_s(), pose))
         if self._goal is not None and self._goal.label == label:
@@ -215,11 +229,29 @@ class FinderAgent:
             self._set_goal(Goal(AgentPhase.TO_TARGET, (float(track.goal_world[0]), float(track.goal_world[1])),
                                 track.label))
             return
+        sighting = self._sighting_goal(pose)
+        if sighting is not None:
+            self.selector.reset_current()
+            self._set_goal(sighting)
+            return
         choice = self.selector.select(self.frontiers, pose)
         if choice is None:
             self._clear_goal()
             return
         self._set_goal(Goal(AgentPhase.TO_FRONTIER, (choice.frontier.x_m, choice.frontier.y_m)))
+
+    def _sighting_goal(self, pose: Pose2D) -> Goal | None:
+        """The live sighting to follow, as a goal; the current one while its renewal stays near it."""
+        if not self.config.sightings.follow:
+            return None
+        sighting = self.sightings.choose(self.active_targets, (pose.x_m, pose.y_m), self.robot.now_s())
+        if sighting is None:
+            return None
+        old = self._goal
+        if (old is not None and old.kind is AgentPhase.TO_SIGHTING and old.label == sighting.label
+                and math.dist(old.xy_m, sighting.goal_xy_m) <= self.config.sightings.reject_radius_m):  # fmt: skip
+            return old
+        return Goal(AgentPhase.TO_SIGHTING, sighting.goal_xy_m, sighting.label)
 
     def _set_goal(self, goal: Goal) -> None:
         old = self._goal
@@ -301,8 +333,12 @@ class FinderAgent:
         self._clear_goal()
 
     def _reject_target(self, goal: Goal) -> None:
-        """A waypoint reached (yet not within epsilon) or unreachable is not followed again."""
-        self._rejected.append((goal.label, goal.xy_m))
+        """A waypoint (or a sighting's goal) reached yet not within epsilon, or unreachable, is not followed
+        again."""
+        if goal.kind is AgentPhase.TO_SIGHTING:
+            self.sightings.reject(goal.xy_m)
+        else:
+            self._rejected.append((goal.label, goal.xy_m))
 
     def _clear_goal(self) -> None:
         self._goal = None

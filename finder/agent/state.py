@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from finder.agent.drive import DriveConfig
+from finder.agent.sightings import SightingConfig
 from finder.errors import ConfigError
 from finder.perception.waypoints import WaypointConfig
 from finder.types import OdometryReading, Pose2D, StopReason, VelocityCommand
@@ -34,6 +35,7 @@ class AgentConfig:
     sequential: bool = False  # one target at a time, in list order (CoW/VLFM/L3MVN adapted to MOS)
     waypoint: WaypointConfig = field(default_factory=WaypointConfig)
     drive: DriveConfig = field(default_factory=DriveConfig)  # the bumper back-off of every control tick
+    sightings: SightingConfig = field(default_factory=SightingConfig)  # targets seen beyond the depth range
 
     def __post_init__(self) -> None:
         for name in ("decision_hz", "look_around_radps", "found_distance_m", "goal_change_m"):
@@ -62,15 +64,16 @@ class AgentPhase(enum.Enum):
     LOOK_AROUND = "look_around"
     TO_TARGET = "to_target"
     TO_FRONTIER = "to_frontier"
+    TO_SIGHTING = "to_sighting"  # along the bearing of a target seen beyond the depth range (Finder+)
     POLICY = "policy"  # an injected MotionPolicy drives (the random-walk baseline)
     DONE = "done"
 
 
 @dataclass(frozen=True)
 class Goal:
-    kind: AgentPhase  # TO_TARGET or TO_FRONTIER
+    kind: AgentPhase  # TO_TARGET, TO_SIGHTING or TO_FRONTIER
     xy_m: XY
-    label: str = ""  # the target's label for TO_TARGET
+    label: str = ""  # the target's label for TO_TARGET and TO_SIGHTING
 
 
 @dataclass(frozen=True)

@@ -116,6 +116,8 @@ class TravelAwareScorer:
 
 def finder_plus_profile(config: MethodConfig) -> MethodConfig:
     """Finder+'s selector: its scores are shares of the unified map's full scale (Finder's are sums of
-    up to 2K channels), so the hysteresis margin shrinks by the same factor for K = 3."""
+    up to 2K channels), so the hysteresis margin shrinks by the same factor for K = 3; and it follows
+    targets seen beyond the depth range (:mod:`finder.agent.sightings`)."""
     selector = replace(config.selector, hysteresis_margin=config.selector.hysteresis_margin / 6.0)
-    return replace(config, selector=selector)
+    agent = replace(config.agent, sightings=replace(config.agent.sightings, follow=True))
+    return replace(config, selector=selector, agent=agent)

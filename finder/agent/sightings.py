@@ -1,0 +1,124 @@
+"""Far sightings (Finder+, beyond the paper): a target seen beyond the depth range becomes a direction to go.
+
+The Kinect measures depth to 4 m, but its image shows a sofa at the end of a 7 m hall. Finder's maps
+and waypoints need depth, so that detection changes nothing and the search may head elsewhere. Here
+a target detected with no waypoint (no valid depth on its mask) and a clear view along its bearing is
+a *sighting*: the ray from the camera through the mask's median column, on the floor plane. Its goal
+is the ray's point ``stand_off_m`` short of the depth range, or of the first occupied cell of the map
+on the ray if that comes first (the target is behind it, or the detection is not far at all). From
+there the target is within the depth range and an ordinary waypoint takes over.
+
+A sighting is followed only while no confirmed track of any remaining target exists (those are
+located, sightings are not), for at most ``memory_s`` after it was last seen; one reached or given up
+is not followed again near the same goal (``reject_radius_m``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from finder.errors import ConfigError
+from finder.mapping.grid import OccupancyGrid
+from finder.types import Detection, RgbdFrame
+
+XY = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class SightingConfig:
+    follow: bool = False  # Finder+ follows sightings; the paper's Finder does not
+    stand_off_m: float = 0.5  # the goal stops this short of the depth range (or of the first obstacle)
+    min_goal_m: float = 1.0  # a goal nearer the robot than this is no sighting
+    min_mask_px: int = 12  # a smaller mask gives no reliable bearing
+    memory_s: float = 10.0  # a sighting not renewed for this long is forgotten
+    reject_radius_m: float = 1.0  # a goal this close to one reached or given up is not followed
+
+    def __post_init__(self) -> None:
+        if min(self.stand_off_m, self.min_goal_m, self.reject_radius_m) < 0.0 or not self.memory_s > 0.0:
+            raise ConfigError("SightingConfig needs stand_off_m, min_goal_m, reject_radius_m >= 0 and memory_s > 0")
+        if self.min_mask_px < 1:
+            raise ConfigError("SightingConfig.min_mask_px must be >= 1")
+
+
+@dataclass(frozen=True)
+class Sighting:
+    label: str
+    goal_xy_m: XY
+    bearing_rad: float  # world yaw of the ray
+    stamp_s: float
+
+
+def bearing_rad(frame: RgbdFrame, mask: np.ndarray) -> float:
+    """World yaw of the ray through the mask's median pixel column, on the floor plane."""
+    cols = np.nonzero(mask)[1]
+    u = float(np.median(cols))
+    k = frame.intrinsics
+    ray_optical = np.array([(u - k.cx_px) / k.fx_px, 0.0, 1.0])
+    ray_world = np.asarray(frame.T_world_camera, dtype=np.float64)[:3, :3] @ ray_optical
+    return math.atan2(float(ray_world[1]), float(ray_world[0]))
+
+
+def far_sighting(frame: RgbdFrame, detection: Detection, grid: OccupancyGrid,
+                 config: SightingConfig) -> Sighting | None:  # fmt: skip
+    """The sighting of a detection that made no waypoint, or ``None`` when its mask is too small or an
+    obstacle of the map on the ray leaves less than ``min_goal_m`` to drive."""
+    mask = detection.mask
+    if int(np.count_nonzero(mask)) < config.min_mask_px:
+        return None
+    yaw = bearing_rad(frame, mask)
+    origin = np.asarray(frame.T_world_camera, dtype=np.float64)[:2, 3]
+    reach = first_obstacle_m(grid, (float(origin[0]), float(origin[1])), yaw, frame.max_range_m)
+    goal_m = reach - config.stand_off_m
+    if goal_m < config.min_goal_m:
+        return None
+    goal = (float(origin[0]) + goal_m * math.cos(yaw), float(origin[1]) + goal_m * math.sin(yaw))
+    return Sighting(detection.label, goal, yaw, frame.stamp_s)
+
+
+def first_obstacle_m(grid: OccupancyGrid, origin: XY, yaw_rad: float, max_m: float) -> float:
+    """Distance along the ray to the first occupied cell (or the map's edge), at most ``max_m``."""
+    spec = grid.spec
+    step = spec.resolution_m / 2.0
+    distances = np.arange(step, max_m + 1e-9, step)
+    x = origin[0] + distances * math.cos(yaw_rad)
+    y = origin[1] + distances * math.sin(yaw_rad)
+    rows, cols = spec.world_to_cell(x, y)
+    inside = (rows >= 0) & (rows < spec.height_cells) & (cols >= 0) & (cols < spec.width_cells)
+    blocked = ~inside
+    blocked[inside] = grid.occupied()[rows[inside], cols[inside]]
+    hits = np.nonzero(blocked)[0]
+    return float(distances[hits[0]] - step) if len(hits) else float(max_m)
+
+
+class SightingMemory:
+    """The latest sighting of each target, its expiry, and the goals given up."""
+
+    def __init__(self, config: SightingConfig) -> None:
+        self.config = config
+        self._latest: dict[str, Sighting] = {}
+        self._rejected: list[XY] = []
+
+    def observe(self, sighting: Sighting) -> None:
+        if not self._is_rejected(sighting.goal_xy_m):
+            self._latest[sighting.label] = sighting
+
+    def forget(self, label: str) -> None:
+        self._latest.pop(label, None)
+
+    def reject(self, goal_xy_m: XY) -> None:
+        """A sighting goal reached or given up: not followed again near there."""
+        self._rejected.append(goal_xy_m)
+        self._latest = {k: s for k, s in self._latest.items() if not self._is_rejected(s.goal_xy_m)}
+
+    def choose(self, labels: Sequence[str], robot_xy: XY, now_s: float) -> Sighting | None:
+        """The freshest-then-nearest live sighting of ``labels``."""
+        live = [s for label in labels if (s := self._latest.get(label)) is not None
+                and now_s - s.stamp_s <= self.config.memory_s]  # fmt: skip
+        return min(live, key=lambda s: (-s.stamp_s, math.dist(s.goal_xy_m, robot_xy), s.label), default=None)
+
+    def _is_rejected(self, xy: XY) -> bool:
+        return any(math.dist(xy, r) <= self.config.reject_radius_m for r in self._rejected)
