@@ -229,7 +229,7 @@ class FinderAgent:
             self._set_goal(Goal(AgentPhase.TO_TARGET, (float(track.goal_world[0]), float(track.goal_world[1])),
                                 track.label))
             return
-        sighting = self._sighting_goal(pose)
+        sighting = self._sighting_goal()
         if sighting is not None:
             self.selector.reset_current()
             self._set_goal(sighting)
@@ -240,18 +240,21 @@ class FinderAgent:
             return
         self._set_goal(Goal(AgentPhase.TO_FRONTIER, (choice.frontier.x_m, choice.frontier.y_m)))
 
-    def _sighting_goal(self, pose: Pose2D) -> Goal | None:
-        """The live sighting to follow, as a goal; the current one while its renewal stays near it."""
+    def _sighting_goal(self) -> Goal | None:
+        """The frontier on the way to a target seen beyond the depth range; the current goal while its
+        sighting's frontier stays near it."""
         if not self.config.sightings.follow:
             return None
-        sighting = self.sightings.choose(self.active_targets, (pose.x_m, pose.y_m), self.robot.now_s())
-        if sighting is None:
+        chosen = self.sightings.goal(self.active_targets, self.frontiers, self.robot.now_s())
+        if chosen is None:
             return None
-        old = self._goal
-        if (old is not None and old.kind is AgentPhase.TO_SIGHTING and old.label == sighting.label
-                and math.dist(old.xy_m, sighting.goal_xy_m) <= self.config.sightings.reject_radius_m):  # fmt: skip
+        label, frontier = chosen
+        xy, old = (frontier.x_m, frontier.y_m), self._goal
+        keep = self.config.sightings.reject_radius_m
+        if old is not None and old.kind is AgentPhase.TO_SIGHTING and old.label == label \
+                and math.dist(old.xy_m, xy) <= keep:
             return old
-        return Goal(AgentPhase.TO_SIGHTING, sighting.goal_xy_m, sighting.label)
+        return Goal(AgentPhase.TO_SIGHTING, xy, label)
 
     def _set_goal(self, goal: Goal) -> None:
         old = self._goal
@@ -337,6 +340,7 @@ class FinderAgent:
         again."""
         if goal.kind is AgentPhase.TO_SIGHTING:
             self.sightings.reject(goal.xy_m)
+            self.selector.blacklist_point(goal.xy_m)  # its frontier, as a frontier reached or failed is
         else:
             self._rejected.append((goal.label, goal.xy_m))
 

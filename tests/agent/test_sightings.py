@@ -16,6 +16,7 @@ from finder.agent.sightings import (
     bearing_rad,
     far_sighting,
     first_obstacle_m,
+    frontier_along,
 )
 from finder.agent.state import AgentConfig, AgentPhase
 from finder.geometry import R_BODY_OPTICAL, make_transform, rot_z
@@ -63,13 +64,13 @@ def test_the_ray_stops_at_the_first_occupied_cell_or_the_range() -> None:
     assert first_obstacle_m(open_grid(), (0.0, 0.0), math.pi, 8.0) == pytest.approx(5.0, abs=0.06)  # map edge
 
 
-def test_a_far_sighting_aims_short_of_the_depth_range_or_the_first_obstacle() -> None:
+def test_a_far_sighting_needs_a_bearing_clear_of_the_map_for_a_while() -> None:
     det = Detection("sofa", 0.9, (15, 8, 17, 16), column_mask(15, 16))
-    config = SightingConfig(follow=True)  # stand off 0.5 m, at least 1 m to drive
+    config = SightingConfig(follow=True)  # at least 1 m to drive and 0.5 m to stand off
     far = far_sighting(frame_at(0.0), det, open_grid(), config)
-    assert far is not None and far.goal_xy_m == pytest.approx((3.5, 0.0)) and far.label == "sofa"
-    walled = far_sighting(frame_at(0.0), det, grid_with_wall_at(2.0), config)
-    assert walled is not None and walled.goal_xy_m[0] == pytest.approx(1.45, abs=0.06)
+    assert far is not None and far.label == "sofa" and far.origin_xy_m == (0.0, 0.0)
+    assert far.bearing_rad == pytest.approx(0.0, abs=1e-12)
+    assert far_sighting(frame_at(0.0), det, grid_with_wall_at(2.0), config) is not None
     assert far_sighting(frame_at(0.0), det, grid_with_wall_at(1.2), config) is None  # not far: something is in front
     one_px = np.zeros_like(det.mask)
     one_px[8, 15] = True
@@ -77,16 +78,28 @@ def test_a_far_sighting_aims_short_of_the_depth_range_or_the_first_obstacle() ->
     assert far_sighting(frame_at(0.0), sliver, open_grid(), config) is None  # one pixel gives no bearing
 
 
-def test_the_memory_keeps_the_freshest_live_sighting_and_drops_rejected_goals() -> None:
+def test_the_frontier_on_the_way_is_the_one_nearest_the_ray_ahead() -> None:
+    ahead = Sighting("sofa", (0.0, 0.0), 0.0, 0.0)  # looking along +x
+    near_ray, off_ray, behind = frontier(3.0, 0.4, 0.0), frontier(2.0, 1.5, 0.9), frontier(-2.0, 0.0, 0.9)
+    assert frontier_along(ahead, [off_ray, behind, near_ray], max_offset_m=1.0) is near_ray
+    assert frontier_along(ahead, [off_ray, behind], max_offset_m=1.0) is None
+    diagonal = Sighting("sofa", (1.0, 1.0), math.pi / 4, 0.0)  # offset of (3, 2) from its ray: 1 / sqrt(2)
+    assert frontier_along(diagonal, [frontier(3.0, 2.0, 0.0)], max_offset_m=0.7) is None
+    assert frontier_along(diagonal, [frontier(3.0, 2.0, 0.0)], max_offset_m=0.71) is not None
+
+
+def test_the_memory_follows_the_freshest_live_sighting_to_a_frontier_not_given_up() -> None:
     memory = SightingMemory(SightingConfig(follow=True, memory_s=10.0, reject_radius_m=1.0))
-    memory.observe(Sighting("sofa", (3.0, 0.0), 0.0, stamp_s=1.0))
-    memory.observe(Sighting("tv", (0.0, 3.0), math.pi / 2, stamp_s=2.0))
-    assert memory.choose(["sofa", "tv"], (0.0, 0.0), now_s=5.0).label == "tv"  # type: ignore[union-attr]
-    assert memory.choose(["sofa"], (0.0, 0.0), now_s=11.5) is None  # not renewed for 10.5 s
-    memory.reject((0.0, 3.5))
-    assert memory.choose(["sofa", "tv"], (0.0, 0.0), now_s=5.0).label == "sofa"  # type: ignore[union-attr]
-    memory.observe(Sighting("tv", (0.2, 2.8), math.pi / 2, stamp_s=6.0))  # near the rejected goal: ignored
-    assert memory.choose(["tv"], (0.0, 0.0), now_s=6.0) is None
+    east, north = frontier(3.0, 0.0, 0.0), frontier(0.0, 3.0, 0.0)
+    memory.observe(Sighting("sofa", (0.0, 0.0), 0.0, stamp_s=1.0))
+    memory.observe(Sighting("tv", (0.0, 0.0), math.pi / 2, stamp_s=2.0))
+    assert memory.goal(["sofa", "tv"], [east, north], now_s=5.0) == ("tv", north)
+    assert memory.goal(["sofa", "tv"], [east], now_s=5.0) == ("sofa", east)  # no frontier on the tv's way
+    assert memory.goal(["sofa"], [east, north], now_s=11.5) is None  # not renewed for 10.5 s
+    memory.reject((0.2, 3.4))
+    assert memory.goal(["sofa", "tv"], [east, north], now_s=5.0) == ("sofa", east)
+    memory.forget("sofa")
+    assert memory.goal(["sofa", "tv"], [east, north], now_s=5.0) is None
 
 
 def make_agent(follow: bool) -> tuple[FinderAgent, RecordingNavigator]:
@@ -94,18 +107,18 @@ def make_agent(follow: bool) -> tuple[FinderAgent, RecordingNavigator]:
     nav = RecordingNavigator()
     config = AgentConfig(look_around_rad=0.0, sightings=SightingConfig(follow=follow))
     agent = FinderAgent(
-        robot, ScriptedDetector(lambda i: ("tv",)), ZeroScorer(), StubMaps([frontier(-3.0, 1.0, 0.7)]), nav,  # type: ignore[arg-type]
+        robot, ScriptedDetector(lambda i: ("tv",)), ZeroScorer(),
+        StubMaps([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.2, 0.1)]), nav,  # type: ignore[arg-type]
         FrontierSelector(UnifiedValueScorer()), ("tv",), config,
     )  # fmt: skip
     return agent, nav
 
 
-def test_finder_plus_heads_along_a_sighting_and_finder_for_the_frontier() -> None:
+def test_finder_plus_heads_for_the_frontier_on_a_sightings_way_and_finder_for_the_best() -> None:
     agent, nav = make_agent(follow=True)
     status = agent.step()
-    # The fake frame's range is 8 m; the 10 m map ends 5 m ahead: the goal stops 0.5 m short of its edge.
     assert status.phase is AgentPhase.TO_SIGHTING and status.goal is not None and status.goal.label == "tv"
-    assert nav.goals[0] == pytest.approx((4.45, 0.0), abs=0.06)
+    assert nav.goals == [(4.0, 0.2)]  # on the tv's bearing, though the frontier behind is worth more
     for _ in range(3):
         agent.step()
     assert len(nav.goals) == 1  # renewed sightings of the same goal keep it: no replanning every decision
