@@ -2,8 +2,9 @@
 
 One :meth:`FinderAgent.step` is one decision step (``decision_hz``, 2-3 Hz): capture a frame,
 detect, score the scene, update the maps, track target waypoints, mark targets found, choose a
-goal (a tracked target's waypoint if any, else, in Finder+, a target seen beyond the depth range
-(:mod:`finder.agent.sightings`), else the best frontier), then run the local controller
+goal (a tracked target's waypoint if any, else, where ``AgentConfig.sightings.follow`` asks for it, the
+frontier on the way to a target seen beyond the depth range (:mod:`finder.agent.sightings`), else the
+best frontier), then run the local controller
 at the robot's control rate until the next decision. The episode starts with a 360 deg turn in
 place. A target is found when the robot is within ``found_distance_m`` of a target it has seen
 (its tracked waypoint, or a current detection); it then leaves the maps and the search list.

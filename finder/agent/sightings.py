@@ -1,4 +1,4 @@
-"""Far sightings (Finder+, beyond the paper): a target seen beyond the depth range points the way.
+"""Far sightings (beyond the paper, opt-in): a target seen beyond the depth range points the way.
 
 The Kinect measures depth to 4 m, but its image shows a sofa at the end of a 7 m hall. Finder's maps
 and waypoints need depth, so that detection changes nothing and the search may head elsewhere. Here
@@ -32,7 +32,7 @@ XY = tuple[float, float]
 
 @dataclass(frozen=True)
 class SightingConfig:
-    follow: bool = False  # Finder+ follows sightings; the paper's Finder does not
+    follow: bool = False  # opt-in (method.agent.sightings.follow); no shipped method follows them
     stand_off_m: float = 0.5  # the goal stops this short of the depth range (or of the first obstacle)
     min_goal_m: float = 1.0  # a goal nearer the robot than this is no sighting
     min_mask_px: int = 12  # a smaller mask gives no reliable bearing

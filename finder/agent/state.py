@@ -64,7 +64,7 @@ class AgentPhase(enum.Enum):
     LOOK_AROUND = "look_around"
     TO_TARGET = "to_target"
     TO_FRONTIER = "to_frontier"
-    TO_SIGHTING = "to_sighting"  # along the bearing of a target seen beyond the depth range (Finder+)
+    TO_SIGHTING = "to_sighting"  # to the frontier on the bearing of a target seen beyond the depth range
     POLICY = "policy"  # an injected MotionPolicy drives (the random-walk baseline)
     DONE = "done"
 

@@ -116,8 +116,8 @@ class TravelAwareScorer:
 
 def finder_plus_profile(config: MethodConfig) -> MethodConfig:
     """Finder+'s selector: its scores are shares of the unified map's full scale (Finder's are sums of
-    up to 2K channels), so the hysteresis margin shrinks by the same factor for K = 3; and it follows
-    targets seen beyond the depth range (:mod:`finder.agent.sightings`)."""
+    up to 2K channels), so the hysteresis margin shrinks by the same factor for K = 3. (Following far
+    sightings, :mod:`finder.agent.sightings`, is not part of it: on val houses 0-19 it shortened paths
+    but lost more episodes than it won; see the README.)"""
     selector = replace(config.selector, hysteresis_margin=config.selector.hysteresis_margin / 6.0)
-    agent = replace(config.agent, sightings=replace(config.agent.sightings, follow=True))
-    return replace(config, selector=selector, agent=agent)
+    return replace(config, selector=selector)

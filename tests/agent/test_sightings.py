@@ -1,4 +1,4 @@
-"""Far sightings (Finder+): a target seen beyond the depth range, as a bearing and a goal along it."""
+"""Far sightings (opt-in): a target seen beyond the depth range, as a bearing and the frontier on its way."""
 
 from __future__ import annotations
 
@@ -114,7 +114,7 @@ def make_agent(follow: bool) -> tuple[FinderAgent, RecordingNavigator]:
     return agent, nav
 
 
-def test_finder_plus_heads_for_the_frontier_on_a_sightings_way_and_finder_for_the_best() -> None:
+def test_an_agent_following_sightings_heads_for_the_frontier_on_the_way_and_finder_for_the_best() -> None:
     agent, nav = make_agent(follow=True)
     status = agent.step()
     assert status.phase is AgentPhase.TO_SIGHTING and status.goal is not None and status.goal.label == "tv"
