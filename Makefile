@@ -15,11 +15,11 @@ system-deps:
 	  fi; \
 	else echo "system-deps: not root or no apt-get; skipping Debian packages (see README)"; fi
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q torch==2.13.0
-	$(PY) -m pip install -q -e '.[all]'
+	$(PY) -m pip install -q -c constraints.txt torch==2.13.0
+	$(PY) -m pip install -q -c constraints.txt -e '.[all]'
 	touch $@
 
 install: system-deps $(STAMP)
