@@ -230,7 +230,7 @@ class FinderAgent:
             self._set_goal(Goal(AgentPhase.TO_TARGET, (float(track.goal_world[0]), float(track.goal_world[1])),
                                 track.label))
             return
-        sighting = self._sighting_goal()
+        sighting = self._sighting_goal(pose)
         if sighting is not None:
             self.selector.reset_current()
             self._set_goal(sighting)
@@ -241,21 +241,17 @@ class FinderAgent:
             return
         self._set_goal(Goal(AgentPhase.TO_FRONTIER, (choice.frontier.x_m, choice.frontier.y_m)))
 
-    def _sighting_goal(self) -> Goal | None:
-        """The frontier on the way to a target seen beyond the depth range; the current goal while its
-        sighting's frontier stays near it."""
+    def _sighting_goal(self, pose: Pose2D) -> Goal | None:
+        """The frontier on the way to a target seen beyond the depth range, among those the selector
+        would admit (not banned, not under the robot)."""
         if not self.config.sightings.follow:
             return None
-        chosen = self.sightings.goal(self.active_targets, self.frontiers, self.robot.now_s())
+        admissible = [f for _, f in self.selector.candidates(self.frontiers, pose)]
+        chosen = self.sightings.goal(self.active_targets, admissible, self.robot.now_s())
         if chosen is None:
             return None
         label, frontier = chosen
-        xy, old = (frontier.x_m, frontier.y_m), self._goal
-        keep = self.config.sightings.reject_radius_m
-        if old is not None and old.kind is AgentPhase.TO_SIGHTING and old.label == label \
-                and math.dist(old.xy_m, xy) <= keep:
-            return old
-        return Goal(AgentPhase.TO_SIGHTING, xy, label)
+        return Goal(AgentPhase.TO_SIGHTING, (frontier.x_m, frontier.y_m), label)
 
     def _set_goal(self, goal: Goal) -> None:
         old = self._goal

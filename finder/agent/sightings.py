@@ -4,7 +4,9 @@ The Kinect measures depth to 4 m, but its image shows a sofa at the end of a 7 m
 and waypoints need depth, so that detection changes nothing and the search may head elsewhere. Here
 a target detected with no waypoint (no valid depth on its mask) and a clear view along its bearing is
 a *sighting*: the ray from the camera through the mask's median column, on the floor plane, clear of
-the map's obstacles for at least ``min_goal_m`` + ``stand_off_m`` (else the detection is not far).
+the map's obstacles for at least ``min_clear_m`` (else the detection is not far). "No waypoint" also
+covers a mask with too little valid depth, a sliver or a target nearer than the depth range; the clear
+ray is what keeps most of those out.
 It is followed to the frontier nearest the ray (within ``max_offset_m`` of it, ahead of the camera):
 a goal on the edge of the known map, which the planner can reach, rather than a point in unseen
 space. From there the target is nearer and an ordinary waypoint takes over.
@@ -33,16 +35,15 @@ XY = tuple[float, float]
 @dataclass(frozen=True)
 class SightingConfig:
     follow: bool = False  # opt-in (method.agent.sightings.follow); no shipped method follows them
-    stand_off_m: float = 0.5  # the goal stops this short of the depth range (or of the first obstacle)
-    min_goal_m: float = 1.0  # a goal nearer the robot than this is no sighting
+    min_clear_m: float = 1.5  # the ray must be clear of the map's obstacles this far
     min_mask_px: int = 12  # a smaller mask gives no reliable bearing
     memory_s: float = 10.0  # a sighting not renewed for this long is forgotten
     reject_radius_m: float = 1.0  # a goal this close to one reached or given up is not followed
     max_offset_m: float = 1.0  # a frontier this far from the ray at most is on the way
 
     def __post_init__(self) -> None:
-        if min(self.stand_off_m, self.min_goal_m, self.reject_radius_m, self.max_offset_m) < 0.0:
-            raise ConfigError("SightingConfig needs stand_off_m, min_goal_m, reject_radius_m, max_offset_m >= 0")
+        if min(self.min_clear_m, self.reject_radius_m, self.max_offset_m) < 0.0:
+            raise ConfigError("SightingConfig needs min_clear_m, reject_radius_m, max_offset_m >= 0")
         if not self.memory_s > 0.0:
             raise ConfigError("SightingConfig.memory_s must be positive")
         if self.min_mask_px < 1:
@@ -70,14 +71,14 @@ def bearing_rad(frame: RgbdFrame, mask: np.ndarray) -> float:
 def far_sighting(frame: RgbdFrame, detection: Detection, grid: OccupancyGrid,
                  config: SightingConfig) -> Sighting | None:  # fmt: skip
     """The sighting of a detection that made no waypoint, or ``None`` when its mask is too small or an
-    obstacle of the map lies on the ray within ``min_goal_m`` + ``stand_off_m``."""
+    obstacle of the map lies on the ray within ``min_clear_m``."""
     mask = detection.mask
     if int(np.count_nonzero(mask)) < config.min_mask_px:
         return None
     yaw = bearing_rad(frame, mask)
     origin = np.asarray(frame.T_world_camera, dtype=np.float64)[:2, 3]
     xy = (float(origin[0]), float(origin[1]))
-    if first_obstacle_m(grid, xy, yaw, frame.max_range_m) < config.min_goal_m + config.stand_off_m:
+    if first_obstacle_m(grid, xy, yaw, frame.max_range_m) < config.min_clear_m:
         return None
     return Sighting(detection.label, xy, yaw, frame.stamp_s)
 
@@ -103,7 +104,7 @@ def first_obstacle_m(grid: OccupancyGrid, origin: XY, yaw_rad: float, max_m: flo
     x = origin[0] + distances * math.cos(yaw_rad)
     y = origin[1] + distances * math.sin(yaw_rad)
     rows, cols = spec.world_to_cell(x, y)
-    inside = (rows >= 0) & (rows < spec.height_cells) & (cols >= 0) & (cols < spec.width_cells)
+    inside = spec.contains_cell(rows, cols)
     blocked = ~inside
     blocked[inside] = grid.occupied()[rows[inside], cols[inside]]
     hits = np.nonzero(blocked)[0]

@@ -72,7 +72,7 @@ class OracleAgent:
         self._goal: Goal | None = None
         self._decisions = 0
         self._stop: StopReason | None = None
-        self.driver = DriveLoop(robot, self.agent_config.drive)  # contacts are planned on from the next decision
+        self.driver = DriveLoop(robot, self.agent_config.drive)  # its marks are planned on only with own maps
 
     @property
     def goal(self) -> Goal | None:

@@ -119,8 +119,14 @@ def test_an_agent_following_sightings_heads_for_the_frontier_on_the_way_and_find
     status = agent.step()
     assert status.phase is AgentPhase.TO_SIGHTING and status.goal is not None and status.goal.label == "tv"
     assert nav.goals == [(4.0, 0.2)]  # on the tv's bearing, though the frontier behind is worth more
-    for _ in range(3):
-        agent.step()
-    assert len(nav.goals) == 1  # renewed sightings of the same goal keep it: no replanning every decision
     paper, paper_nav = make_agent(follow=False)
     assert paper.step().phase is AgentPhase.TO_FRONTIER and paper_nav.goals == [(-3.0, 1.0)]
+
+
+def test_a_sightings_frontier_reached_in_vain_is_not_followed_again() -> None:
+    agent, nav = make_agent(follow=True)
+    for _ in range(60):  # 4 m at 0.3 m/s: about 35 decisions; then the tv, "seen" in every frame, points back
+        agent.step()
+    assert nav.goals[0] == (4.0, 0.2) and (4.0, 0.2) not in nav.goals[1:]
+    assert agent.selector.blacklist == ((4.0, 0.2),)  # banned as a frontier too
+    assert agent.goal is not None and agent.goal.xy_m == (-3.0, 1.0)

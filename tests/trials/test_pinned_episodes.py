@@ -1,6 +1,8 @@
 """Two of the pinned episodes (benchmarks/check_pinned.py), recomputed in CI and compared field by field with
-the store: a code change or a package set other than constraints.txt's that moves an episode fails here,
-when it is made (rewrite the store with ``check_pinned.py --update`` and say why in the commit)."""
+the store: a package set other than constraints.txt's, or a change to the shared parts these two baselines
+run on (simulation, sensor, maps, planning, evaluation), fails here when it is made. A change to one method
+alone (Finder, the Oracle) shows only in the full check (``check_pinned.py``; ``--update`` rewrites the
+store: say why in the commit)."""
 
 from __future__ import annotations
 
@@ -27,7 +29,7 @@ def _check_pinned() -> ModuleType:
     return module
 
 
-@pytest.mark.parametrize("name", ["cow-w0", "vlfm-w0"])  # the two shortest: 120 decision steps each
+@pytest.mark.parametrize("name", ["cow-w0", "vlfm-w0"])  # 120 decision steps each, ~15 s
 def test_a_pinned_episode_comes_out_as_stored(name: str) -> None:
     pinned = _check_pinned()
     stored = json.loads(pinned.STORE.read_text())["episodes"][name]
