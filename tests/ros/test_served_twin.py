@@ -72,9 +72,11 @@ def served(config: EpisodeConfig, serve: ServeConfig, out_dir: Path | None = Non
 
 
 def _subscribe_all(client: RawClient, server: RosbridgeServer) -> None:
-    for topic in (*STEP_ORDER, TOPICS.tf_static, TOPICS.bumper):
+    """The latched mount first: a latched message comes on subscription, so subscribed after the step's
+    topics it could arrive after the initial clock and fall into the first step's messages."""
+    for topic in (TOPICS.tf_static, TOPICS.bumper, *STEP_ORDER):
         client.subscribe(topic)
-    wait_until(lambda: server.subscriber_count(TOPICS.bumper) == 1)
+    wait_until(lambda: server.subscriber_count(STEP_ORDER[-1]) == 1)
 
 
 def _until_clock(client: RawClient, t_s: float, limit: int = 200) -> list[dict[str, Any]]:
