@@ -13,6 +13,7 @@ from finder.agent.drive import DriveConfig
 from finder.agent.sightings import SightingConfig
 from finder.errors import ConfigError
 from finder.perception.waypoints import WaypointConfig
+from finder.rates import ticks_per
 from finder.types import OdometryReading, Pose2D, StopReason, VelocityCommand
 
 XY = tuple[float, float]
@@ -52,12 +53,12 @@ class AgentConfig:
 
     def ticks_per_decision(self, control_period_s: float) -> int:
         """Control ticks between decisions; the decision period must be a whole number of them."""
-        ratio = 1.0 / (self.decision_hz * control_period_s)
-        if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+        n = ticks_per(1.0 / control_period_s, self.decision_hz)
+        if n is None:
             raise ConfigError(
                 f"decision period 1/{self.decision_hz} Hz is not a whole number of {control_period_s} s control ticks"
             )
-        return round(ratio)
+        return n
 
 
 class AgentPhase(enum.Enum):

@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Literal
 
 from finder.errors import ConfigError
+from finder.rates import ticks_per
 from finder.ros.topics import RosTopics
 from finder.types import STOP, VelocityCommand
 from twin.episode.config import EpisodeConfig
@@ -86,11 +87,11 @@ class ServeConfig:
         """Control ticks between frames; the camera rate must divide the control rate."""
         if self.camera_hz is None:
             return 1
-        ratio = control_hz / self.camera_hz
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        n = ticks_per(control_hz, self.camera_hz)
+        if n is None:
             raise ConfigError(f"camera rate {self.camera_hz:g} Hz must divide the control rate {control_hz:g} Hz "
                               f"(e.g. {control_hz:g}, {control_hz / 2:g} or {control_hz / 5:g} Hz)")  # fmt: skip
-        return round(ratio)
+        return n
 
 
 @dataclass

@@ -12,6 +12,7 @@ from types import TracebackType
 import pybullet as pb
 
 from finder.errors import ConfigError
+from finder.rates import ticks_per
 from twin.sim.rendering import Renderer, RendererChoice, select_renderer
 
 
@@ -28,11 +29,10 @@ class SimConfig:
     def __post_init__(self) -> None:
         if self.physics_hz <= 0.0 or self.control_hz <= 0.0:
             raise ConfigError(f"rates must be positive, got physics {self.physics_hz} Hz, control {self.control_hz} Hz")
-        ratio = self.physics_hz / self.control_hz
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        if ticks_per(self.physics_hz, self.control_hz) is None:
             raise ConfigError(
                 f"control period must be a whole number of physics steps: "
-                f"physics_hz {self.physics_hz} / control_hz {self.control_hz} = {ratio:g}"
+                f"physics_hz {self.physics_hz} / control_hz {self.control_hz} = {self.physics_hz / self.control_hz:g}"
             )
 
     @property
