@@ -160,10 +160,14 @@ class FrontierSelector:
     def _active(self, ban: _Ban) -> bool:
         return ban.strikes >= self.config.max_strikes or self._clock < ban.until
 
+    def admissible(self, frontiers: Sequence[Frontier], robot: Pose2D) -> list[Frontier]:
+        """The frontiers not banned and not nearer than ``min_distance_m``, unscored, in input order."""
+        return [f for f in frontiers
+                if not self.is_blacklisted(f) and _dist((f.x_m, f.y_m), robot) >= self.config.min_distance_m]
+
     def candidates(self, frontiers: Sequence[Frontier], robot: Pose2D) -> list[tuple[float, Frontier]]:
         """(score, frontier) of the admissible frontiers, best first (ties: nearer, then x, y)."""
-        admissible = [f for f in frontiers
-                      if not self.is_blacklisted(f) and _dist((f.x_m, f.y_m), robot) >= self.config.min_distance_m]
+        admissible = self.admissible(frontiers, robot)
         if isinstance(self.scorer, SetFrontierScorer):
             scores = self.scorer.score_all(admissible, robot)
         else:

@@ -155,9 +155,9 @@ class FinderAgent:
                 wp = closest_point_waypoint(frame, det, self.config.waypoint)
                 if wp is not None:
                     waypoints.append(wp)
-                else:
+                elif self.config.sightings.follow:
                     unlocated.append(det)
-        if unlocated and self.config.sightings.follow:
+        if unlocated:
             located = {w.label for w in waypoints}
             grid = self.maps.occupancy_grid()
             for det in unlocated:
@@ -246,7 +246,7 @@ class FinderAgent:
         would admit (not banned, not under the robot)."""
         if not self.config.sightings.follow:
             return None
-        admissible = [f for _, f in self.selector.candidates(self.frontiers, pose)]
+        admissible = self.selector.admissible(self.frontiers, pose)  # unscored: the choice is by bearing
         chosen = self.sightings.goal(self.active_targets, admissible, self.robot.now_s())
         if chosen is None:
             return None

@@ -9,7 +9,8 @@ covers a mask with too little valid depth, a sliver or a target nearer than the 
 ray is what keeps most of those out.
 It is followed to the frontier nearest the ray (within ``max_offset_m`` of it, ahead of the camera):
 a goal on the edge of the known map, which the planner can reach, rather than a point in unseen
-space. From there the target is nearer and an ordinary waypoint takes over.
+space. From there the target is nearer, and once it is within the depth range an ordinary waypoint takes
+over.
 
 A sighting is followed only while no confirmed track of any remaining target exists (those are
 located, sightings are not), for at most ``memory_s`` after it was last seen; a goal reached or given
@@ -62,8 +63,7 @@ def bearing_rad(frame: RgbdFrame, mask: np.ndarray) -> float:
     """World yaw of the ray through the mask's median pixel column, on the floor plane."""
     cols = np.nonzero(mask)[1]
     u = float(np.median(cols))
-    k = frame.intrinsics
-    ray_optical = np.array([(u - k.cx_px) / k.fx_px, 0.0, 1.0])
+    ray_optical = frame.intrinsics.backproject(u, frame.intrinsics.cy_px, 1.0)  # on the optical axis' row
     ray_world = np.asarray(frame.T_world_camera, dtype=np.float64)[:3, :3] @ ray_optical
     return math.atan2(float(ray_world[1]), float(ray_world[0]))
 
