@@ -98,10 +98,17 @@ class RobotState:
         self._update(self.topics.odometry, odometry_pose_twist, msg, lambda p: self.odometry.add(OdometrySample(*p)))
 
     def on_bumper(self, msg: dict[str, Any]) -> None:
-        self._update(self.topics.bumper, bumper_state, msg, lambda p: self._bumpers.__setitem__(p[0], p[1] == PRESSED))
+        def store(state: tuple[int, int]) -> None:
+            bumper, pressed = state
+            self._bumpers[bumper] = pressed == PRESSED
+
+        self._update(self.topics.bumper, bumper_state, msg, store)
 
     def on_camera_info(self, msg: dict[str, Any]) -> None:
-        self._update(self.topics.camera_info, camera_info_to_intrinsics, msg, lambda p: setattr(self, "intrinsics", p))
+        def store(intrinsics: CameraIntrinsics) -> None:
+            self.intrinsics = intrinsics
+
+        self._update(self.topics.camera_info, camera_info_to_intrinsics, msg, store)
 
     def _on_image(self, topic: str, queue: StampedQueue, msg: dict[str, Any]) -> None:
         def stamp(m: dict[str, Any], name: str) -> float:
@@ -130,7 +137,10 @@ class RobotState:
         self._on_transforms(self.topics.tf_static, msg)
 
     def on_clock(self, msg: dict[str, Any]) -> None:
-        self._update(self.topics.clock, clock_to_s, msg, lambda t: setattr(self, "_clock_s", t))
+        def store(t_s: float) -> None:
+            self._clock_s = t_s
+
+        self._update(self.topics.clock, clock_to_s, msg, store)
 
     # -- reads (the method's thread, holding ``changed``) ----------------------------------------------
     def clock_s(self) -> float | None:
