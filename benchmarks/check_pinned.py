@@ -2,7 +2,7 @@
 
 Run: .venv/bin/python benchmarks/check_pinned.py [--update] [--only NAME ...]
 
-The pinned set (``PINNED``) is four Finder episodes (the episode benchmark's houses 0-3) and one
+The pinned set (``twin.episode.pinned.PINNED``) is four Finder episodes (the episode benchmark's houses 0-3) and one
 short episode of every other method family. Each outcome is the episode's row without its wall
 time: success, what was found and falsely claimed, progress, path and optimal lengths, MSPL, PPL,
 decision steps, stop reason and simulated time. The stored outcomes live in
@@ -14,43 +14,14 @@ Exit status 1 when an outcome differs.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import sys
-from pathlib import Path
 from typing import Any
 
 from threadpoolctl import threadpool_limits
 
-from twin.config_files import override
-from twin.episode.config import EpisodeConfig
+from twin.episode.pinned import FIELDS, PINNED, STORE, digest, outcome
 from twin.episode.run import run_episode
-
-STORE = Path(__file__).with_name("pinned_episodes.json")
-FIELDS = ("targets", "found", "false_claims", "success", "progress", "path_length_m", "optimal_length_m", "mspl",
-          "ppl", "decision_steps", "stop_reason", "sim_time_s")  # fmt: skip
-
-PINNED: dict[str, EpisodeConfig] = {
-    # 500 steps: the budget these were pinned at (the default is now 1000; a longer run adds nothing to check)
-    **{f"finder-w{w}": override(EpisodeConfig(), {"world.seed": w, "task.max_decision_steps": 500})
-       for w in range(4)},
-    **{f"{m}-w0": override(EpisodeConfig(), {"task.seed": 1, "method.name": m, "task.max_decision_steps": 120})
-       for m in ("oracle", "random_walk", "vlfm", "l3mvn", "cow")},
-}  # fmt: skip
-
-
-def outcome(row: Any) -> dict[str, Any]:
-    """The compared fields of a row (floats as their exact repr, enums as their value)."""
-    out: dict[str, Any] = {}
-    for name in FIELDS:
-        value = getattr(row, name)
-        value = getattr(value, "value", value)
-        out[name] = list(value) if isinstance(value, tuple) else (repr(value) if isinstance(value, float) else value)
-    return out
-
-
-def digest(outcomes: dict[str, dict[str, Any]]) -> str:
-    return hashlib.sha256(json.dumps(outcomes, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def main() -> int:

@@ -6,33 +6,20 @@ store: say why in the commit)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
-from types import ModuleType
 
 import pytest
 from threadpoolctl import threadpool_limits
 
+from twin.episode.pinned import PINNED, STORE, outcome
 from twin.episode.run import run_episode
 
 pytestmark = pytest.mark.slow
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "check_pinned.py"
-
-
-def _check_pinned() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("check_pinned", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
 
 @pytest.mark.parametrize("name", ["cow-w0", "vlfm-w0"])  # 120 decision steps each, ~15 s
 def test_a_pinned_episode_comes_out_as_stored(name: str) -> None:
-    pinned = _check_pinned()
-    stored = json.loads(pinned.STORE.read_text())["episodes"][name]
+    stored = json.loads(STORE.read_text())["episodes"][name]
     with threadpool_limits(limits=1):  # as the batch runner and check_pinned.py run episodes
-        now = pinned.outcome(run_episode(pinned.PINNED[name]))
+        now = outcome(run_episode(PINNED[name]))
     assert now == stored
