@@ -104,7 +104,8 @@ class SceneToObjectMap:
     def update(self, flat_index: IntArray, cone: FloatArray32, scores: FloatArray32) -> None:
         """Eq. 2-4 on the cells ``flat_index`` with this frame's cone values ``cone``."""
         cfg = self.config
-        lit = cone > 0.0
+        # A subnormal cone value is no observation: c * S would round up to c itself (values above S).
+        lit = cone >= np.finfo(np.float32).tiny
         idx, c = flat_index[lit], cone[lit]
         if cfg.min_confidence > 0.0:
             c = np.float32(cfg.min_confidence) + np.float32(1.0 - cfg.min_confidence) * c
