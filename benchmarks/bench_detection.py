@@ -1,6 +1,7 @@
 """The detection benchmark: a detector on rendered twin frames against the ground-truth segmentation.
 
 Run: .venv/bin/python benchmarks/bench_detection.py [--houses 12 --views 40 --split test --renderer egl|tiny]
+     .venv/bin/python benchmarks/bench_detection.py --detector yolo --weights yolo11n.onnx  (the yolo extra)
      .venv/bin/python benchmarks/bench_detection.py --from out/detection/views.jsonl --score 0.3
 
 Views are drawn 1-4 m from objects of the large COCO categories with a clear line of sight, in
@@ -27,6 +28,7 @@ import cv2
 
 from finder.perception.coco_ssd import CocoSsdConfig, CocoSsdDetector
 from finder.perception.detector import Detector
+from finder.perception.open_vocab import YoloOnnxDetector
 from twin.episode.config import EpisodeConfig, RobotConfig, WorldConfig
 from twin.episode.detection_views import JudgedView, judge_views, judgement_from_record, view_record
 from twin.evaluation.detection import LARGE_COCO_CATEGORIES, DetectionTally, FrameJudgement
@@ -90,8 +92,11 @@ def make_config(args: argparse.Namespace) -> EpisodeConfig:
     return replace(EpisodeConfig(), world=WorldConfig(assets="sh3d"), robot=robot)
 
 
-def make_ssd(min_score: float) -> Detector:
-    return CocoSsdDetector(CocoSsdConfig(score_threshold=min_score, mask_mode="box"))
+def make_detector(args: argparse.Namespace) -> Detector:
+    """SSD (the detector episodes run), or a COCO YOLO ONNX export from ``--weights`` (not shipped)."""
+    if args.detector == "yolo":
+        return YoloOnnxDetector(args.weights, input_size_px=args.yolo_size, score_threshold=args.min_score)
+    return CocoSsdDetector(CocoSsdConfig(score_threshold=args.min_score, mask_mode="box"))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,6 +114,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--diffuse", type=float, help="TinyRenderer's diffuse coefficient")
     p.add_argument("--specular", type=float, help="TinyRenderer's specular coefficient")
     p.add_argument("--shadows", action="store_true", help="TinyRenderer's shadow pass")
+    p.add_argument("--detector", default="ssd", choices=("ssd", "yolo"),
+                   help="ssd (default: the coco extra) or yolo: a COCO YOLO ONNX export given by --weights")
+    p.add_argument("--weights", type=Path, help="the YOLO ONNX file (--detector yolo)")
+    p.add_argument("--yolo-size", type=int, default=640, help="YOLO's square input, px")
     p.add_argument("--score", type=float, default=0.5, help="the table's score threshold")
     p.add_argument("--min-score", type=float, default=0.2, help="lowest score written to --out")
     p.add_argument("--min-area", type=float, default=0.02)
@@ -119,6 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.score < args.min_score:
         p.error(f"--score {args.score} is below --min-score {args.min_score}: the detections under it are not kept")
 
+    if args.detector == "yolo" and args.weights is None:
+        p.error("--detector yolo needs --weights FILE.onnx (nothing is downloaded)")
     if args.source is not None:
         records = [json.loads(line) for line in args.source.read_text(encoding="utf-8").splitlines() if line]
         print_table(tabulate((judgement_from_record(r) for r in records), args.score, args.min_area), len(records))
@@ -129,13 +140,13 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     with args.out.open("w", encoding="utf-8") as out:
         for view in judge_views(make_config(args), seeds, args.views, LARGE_COCO_CATEGORIES,
-                                lambda: make_ssd(args.min_score)):  # fmt: skip
+                                lambda: make_detector(args)):  # fmt: skip
             frames.append(view.judgement)
             if args.frames is not None:
                 save_frame(args.frames, view)
             out.write(json.dumps(view_record(view)) + "\n")
     print(f"{args.split} houses {seeds.start}-{seeds.stop - 1}, {args.width}x{args.height} {args.renderer}, "
-          f"{time.perf_counter() - t0:.0f} s; views in {args.out}")  # fmt: skip
+          f"{args.detector}, {time.perf_counter() - t0:.0f} s; views in {args.out}")  # fmt: skip
     print_table(tabulate(frames, args.score, args.min_area), len(frames))
     return 0
 

@@ -3,7 +3,8 @@
 - :class:`OwlVitDetector`: OWL-ViT (transformers ``OwlViTForObjectDetection``) queried with a
   prompt per vocabulary label;
 - :class:`GroundingDinoDetector`: Grounding DINO (transformers zero-shot object detection);
-- :class:`YoloOnnxDetector`: a YOLOv5/v8-style ONNX export run by OpenCV DNN (COCO classes).
+- :class:`YoloOnnxDetector`: a YOLOv5/v8/11-style COCO ONNX export, run by onnxruntime (the ``yolo``
+  extra) where it is installed, else by OpenCV DNN (which cannot parse some exports, e.g. YOLO11's).
 
 Each adapter takes an already built model and processor (tests build tiny random ones), and a
 ``from_local`` constructor that loads both from a directory the user gives, never the network.
@@ -13,9 +14,11 @@ can replace them through :class:`finder.perception.segmenters.SegmentingDetector
 
 from __future__ import annotations
 
+import importlib.util
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import cv2
 import numpy as np
@@ -190,30 +193,81 @@ def decode_yolo_output(
     return cxcywh_to_xyxy(b, width_px, height_px), scores[keep], cls[keep].astype(np.int64)
 
 
+YoloRuntime = Literal["auto", "onnxruntime", "opencv"]
+
+
 class YoloOnnxDetector:
-    """A COCO YOLO ONNX export (e.g. YOLOv7/v8) run by OpenCV DNN from a local file."""
+    """A COCO YOLO ONNX export (e.g. YOLOv7/v8/11) from a local file, its square input letterboxed
+    (``letterbox=False``: the image resized to the square, as some exports expect).
+
+    ``runtime``: ``onnxruntime`` (the ``yolo`` extra; runs any opset), ``opencv`` (OpenCV DNN, always
+    installed) or ``auto``, onnxruntime where it imports. One thread: episodes run one per core.
+    """
 
     def __init__(self, onnx_path: Path | str, input_size_px: int = 640, score_threshold: float = 0.35,
-                 nms_iou_threshold: float = 0.5) -> None:  # fmt: skip
+                 nms_iou_threshold: float = 0.5, runtime: YoloRuntime = "auto", letterbox: bool = True
+                 ) -> None:  # fmt: skip
         p = require_path(onnx_path, "YOLO ONNX")
-        try:
-            self._net = cv2.dnn.readNetFromONNX(str(p))
-        except cv2.error as exc:
-            raise DetectorError(f"OpenCV could not load the YOLO model {p}: {exc}") from exc
+        if runtime not in ("auto", "onnxruntime", "opencv"):
+            raise ConfigError(f"YoloOnnxDetector runtime must be auto, onnxruntime or opencv, not {runtime!r}")
+        if runtime == "auto":
+            runtime = "onnxruntime" if importlib.util.find_spec("onnxruntime") is not None else "opencv"
+        self.runtime = runtime
+        self._forward = _onnxruntime_forward(p) if runtime == "onnxruntime" else _opencv_forward(p)
         self.input_size_px = input_size_px
         self.score_threshold = score_threshold
         self.nms_iou_threshold = nms_iou_threshold
+        self.letterbox = letterbox
         self.depth_mask = DepthMaskConfig()
 
     def detect(self, frame: RgbdFrame) -> list[Detection]:
         rgb = check_rgb(frame)
         h, w = rgb.shape[:2]
         s = self.input_size_px
-        self._net.setInput(cv2.dnn.blobFromImage(rgb, 1.0 / 255.0, (s, s), swapRB=False))
-        boxes, scores, cls = decode_yolo_output(
-            np.asarray(self._net.forward(), dtype=np.float32), s, w, h, self.score_threshold
-        )
+        if not self.letterbox:
+            blob = np.asarray(cv2.dnn.blobFromImage(rgb, 1.0 / 255.0, (s, s), swapRB=False), dtype=np.float32)
+            boxes, scores, cls = decode_yolo_output(self._forward(blob), s, w, h, self.score_threshold)
+        else:  # as the Ultralytics exports were trained: scaled to fit, centred on grey (114)
+            scale = s / max(w, h)
+            nw, nh = round(w * scale), round(h * scale)
+            x0, y0 = (s - nw) // 2, (s - nh) // 2
+            canvas = np.full((s, s, 3), 114, dtype=np.uint8)
+            canvas[y0:y0 + nh, x0:x0 + nw] = cv2.resize(rgb, (nw, nh), interpolation=cv2.INTER_LINEAR)
+            blob = np.asarray(cv2.dnn.blobFromImage(canvas, 1.0 / 255.0), dtype=np.float32)
+            boxes, scores, cls = decode_yolo_output(self._forward(blob), s, s, s, self.score_threshold)
+            boxes = (boxes - np.array([x0, y0, x0, y0])) / scale
         labels = [COCO_80_NAMES[int(c)] for c in cls]
         return build_detections(
             frame, boxes, scores, labels, self.score_threshold, self.nms_iou_threshold, self.depth_mask
         )
+
+
+def _opencv_forward(path: Path) -> Callable[[NDArray[np.float32]], NDArray[np.float32]]:
+    try:
+        net = cv2.dnn.readNetFromONNX(str(path))
+    except cv2.error as exc:
+        raise DetectorError(f"OpenCV could not load the YOLO model {path}: {exc}; "
+                            "install the yolo extra (onnxruntime) to run it") from exc  # fmt: skip
+
+    def forward(blob: NDArray[np.float32]) -> NDArray[np.float32]:
+        net.setInput(blob)
+        return np.asarray(net.forward(), dtype=np.float32)
+
+    return forward
+
+
+def _onnxruntime_forward(path: Path) -> Callable[[NDArray[np.float32]], NDArray[np.float32]]:
+    ort = require_module("onnxruntime", "onnxruntime (the yolo extra)")
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = 1
+    options.inter_op_num_threads = 1
+    try:
+        session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    except Exception as exc:  # onnxruntime raises its own exception types for a bad file
+        raise DetectorError(f"onnxruntime could not load the YOLO model {path}: {exc}") from exc
+    name = session.get_inputs()[0].name
+
+    def forward(blob: NDArray[np.float32]) -> NDArray[np.float32]:
+        return np.asarray(session.run(None, {name: blob})[0], dtype=np.float32)
+
+    return forward

@@ -50,6 +50,46 @@ def test_yolo_decoding_v8_and_v5_heads() -> None:
     assert scores5.tolist() == pytest.approx([0.4]) and cls5.tolist() == [57]
 
 
+def _tv_head() -> np.ndarray:
+    head = np.zeros((1, 84, 3), dtype=np.float32)
+    head[0, :4, 0] = [320, 320, 64, 128]  # centre box in a 640 input
+    head[0, 4 + 62, 0] = 0.9  # tv
+    head[0, :4, 1] = [100, 100, 50, 50]
+    head[0, 4 + 57, 1] = 0.6  # couch -> the vocabulary's "sofa"
+    head[0, 4 + 0, 2] = 0.9  # person: no vocabulary label, dropped
+    return head
+
+
+@pytest.mark.parametrize(
+    ("letterbox", "tv", "sofa"),
+    [  # 160x120 into 640: letterboxed x4 with 80 px of grey above and below, or stretched x4 / x5.33
+        (True, (72, 44, 88, 76), (18, 0, 32, 12)),  # couch: y -1.25-11.25 clipped at 0
+        (False, (72, 48, 88, 72), (18, 14, 32, 24)),  # couch: x 18.75-31.25, y 14.06-23.44, rounded out
+    ],
+)
+def test_yolo_onnx_file_runs_in_onnxruntime(tmp_path: Path, letterbox: bool, tv: tuple[int, ...],
+                                            sofa: tuple[int, ...]) -> None:  # fmt: skip
+    pytest.importorskip("onnxruntime")
+    from .tiny_onnx import constant_head_model
+
+    path = tmp_path / "tiny_yolo.onnx"
+    path.write_bytes(constant_head_model(_tv_head()))
+    det = YoloOnnxDetector(path, score_threshold=0.25, letterbox=letterbox)
+    out = det.detect(make_frame(DEPTH, rgb=_rgb()))
+    assert det.runtime == "onnxruntime"  # auto: installed
+    assert [(d.label, d.box_xyxy_px) for d in out] == [("tv", tv), ("sofa", sofa)]
+    assert out[0].score == pytest.approx(0.9) and out[0].mask.shape == (120, 160) and out[0].mask.any()
+
+
+def test_yolo_runtime_is_checked(tmp_path: Path) -> None:
+    from .tiny_onnx import constant_head_model
+
+    path = tmp_path / "tiny_yolo.onnx"
+    path.write_bytes(constant_head_model(_tv_head()))
+    with pytest.raises(ConfigError, match="runtime"):
+        YoloOnnxDetector(path, runtime="tensorrt")  # type: ignore[arg-type]
+
+
 def test_missing_weights_are_clear_errors(tmp_path: Path) -> None:
     cfg = OpenVocabConfig(labels=("tv",))
     for load in (
