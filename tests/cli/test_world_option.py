@@ -13,7 +13,7 @@ from twin.cli import main
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig
 from twin.episode.scene import build_scene, episode_world
-from twin.trials.results_io import read_results
+from twin.trials.results_io import latest_rows, read_results
 from worlds.assets.catalog import primitive_catalog
 from worlds.generator import generate_world
 from worlds.io import save_world, world_to_dict
@@ -71,6 +71,15 @@ def test_bench_runs_a_folder_of_world_files_and_resumes(worlds_dir: Path, tmp_pa
     assert sorted(r.episode_id for r in rows) == ["flat-e000-k3", "flat-e001-k3", "office-e000-k3", "office-e001-k3"]
     assert all(r.error is None and r.config_hash for r in rows)
     assert main(args) == 0 and "skipped 4 already done" in capsys.readouterr().out
+    # a row that timed out (say, while the machine was paused) is kept, or rerun with --retry-failed
+    path = tmp_path / "results_world.jsonl"
+    lines = path.read_text().splitlines()
+    timed_out = {**json.loads(lines[0]), "success": False, "error": "EpisodeTimeoutError: episode exceeded its timeout"}
+    path.write_text("\n".join([json.dumps(timed_out), *lines[1:]]) + "\n")
+    assert main(args) == 0 and "skipped 4 already done" in capsys.readouterr().out
+    assert main([*args, "--retry-failed"]) == 0 and "skipped 3 already done" in capsys.readouterr().out
+    latest = latest_rows(read_results(path))
+    assert len(latest) == 4 and all(r.error is None for r in latest)
 
 
 def test_bench_refuses_a_world_file_edited_since_its_rows(worlds_dir: Path, tmp_path: Path) -> None:

@@ -67,6 +67,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--kinect", default=None, metavar="WxH",
                         help="Kinect resolution the agent sees (default: the config's, 320x240)")
     parser.add_argument("--timeout", type=float, default=900.0, help="per-episode time limit (s)")
+    parser.add_argument("--retry-failed", action="store_true",
+                        help="rerun the episodes whose stored row failed (an error or a timeout); the new row "
+                             "supersedes it in the tables")
     add_perception_arguments(parser)
     add_config_argument(parser)
     parser.set_defaults(func=run)
@@ -198,7 +201,8 @@ def run(args: argparse.Namespace) -> int:
     backend: Backend = args.backend or ("process" if args.workers > 1 else "serial")
     if args.address is not None and backend != "ray":
         raise ConfigError("--address joins a Ray cluster: give --backend ray with it")
-    runner = RunnerConfig(backend=backend, workers=args.workers, address=args.address, timeout_s=args.timeout)
+    runner = RunnerConfig(backend=backend, workers=args.workers, address=args.address, timeout_s=args.timeout,
+                          retry_failed=args.retry_failed)
     # every argument is checked before a file is written
     if args.world is not None:
         if args.suite not in DATASET_SUITES or args.dataset is not None:
