@@ -4,11 +4,15 @@ simulator's truth in the method's loop; and the errors a wrong set-up gets."""
 from __future__ import annotations
 
 import importlib.util
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from finder.errors import ConfigError
 from finder.perception.coco_ssd import CocoSsdDetector
+from finder.perception.open_vocab import YoloOnnxDetector
+from finder.types import Detection
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig, PerceptionConfig
 from twin.episode.evaluated_robot import DeliveredFrames
@@ -28,9 +32,13 @@ needs_real_perception = pytest.mark.skipif(
 
 def test_unknown_detectors_and_thresholds_are_refused() -> None:
     with pytest.raises(ConfigError, match="detector"):
-        PerceptionConfig(detector="yolo")  # type: ignore[arg-type]
+        PerceptionConfig(detector="rcnn")  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="ssd_score_threshold"):
         PerceptionConfig(ssd_score_threshold=0.0)
+    with pytest.raises(ConfigError, match="yolo_score_threshold"):
+        PerceptionConfig(yolo_score_threshold=1.5)
+    with pytest.raises(ConfigError, match=r"yolo_weights.*nothing is downloaded"):
+        PerceptionConfig(detector="yolo")
 
 
 def test_a_real_detector_in_a_world_of_primitive_boxes_is_a_clear_error() -> None:
@@ -59,3 +67,35 @@ def test_an_ssd_episode_runs_on_pixels_alone_and_repeats_itself(monkeypatch: pyt
     assert not first.failed and 1 <= first.decision_steps <= 25
     assert (first.found, first.path_length_m, first.decision_steps) == (again.found, again.path_length_m,
                                                                         again.decision_steps)  # fmt: skip
+
+
+@needs_real_perception
+def test_a_yolo_episode_runs_on_local_weights_without_the_segmentation(monkeypatch: pytest.MonkeyPatch,
+                                                                        tmp_path: Path) -> None:  # fmt: skip
+    pytest.importorskip("onnxruntime")
+    from tests.perception.tiny_onnx import constant_head_model
+
+    head = np.zeros((1, 84, 1), dtype=np.float32)
+    head[0, :4, 0] = [320, 320, 200, 200]
+    head[0, 4 + 62, 0] = 0.9  # a tv in the middle of every frame
+    weights = tmp_path / "tiny_yolo.onnx"
+    weights.write_bytes(constant_head_model(head))
+
+    def no_truth(*args: object) -> None:
+        raise AssertionError("the real detector's episode read the segmentation")
+
+    monkeypatch.setattr(DeliveredFrames, "body_ids", no_truth)
+    labels: list[str] = []
+    detect = YoloOnnxDetector.detect
+
+    def recording(self: YoloOnnxDetector, frame: object) -> list[Detection]:
+        out = detect(self, frame)  # type: ignore[arg-type]
+        labels.extend(d.label for d in out)
+        return out
+
+    monkeypatch.setattr(YoloOnnxDetector, "detect", recording)
+    config = override(EpisodeConfig(), {**SMALL, "task.max_decision_steps": 6, "perception.detector": "yolo",
+                                        "perception.yolo_weights": str(weights), "world.assets": "sh3d"})  # fmt: skip
+    row = run_episode(config)
+    assert not row.failed and row.decision_steps >= 1
+    assert labels and set(labels) == {"tv"}  # the network's label, wherever a tv really is

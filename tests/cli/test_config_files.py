@@ -99,6 +99,20 @@ def test_the_command_lines_detectors_are_the_configs() -> None:
     assert DETECTORS == DETECTOR_NAMES
 
 
+def test_yolo_weights_are_checked_before_anything_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    weights = tmp_path / "yolo.onnx"
+    for command, message in (
+        (["demo", "--detector", "yolo"], "needs perception.yolo_weights"),
+        (["bench", "--detector", "yolo", "--detector-weights", str(weights)], "no such file"),
+        (["demo", "--detector", "ssd", "--detector-weights", str(weights)], "not of 'ssd'"),
+    ):
+        assert main([*command, "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("finder: error:") and message in err and "Traceback" not in err
+    assert not out.exists()
+
+
 def test_a_detector_brings_its_furniture_and_renderer_unless_told_otherwise() -> None:
     import argparse
 

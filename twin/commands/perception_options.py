@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
-DETECTORS = ("perfect", "moderate", "calibrated", "ssd")  # twin.episode.config.DETECTOR_NAMES (a test checks)
+DETECTORS = ("perfect", "moderate", "calibrated", "ssd", "yolo")  # twin.episode.config.DETECTOR_NAMES (a test checks)
 ASSETS = ("primitive", "auto", "sh3d")
 
 
@@ -20,12 +21,35 @@ def add_perception_arguments(parser: argparse.ArgumentParser, rehearsal: bool = 
     parser.add_argument("--detector", choices=DETECTORS, default=None,
                         help="perfect / moderate / calibrated: the ground-truth camera (segmentation) with no error, a "
                              "hand-set one or the one measured of SSD in the twin; ssd: SSD-MobileNet-v2 COCO on the "
-                             "rendered pixels (the coco extra)"
+                             "rendered pixels (the coco extra); yolo: a COCO YOLO ONNX export from --detector-weights "
+                             "(the yolo extra)"
                              + (" (default: ssd, or the --config file's)" if rehearsal else ""))  # fmt: skip
+    add_weights_argument(parser)
     parser.add_argument("--scene-scorer", choices=("caption", "image"), default=None,
                         help="S(I, o) of the StO map: caption (object-level: a caption of the detections) or image "
                              "(image-level: the frame's ImageNet labels); default the config's (caption)")  # fmt: skip
     add_assets_argument(parser)
+
+
+def add_weights_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--detector-weights", type=Path, default=None, metavar="FILE.onnx",
+                        help="the local weights of --detector yolo (e.g. a YOLOv7 or YOLO11 ONNX export)")
+
+
+def weights_change(args: argparse.Namespace) -> dict[str, str]:
+    """``perception.yolo_weights`` from --detector-weights, checked before anything runs."""
+    from finder.errors import ConfigError
+
+    weights: Path | None = getattr(args, "detector_weights", None)
+    detector = getattr(args, "detector", None)
+    if weights is None:
+        return {}
+    if detector not in (None, "yolo"):
+        raise ConfigError(f"--detector-weights gives the weights of --detector yolo, not of {detector!r}")
+    if not weights.is_file():
+        raise ConfigError(f"--detector-weights {weights}: no such file (a local YOLO ONNX export; nothing is "
+                          "downloaded)")  # fmt: skip
+    return {"perception.yolo_weights": str(weights.resolve())}
 
 
 def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
@@ -39,6 +63,7 @@ def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
     if detector is not None:
         changes["perception.detector"] = detector
         changes.update(perception_settings(detector))
+    changes.update(weights_change(args))
     if getattr(args, "scene_scorer", None) is not None:
         changes["perception.scene_scorer"] = args.scene_scorer
     if args.assets is not None:

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from finder.errors import ConfigError, FinderError
-from twin.commands.perception_options import DETECTORS
+from twin.commands.perception_options import DETECTORS, add_weights_argument, weights_change
 from twin.commands.recording_options import add_recording_arguments, open_recorder
 from twin.config_files import add_config_argument
 
@@ -63,7 +63,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--lockstep", action="store_true",
                         help="the robot steps one control period per command (`finder serve --lockstep`)")
     parser.add_argument("--detector", choices=DETECTORS, default=None,
-                        help="ssd (the default without --config): SSD-MobileNet-v2 COCO on the robot's RGB")
+                        help="ssd (the default without --config): SSD-MobileNet-v2 COCO on the robot's RGB; "
+                             "yolo: a COCO YOLO ONNX export from --detector-weights")
+    add_weights_argument(parser)
     parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
                         help="seconds to wait for the robot's rosbridge to answer")
     parser.add_argument("--door", type=Path, default=None, metavar="FILE.yaml",
@@ -110,7 +112,7 @@ def run_config(args: argparse.Namespace) -> EpisodeConfig:
     config = episode_config(args.config, {"world.seed": args.world_seed, "task.seed": args.seed,
                                           "task.max_decision_steps": args.steps,
                                           "task.targets": targets, "method.name": args.method,
-                                          "perception.detector": detector})  # fmt: skip
+                                          "perception.detector": detector, **weights_change(args)})  # fmt: skip
     if config.perception.detector in GROUND_TRUTH_DETECTORS:
         raise ConfigError(f"detector {config.perception.detector!r} is the twin's ground-truth camera, which reads "
                           "the simulator's segmentation: it does not reach a robot over rosbridge; use --detector ssd")

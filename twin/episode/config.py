@@ -91,9 +91,9 @@ class RobotConfig:
             raise ConfigError(f"RobotConfig.perception_latency_s must be in [0, 10) s: {self.perception_latency_s}")
 
 
-DetectorName = Literal["perfect", "moderate", "calibrated", "ssd"]
+DetectorName = Literal["perfect", "moderate", "calibrated", "ssd", "yolo"]
 DETECTOR_NAMES: tuple[str, ...] = get_args(DetectorName)
-REAL_DETECTORS = ("ssd",)  # read the rendered pixels
+REAL_DETECTORS = ("ssd", "yolo")  # read the rendered pixels
 SCENE_SCORERS = ("caption", "image")
 
 
@@ -112,11 +112,14 @@ def perception_settings(detector: str) -> dict[str, str]:
 @dataclass(frozen=True)
 class PerceptionConfig:
     """``detector``: the ground-truth camera (``perfect``, ``moderate``, ``calibrated``) or a real detector on
-    the rendered pixels (``ssd``); ``scene_scorer``: ``caption`` (object-level: a caption of the detections)
+    the rendered pixels (``ssd``, shipped; ``yolo``, a COCO YOLO ONNX export the user gives as ``yolo_weights``,
+    e.g. the paper's YOLOv7); ``scene_scorer``: ``caption`` (object-level: a caption of the detections)
     or ``image`` (image-level: the frame's ImageNet labels); see :mod:`twin.episode.perception`."""
 
     detector: DetectorName = "perfect"
     ssd_score_threshold: float = 0.5
+    yolo_weights: str | None = None  # a local .onnx file; nothing is downloaded
+    yolo_score_threshold: float = 0.5
     text_embedder: EmbedderName = "minilm"
     scene_scorer: Literal["caption", "image"] = "caption"
 
@@ -126,8 +129,12 @@ class PerceptionConfig:
                               f"got {self.detector!r}")  # fmt: skip
         if self.scene_scorer not in SCENE_SCORERS:
             raise ConfigError(f"PerceptionConfig.scene_scorer must be caption or image, got {self.scene_scorer!r}")
-        if not 0.0 < self.ssd_score_threshold <= 1.0:
-            raise ConfigError(f"PerceptionConfig.ssd_score_threshold must be in (0, 1], got {self.ssd_score_threshold}")
+        for name in ("ssd_score_threshold", "yolo_score_threshold"):
+            if not 0.0 < getattr(self, name) <= 1.0:
+                raise ConfigError(f"PerceptionConfig.{name} must be in (0, 1], got {getattr(self, name)}")
+        if self.detector == "yolo" and not self.yolo_weights:
+            raise ConfigError("detector 'yolo' needs perception.yolo_weights (--detector-weights): a local COCO YOLO "
+                              "ONNX export, e.g. YOLOv7's; nothing is downloaded")  # fmt: skip
 
 
 @dataclass(frozen=True)
