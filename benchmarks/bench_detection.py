@@ -128,8 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.score < args.min_score:
         p.error(f"--score {args.score} is below --min-score {args.min_score}: the detections under it are not kept")
 
-    if args.detector == "yolo" and args.weights is None:
-        p.error("--detector yolo needs --weights FILE.onnx (nothing is downloaded)")
+    if args.source is None and (args.detector == "yolo") != (args.weights is not None):
+        p.error("--detector yolo needs --weights FILE.onnx (nothing is downloaded), and only it takes them")
     if args.source is not None:
         records = [json.loads(line) for line in args.source.read_text(encoding="utf-8").splitlines() if line]
         print_table(tabulate((judgement_from_record(r) for r in records), args.score, args.min_area), len(records))

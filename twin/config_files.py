@@ -210,7 +210,18 @@ def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None) 
     from twin.episode.config import EpisodeConfig
 
     base = load_config(path, EpisodeConfig) if path is not None else EpisodeConfig()
-    return override(base, {k: v for k, v in (changes or {}).items() if v is not None})
+    config = override(base, {k: v for k, v in (changes or {}).items() if v is not None})
+    if config.perception.yolo_weights is None:
+        return config
+    weights = Path(config.perception.yolo_weights).expanduser().absolute()
+    if not weights.is_file():
+        raise ConfigError(f"perception.yolo_weights {weights}: no such file (a local COCO YOLO ONNX export; "
+                          "nothing is downloaded)")  # fmt: skip
+    config = override(config, {"perception.yolo_weights": str(weights)})  # workers may start elsewhere
+    from twin.episode.perception import yolo_detector
+
+    yolo_detector(config.perception)  # loads it: a file onnxruntime cannot read fails here, not in every episode
+    return config
 
 
 def add_config_argument(parser: Any) -> None:

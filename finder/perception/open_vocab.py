@@ -3,8 +3,8 @@
 - :class:`OwlVitDetector`: OWL-ViT (transformers ``OwlViTForObjectDetection``) queried with a
   prompt per vocabulary label;
 - :class:`GroundingDinoDetector`: Grounding DINO (transformers zero-shot object detection);
-- :class:`YoloOnnxDetector`: a YOLOv5/v8/11-style COCO ONNX export, run by onnxruntime (the ``yolo``
-  extra) where it is installed, else by OpenCV DNN (which cannot parse some exports, e.g. YOLO11's).
+- :class:`YoloOnnxDetector`: a YOLOv5/v7/v8/11-style COCO ONNX export, run by onnxruntime (the ``yolo``
+  extra) or OpenCV DNN (which cannot run some exports, e.g. YOLO11's).
 
 Each adapter takes an already built model and processor (tests build tiny random ones), and a
 ``from_local`` constructor that loads both from a directory the user gives, never the network.
@@ -18,7 +18,7 @@ import importlib.util
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import cv2
 import numpy as np
@@ -169,9 +169,10 @@ def decode_yolo_output(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
     """A YOLOv8-style head (1, 4 + C, N) (or its transpose) -> pixel boxes, scores, class indices.
 
-    Boxes are (cx, cy, w, h) in input pixels of an ``input_size_px`` square resized (not
-    letterboxed) from the image; YOLOv5 heads with an objectness column (5 + C) are detected by
-    shape and multiplied through.
+    Boxes are (cx, cy, w, h) in input pixels of an ``input_size_px`` square, returned scaled to a
+    ``width_px`` x ``height_px`` image (the image stretched to the square; a letterboxing caller passes
+    the square's own size and maps the boxes back itself); YOLOv5 heads with an objectness column
+    (5 + C) are detected by shape and multiplied through.
     """
     a = np.asarray(output, dtype=np.float64).squeeze(0)
     if a.ndim != 2:
@@ -194,27 +195,33 @@ def decode_yolo_output(
 
 
 YoloRuntime = Literal["auto", "onnxruntime", "opencv"]
+YOLO_RUNTIMES: tuple[str, ...] = get_args(YoloRuntime)
+Forward = Callable[[NDArray[np.float32]], NDArray[np.float32]]
 
 
 class YoloOnnxDetector:
-    """A COCO YOLO ONNX export (e.g. YOLOv7/v8/11) from a local file, its square input letterboxed
-    (``letterbox=False``: the image resized to the square, as some exports expect).
+    """A COCO YOLO ONNX export from a local file whose one output is the raw head, (1, 84 | 85, N) or its
+    transpose, without NMS in the graph (YOLOv8 / YOLO11 ``export format=onnx``; YOLOv7 ``export.py
+    --grid`` without ``--end2end``). The square input (the model's own size where its input shape is
+    fixed, else ``input_size_px``) is letterboxed as Ultralytics trains (``letterbox=False``: the
+    image stretched to the square, as some exports expect).
 
-    ``runtime``: ``onnxruntime`` (the ``yolo`` extra; runs any opset), ``opencv`` (OpenCV DNN, always
-    installed) or ``auto``, onnxruntime where it imports. One thread: episodes run one per core.
+    ``runtime``: ``onnxruntime`` (the ``yolo`` extra; runs any opset, one thread: episodes run one per
+    core), ``opencv`` (OpenCV DNN, always installed, its own threads; it cannot parse some exports, e.g.
+    YOLO11's) or ``auto``, onnxruntime where it imports.
     """
 
     def __init__(self, onnx_path: Path | str, input_size_px: int = 640, score_threshold: float = 0.35,
                  nms_iou_threshold: float = 0.5, runtime: YoloRuntime = "auto", letterbox: bool = True
                  ) -> None:  # fmt: skip
         p = require_path(onnx_path, "YOLO ONNX")
-        if runtime not in ("auto", "onnxruntime", "opencv"):
-            raise ConfigError(f"YoloOnnxDetector runtime must be auto, onnxruntime or opencv, not {runtime!r}")
+        if runtime not in YOLO_RUNTIMES:
+            raise ConfigError(f"YoloOnnxDetector runtime must be one of {', '.join(YOLO_RUNTIMES)}, not {runtime!r}")
         if runtime == "auto":
             runtime = "onnxruntime" if importlib.util.find_spec("onnxruntime") is not None else "opencv"
         self.runtime = runtime
-        self._forward = _onnxruntime_forward(p) if runtime == "onnxruntime" else _opencv_forward(p)
-        self.input_size_px = input_size_px
+        self._forward, model_size = _onnxruntime_forward(p) if runtime == "onnxruntime" else (_opencv_forward(p), None)
+        self.input_size_px = model_size or input_size_px
         self.score_threshold = score_threshold
         self.nms_iou_threshold = nms_iou_threshold
         self.letterbox = letterbox
@@ -227,7 +234,7 @@ class YoloOnnxDetector:
         if not self.letterbox:
             blob = np.asarray(cv2.dnn.blobFromImage(rgb, 1.0 / 255.0, (s, s), swapRB=False), dtype=np.float32)
             boxes, scores, cls = decode_yolo_output(self._forward(blob), s, w, h, self.score_threshold)
-        else:  # as the Ultralytics exports were trained: scaled to fit, centred on grey (114)
+        else:  # scaled to fit, centred on grey (114), the odd pixel right / below
             scale = s / max(w, h)
             nw, nh = round(w * scale), round(h * scale)
             x0, y0 = (s - nw) // 2, (s - nh) // 2
@@ -242,21 +249,27 @@ class YoloOnnxDetector:
         )
 
 
-def _opencv_forward(path: Path) -> Callable[[NDArray[np.float32]], NDArray[np.float32]]:
+def _opencv_forward(path: Path) -> Forward:
+    hint = "onnxruntime (the yolo extra) runs more exports"
     try:
         net = cv2.dnn.readNetFromONNX(str(path))
     except cv2.error as exc:
-        raise DetectorError(f"OpenCV could not load the YOLO model {path}: {exc}; "
-                            "install the yolo extra (onnxruntime) to run it") from exc  # fmt: skip
+        raise DetectorError(f"OpenCV DNN could not load the YOLO model {path} ({hint}): {exc}") from exc
+    if net.empty():
+        raise DetectorError(f"OpenCV DNN could not load the YOLO model {path}: an empty network ({hint})")
 
     def forward(blob: NDArray[np.float32]) -> NDArray[np.float32]:
         net.setInput(blob)
-        return np.asarray(net.forward(), dtype=np.float32)
+        try:
+            return np.asarray(net.forward(), dtype=np.float32)
+        except cv2.error as exc:  # some graphs load and then fail (YOLO11's): onnxruntime runs them
+            raise DetectorError(f"OpenCV DNN cannot run the YOLO model {path} ({hint}): {exc}") from exc
 
     return forward
 
 
-def _onnxruntime_forward(path: Path) -> Callable[[NDArray[np.float32]], NDArray[np.float32]]:
+def _onnxruntime_forward(path: Path) -> tuple[Forward, int | None]:
+    """The session's forward pass, and its square input size where the model fixes one."""
     ort = require_module("onnxruntime", "onnxruntime (the yolo extra)")
     options = ort.SessionOptions()
     options.intra_op_num_threads = 1
@@ -265,9 +278,11 @@ def _onnxruntime_forward(path: Path) -> Callable[[NDArray[np.float32]], NDArray[
         session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
     except Exception as exc:  # onnxruntime raises its own exception types for a bad file
         raise DetectorError(f"onnxruntime could not load the YOLO model {path}: {exc}") from exc
-    name = session.get_inputs()[0].name
+    model_input = session.get_inputs()[0]
+    height, width = [*model_input.shape, None, None][2:4]
+    fixed = height if isinstance(height, int) and height == width else None
 
     def forward(blob: NDArray[np.float32]) -> NDArray[np.float32]:
-        return np.asarray(session.run(None, {name: blob})[0], dtype=np.float32)
+        return np.asarray(session.run(None, {model_input.name: blob})[0], dtype=np.float32)
 
-    return forward
+    return forward, fixed

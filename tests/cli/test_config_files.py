@@ -8,7 +8,7 @@ import pytest
 
 from finder.errors import ConfigError, FinderError
 from twin.cli import main
-from twin.config_files import dump_config, episode_config, load_config
+from twin.config_files import dump_config, episode_config, load_config, override
 from twin.episode.config import EpisodeConfig
 
 
@@ -102,15 +102,38 @@ def test_the_command_lines_detectors_are_the_configs() -> None:
 def test_yolo_weights_are_checked_before_anything_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
     weights = tmp_path / "yolo.onnx"
+    garbage = tmp_path / "garbage.onnx"
+    garbage.write_bytes(b"not a model")
+    in_file = write(tmp_path, f"perception: {{detector: ssd, yolo_weights: {weights}}}\n")
     for command, message in (
         (["demo", "--detector", "yolo"], "needs perception.yolo_weights"),
-        (["bench", "--detector", "yolo", "--detector-weights", str(weights)], "no such file"),
+        (["bench", "--detector-weights", str(weights)], "no such file"),  # the weights alone mean yolo
+        (["rehearse", "--detector-weights", str(weights)], "no such file"),  # not rehearse's default ssd
         (["demo", "--detector", "ssd", "--detector-weights", str(weights)], "not of 'ssd'"),
+        (["bench", "--config", str(in_file)], "only it takes them"),
+        (["demo", "--detector-weights", str(garbage)], "could not load the YOLO model"),
     ):
         assert main([*command, "--out", str(out)]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("finder: error:") and message in err and "Traceback" not in err
+        assert err.startswith("finder: error:") and message in err and "Traceback" not in err, (command, err)
     assert not out.exists()
+
+
+def test_the_weights_count_by_name_and_content_not_by_folder(tmp_path: Path) -> None:
+    from twin.trials.provenance import config_hash
+
+    def hash_of(path: Path) -> str:
+        changes = {"perception.detector": "yolo", "perception.yolo_weights": str(path)}
+        return config_hash(override(EpisodeConfig(), changes))
+
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    first, moved = tmp_path / "a" / "y.onnx", tmp_path / "b" / "y.onnx"
+    first.write_bytes(b"weights 1")
+    moved.write_bytes(b"weights 1")
+    assert hash_of(first) == hash_of(moved)
+    moved.write_bytes(b"weights 2")  # other weights at the same path
+    assert hash_of(first) != hash_of(moved)
 
 
 def test_a_detector_brings_its_furniture_and_renderer_unless_told_otherwise() -> None:

@@ -21,6 +21,7 @@ from finder.perception.open_vocab import (
 )
 from finder.perception.segmenters import SamBoxSegmenter, SegmentingDetector
 from finder.perception.vlm_scorers import Blip2ItmScorer, ClipScorer
+from finder.types import CameraIntrinsics
 
 from .frames import box_detection, make_frame
 
@@ -79,6 +80,34 @@ def test_yolo_onnx_file_runs_in_onnxruntime(tmp_path: Path, letterbox: bool, tv:
     assert det.runtime == "onnxruntime"  # auto: installed
     assert [(d.label, d.box_xyxy_px) for d in out] == [("tv", tv), ("sofa", sofa)]
     assert out[0].score == pytest.approx(0.9) and out[0].mask.shape == (120, 160) and out[0].mask.any()
+
+
+def test_a_portrait_frame_is_letterboxed_left_and_right_and_a_fixed_input_size_is_the_models(tmp_path: Path) -> None:
+    pytest.importorskip("onnxruntime")
+    from .tiny_onnx import constant_head_model
+
+    head = np.zeros((1, 84, 1), dtype=np.float32)
+    head[0, :4, 0] = [160, 160, 64, 128]  # centre of a 320 input
+    head[0, 4 + 62, 0] = 0.9
+    path = tmp_path / "fixed_320.onnx"
+    path.write_bytes(constant_head_model(head, (1, 3, 320, 320)))
+    det = YoloOnnxDetector(path, score_threshold=0.25)  # asks 640, the model fixes 320
+    assert det.input_size_px == 320
+    portrait = CameraIntrinsics(120, 160, 100.0, 100.0, 60.0, 80.0)
+    depth = np.full((160, 120), 2.0, dtype=np.float32)  # 120 wide, 160 high -> x2, 40 px grey each side
+    out = det.detect(make_frame(depth, intr=portrait))
+    assert [(d.label, d.box_xyxy_px) for d in out] == [("tv", (44, 48, 76, 112))]  # x (128-40)/2 .. (192-40)/2
+
+
+def test_a_graph_opencv_cannot_read_is_a_detector_error_naming_onnxruntime(tmp_path: Path) -> None:
+    from finder.perception.detector import DetectorError
+
+    from .tiny_onnx import constant_head_model
+
+    path = tmp_path / "tiny_yolo.onnx"
+    path.write_bytes(constant_head_model(_tv_head()))  # OpenCV DNN cannot build a graph of a constant alone
+    with pytest.raises(DetectorError, match="onnxruntime"):
+        YoloOnnxDetector(path, runtime="opencv").detect(make_frame(DEPTH, rgb=_rgb()))
 
 
 def test_yolo_runtime_is_checked(tmp_path: Path) -> None:

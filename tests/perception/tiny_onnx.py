@@ -30,13 +30,13 @@ def _value_info(name: str, dims: tuple[int | str, ...]) -> bytes:
     return _bytes(1, name) + _bytes(2, _bytes(1, tensor_type))
 
 
-def constant_head_model(head: np.ndarray) -> bytes:
-    """ModelProto bytes: ``output0`` = ``head`` (float32), whatever ``images`` (N, 3, H, W) holds."""
+def constant_head_model(head: np.ndarray, input_dims: tuple[int | str, ...] = ("n", 3, "h", "w")) -> bytes:
+    """ModelProto bytes: ``output0`` = ``head`` (float32), whatever ``images`` (``input_dims``) holds."""
     a = np.ascontiguousarray(head, dtype="<f4")
     tensor = b"".join(_int(1, d) for d in a.shape) + _int(2, 1) + _bytes(9, a.tobytes())
     attribute = _bytes(1, "value") + _bytes(5, tensor) + _int(20, 4)  # type TENSOR
     node = _bytes(2, "output0") + _bytes(4, "Constant") + _bytes(5, attribute)
-    graph = (_bytes(1, node) + _bytes(2, "tiny_yolo") + _bytes(11, _value_info("images", ("n", 3, "h", "w")))
+    graph = (_bytes(1, node) + _bytes(2, "tiny_yolo") + _bytes(11, _value_info("images", input_dims))
              + _bytes(12, _value_info("output0", a.shape)))  # fmt: skip
     opset = _bytes(1, "") + _int(2, 13)
     return _int(1, 8) + _bytes(2, "finder-tests") + _bytes(7, graph) + _bytes(8, opset)

@@ -149,3 +149,19 @@ def test_a_door_file_with_an_unknown_key_is_one_clear_error(tmp_path: Path, caps
     door.write_text("topics: {velocty: /x}\n")
     err = error_of(["run", "--robot", closed_url(), "--targets", "tv", "--door", str(door)], capsys)
     assert "unknown config key 'topics.velocty'" in err
+
+
+def test_the_weights_alone_choose_yolo_for_the_robot(tmp_path: Path) -> None:
+    pytest.importorskip("onnxruntime")
+    import numpy as np
+
+    from tests.perception.tiny_onnx import constant_head_model
+    from twin.cli import build_parser
+    from twin.commands.run import run_config
+
+    weights = tmp_path / "yolo.onnx"
+    weights.write_bytes(constant_head_model(np.zeros((1, 84, 1), dtype=np.float32)))
+    args = build_parser().parse_args(["run", "--robot", "ws://10.0.0.7:9090", "--targets", "tv",
+                                      "--detector-weights", str(weights)])  # fmt: skip
+    perception = run_config(args).perception
+    assert (perception.detector, perception.yolo_weights) == ("yolo", str(weights.absolute()))

@@ -37,7 +37,8 @@ def add_weights_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def weights_change(args: argparse.Namespace) -> dict[str, str]:
-    """``perception.yolo_weights`` from --detector-weights, checked before anything runs."""
+    """``perception.yolo_weights`` from --detector-weights (which alone means --detector yolo); the file is
+    checked, and the path made absolute, by :func:`twin.config_files.episode_config`."""
     from finder.errors import ConfigError
 
     weights: Path | None = getattr(args, "detector_weights", None)
@@ -46,10 +47,7 @@ def weights_change(args: argparse.Namespace) -> dict[str, str]:
         return {}
     if detector not in (None, "yolo"):
         raise ConfigError(f"--detector-weights gives the weights of --detector yolo, not of {detector!r}")
-    if not weights.is_file():
-        raise ConfigError(f"--detector-weights {weights}: no such file (a local YOLO ONNX export; nothing is "
-                          "downloaded)")  # fmt: skip
-    return {"perception.yolo_weights": str(weights.resolve())}
+    return {"perception.detector": "yolo", "perception.yolo_weights": str(weights)}
 
 
 def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
@@ -59,7 +57,7 @@ def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
     from twin.episode.config import perception_settings
 
     changes: dict[str, Any] = {}
-    detector = getattr(args, "detector", None)
+    detector = getattr(args, "detector", None) or ("yolo" if getattr(args, "detector_weights", None) else None)
     if detector is not None:
         changes["perception.detector"] = detector
         changes.update(perception_settings(detector))

@@ -107,7 +107,7 @@ def run_config(args: argparse.Namespace) -> EpisodeConfig:
     from twin.config_files import episode_config, override
     from twin.episode.perception import GROUND_TRUTH_DETECTORS
 
-    detector = args.detector or (None if args.config is not None else "ssd")
+    detector = args.detector or (None if args.config is not None or args.detector_weights else "ssd")
     targets = None if args.targets is None else tuple(_targets(args.targets))
     config = episode_config(args.config, {"world.seed": args.world_seed, "task.seed": args.seed,
                                           "task.max_decision_steps": args.steps,
@@ -115,7 +115,8 @@ def run_config(args: argparse.Namespace) -> EpisodeConfig:
                                           "perception.detector": detector, **weights_change(args)})  # fmt: skip
     if config.perception.detector in GROUND_TRUTH_DETECTORS:
         raise ConfigError(f"detector {config.perception.detector!r} is the twin's ground-truth camera, which reads "
-                          "the simulator's segmentation: it does not reach a robot over rosbridge; use --detector ssd")
+                          "the simulator's segmentation: it does not reach a robot over rosbridge; use --detector ssd "
+                          "(or yolo)")
     if config.task.targets is None:
         raise ConfigError("give the targets to find: --targets tv sofa (or task.targets in --config)")
     return override(config, {"task.targets": tuple(_targets(list(config.task.targets)))})
@@ -229,7 +230,7 @@ class _NoSegmentation:
     """The ground-truth camera's place in a run on a robot: there is no segmentation to label."""
 
     def detect(self, frame: RgbdFrame, body_ids: object) -> list[Detection]:
-        raise FinderError("a robot publishes no segmentation: use a real detector (--detector ssd)")
+        raise FinderError("a robot publishes no segmentation: use a real detector (--detector ssd or yolo)")
 
 
 def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception, spec: GridSpec) -> AgentLike:

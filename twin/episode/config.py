@@ -132,9 +132,9 @@ class PerceptionConfig:
         for name in ("ssd_score_threshold", "yolo_score_threshold"):
             if not 0.0 < getattr(self, name) <= 1.0:
                 raise ConfigError(f"PerceptionConfig.{name} must be in (0, 1], got {getattr(self, name)}")
-        if self.detector == "yolo" and not self.yolo_weights:
-            raise ConfigError("detector 'yolo' needs perception.yolo_weights (--detector-weights): a local COCO YOLO "
-                              "ONNX export, e.g. YOLOv7's; nothing is downloaded")  # fmt: skip
+        if (self.detector == "yolo") != bool(self.yolo_weights):
+            raise ConfigError("detector 'yolo' needs perception.yolo_weights (--detector-weights), and only it takes "
+                              "them: a local COCO YOLO ONNX export; nothing is downloaded")  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -51,7 +51,8 @@ class FinderSearchEnvConfig:
     reward: RewardWeights = field(default_factory=RewardWeights)
     min_visible_px: int = 1  # segmentation pixels of an instance for it to count as seen
     # Add the observation "labels": the episode's detector (episode.perception.detector: the ground-truth
-    # camera, or SSD on the pixels) painted per pixel. Off by default: it costs the detector every step.
+    # camera, or a real detector on the pixels: ssd, yolo) painted per pixel. Off by default: it costs the
+    # detector every step.
     label_observation: bool = False
 
     def __post_init__(self) -> None:

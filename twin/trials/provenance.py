@@ -21,16 +21,35 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 def config_hash(config: Any) -> str:
-    """A world file counts by its name (its content by ``world.digest`` where the run records one), so a
-    checkout, dataset or results folder moved to another machine still resumes."""
+    """A world file counts by its name (its content by ``world.digest`` where the run records one), and a
+    detector's weights file by its name and content, so a checkout, dataset, results folder or weights
+    file moved to another machine still resumes, and other weights at the same path do not."""
     from twin.config_files import to_mapping
 
     mapping = to_mapping(config)
     world = mapping.get("world") if isinstance(mapping, dict) else None
     if isinstance(world, dict) and world.get("file"):
         world["file"] = Path(world["file"]).name
+    perception = mapping.get("perception") if isinstance(mapping, dict) else None
+    if isinstance(perception, dict) and perception.get("yolo_weights"):
+        perception["yolo_weights"] = file_identity(Path(perception["yolo_weights"]))
     canonical = json.dumps(mapping, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()[:16]
+
+
+def file_identity(path: Path) -> str:
+    """``name:sha256[:16]`` of a file's content (``name:missing`` if it cannot be read)."""
+    try:
+        stat = path.stat()
+    except OSError:
+        return f"{path.name}:missing"
+    return f"{path.name}:{_file_digest(path, stat.st_size, stat.st_mtime_ns)}"
+
+
+@functools.cache
+def _file_digest(path: Path, size: int, mtime_ns: int) -> str:  # size and mtime: a rewritten file is read again
+    with path.open("rb") as handle:
+        return hashlib.file_digest(handle, "sha256").hexdigest()[:16]
 
 
 @functools.cache
