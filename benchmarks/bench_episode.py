@@ -2,6 +2,7 @@
 
 Run: .venv/bin/python benchmarks/bench_episode.py [--episodes 4] [--repeats 3] [--kinect 320x240] [--pool]
      .venv/bin/python benchmarks/bench_episode.py --detector ssd   # the real detector on the pixels
+     .venv/bin/python benchmarks/bench_episode.py --detector yolo --weights yolo11n.onnx  # a local YOLO export
 
 Stages are timed by wrapping the methods each stage runs (in this script only): render (Kinect
 capture), perception (the GT semantic camera, or the real detector with its depth masks), scene
@@ -28,6 +29,7 @@ from threadpoolctl import threadpool_limits
 from finder.agent.navigation import PlannedNavigator
 from finder.mapping.maps import FinderMaps
 from finder.perception.coco_ssd import CocoSsdDetector
+from finder.perception.open_vocab import YoloOnnxDetector
 from finder.perception.scene_scorer import CaptionSceneScorer
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig, perception_settings
@@ -38,7 +40,7 @@ from twin.sim.semantic_camera import SemanticCamera
 
 STAGES: dict[str, tuple[tuple[type, str], ...]] = {
     "render": ((TurtleBot2, "capture_with_truth"),),
-    "perception": ((SemanticCamera, "detect"), (CocoSsdDetector, "detect")),
+    "perception": ((SemanticCamera, "detect"), (CocoSsdDetector, "detect"), (YoloOnnxDetector, "detect")),
     "scene scoring": ((CaptionSceneScorer, "score"),),
     "maps": ((FinderMaps, "update"),),
     "frontiers": ((FinderMaps, "frontiers"),),
@@ -61,25 +63,29 @@ def instrument(totals: dict[str, float]) -> None:
         setattr(cls, name, timed)
 
 
-def configs(episodes: int, kinect: tuple[int, int], detector: str = "perfect") -> list[EpisodeConfig]:
+def configs(episodes: int, kinect: tuple[int, int], detector: str = "perfect", weights: Path | None = None
+            ) -> list[EpisodeConfig]:  # fmt: skip
     camera = KinectConfig(width_px=kinect[0], height_px=kinect[1])
     brought = perception_settings(detector)  # a real detector: real furniture and EGL, as finder bench runs it
+    if weights is not None:
+        brought["perception.yolo_weights"] = str(weights.absolute())
     return [override(EpisodeConfig(), {"world.seed": w, "robot.turtlebot.kinect": camera,
                                        "perception.detector": detector, **brought})
             for w in range(episodes)]  # fmt: skip
 
 
-def by_stage(episodes: int, kinect: tuple[int, int], repeats: int, detector: str = "perfect") -> None:
+def by_stage(episodes: int, kinect: tuple[int, int], repeats: int, detector: str = "perfect",
+             weights: Path | None = None) -> None:  # fmt: skip
     totals: dict[str, float] = defaultdict(float)
     instrument(totals)
-    run_episode(override(configs(1, (160, 120), detector)[0], {"task.max_decision_steps": 20}))  # warm-up: models,
-    # the asset cache, imports, compilation
+    # warm-up: models, the asset cache, imports, compilation
+    run_episode(override(configs(1, (160, 120), detector, weights)[0], {"task.max_decision_steps": 20}))
     totals.clear()
     steps, wall, rates = 0, 0.0, []
     with threadpool_limits(limits=1):
         for _ in range(repeats):
             run_steps, run_wall = 0, 0.0
-            for config in configs(episodes, kinect, detector):
+            for config in configs(episodes, kinect, detector, weights):
                 result = run_episode(config)
                 run_steps += result.decision_steps
                 run_wall += result.wall_time_s
@@ -120,12 +126,15 @@ def main() -> None:
     parser.add_argument("--kinect", default="320x240")
     parser.add_argument("--repeats", type=int, default=1, help="run the episodes this many times (machine variance)")
     parser.add_argument("--pool", action="store_true", help="also measure the 2-worker pool speed-up")
-    parser.add_argument("--detector", choices=("perfect", "ssd"), default="perfect")
+    parser.add_argument("--detector", choices=("perfect", "ssd", "yolo"), default="perfect")
+    parser.add_argument("--weights", type=Path, help="the YOLO ONNX file of --detector yolo")
     args = parser.parse_args()
+    if (args.detector == "yolo") != (args.weights is not None):
+        parser.error("--detector yolo needs --weights FILE.onnx, and only it takes them")
     width, height = (int(v) for v in args.kinect.split("x"))
     if args.pool:
         pool_speedup(args.episodes, (width, height))  # before instrumenting: workers import afresh anyway
-    by_stage(args.episodes, (width, height), max(1, args.repeats), args.detector)
+    by_stage(args.episodes, (width, height), max(1, args.repeats), args.detector, args.weights)
     sys.stdout.flush()
 
 
