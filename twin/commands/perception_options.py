@@ -36,18 +36,22 @@ def add_weights_argument(parser: argparse.ArgumentParser) -> None:
                         help="the local weights of --detector yolo (e.g. a YOLOv7 or YOLO11 ONNX export)")
 
 
+def chosen_detector(args: argparse.Namespace) -> str | None:
+    """--detector, or ``yolo`` when only --detector-weights is given (None: the config's)."""
+    return getattr(args, "detector", None) or ("yolo" if getattr(args, "detector_weights", None) else None)
+
+
 def weights_change(args: argparse.Namespace) -> dict[str, str]:
-    """``perception.yolo_weights`` from --detector-weights (which alone means --detector yolo); the file is
-    checked, and the path made absolute, by :func:`twin.config_files.episode_config`."""
+    """``perception.yolo_weights`` from --detector-weights; the file is checked, and the path made absolute,
+    by :func:`twin.config_files.episode_config`."""
     from finder.errors import ConfigError
 
     weights: Path | None = getattr(args, "detector_weights", None)
-    detector = getattr(args, "detector", None)
     if weights is None:
         return {}
-    if detector not in (None, "yolo"):
-        raise ConfigError(f"--detector-weights gives the weights of --detector yolo, not of {detector!r}")
-    return {"perception.detector": "yolo", "perception.yolo_weights": str(weights)}
+    if chosen_detector(args) != "yolo":
+        raise ConfigError(f"--detector-weights gives the weights of --detector yolo, not of {args.detector!r}")
+    return {"perception.yolo_weights": str(weights)}
 
 
 def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
@@ -57,7 +61,7 @@ def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
     from twin.episode.config import perception_settings
 
     changes: dict[str, Any] = {}
-    detector = getattr(args, "detector", None) or ("yolo" if getattr(args, "detector_weights", None) else None)
+    detector = chosen_detector(args)
     if detector is not None:
         changes["perception.detector"] = detector
         changes.update(perception_settings(detector))

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
-from twin.commands.perception_options import add_perception_arguments, perception_changes
+from twin.commands.perception_options import add_perception_arguments, chosen_detector, perception_changes
 from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument, episode_config, override
 
@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1 or args.workers < 1 or (args.steps is not None and args.steps < 1) or args.latency < 0.0:
         raise ConfigError("--trials, --workers and --steps must be positive and --latency non-negative")
     runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers)
-    if args.detector is None and args.config is None and args.detector_weights is None:
+    if chosen_detector(args) is None and args.config is None:
         args.detector = "ssd"  # a rehearsal with a perfect detector rehearses nothing of the perception
     base = episode_config(args.config, perception_changes(args))
     world_file = None if args.world is None else str(world_files(args.world)[0])

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from finder.errors import ConfigError, FinderError
-from twin.commands.perception_options import DETECTORS, add_weights_argument, weights_change
+from twin.commands.perception_options import DETECTORS, add_weights_argument, chosen_detector, weights_change
 from twin.commands.recording_options import add_recording_arguments, open_recorder
 from twin.config_files import add_config_argument
 
@@ -107,7 +107,7 @@ def run_config(args: argparse.Namespace) -> EpisodeConfig:
     from twin.config_files import episode_config, override
     from twin.episode.perception import GROUND_TRUTH_DETECTORS
 
-    detector = args.detector or (None if args.config is not None or args.detector_weights else "ssd")
+    detector = chosen_detector(args) or (None if args.config is not None else "ssd")
     targets = None if args.targets is None else tuple(_targets(args.targets))
     config = episode_config(args.config, {"world.seed": args.world_seed, "task.seed": args.seed,
                                           "task.max_decision_steps": args.steps,
