@@ -201,10 +201,10 @@ Forward = Callable[[NDArray[np.float32]], NDArray[np.float32]]
 
 class YoloOnnxDetector:
     """A COCO YOLO ONNX export from a local file whose one output is the raw head, (1, 84 | 85, N) or its
-    transpose, without NMS in the graph (YOLOv8 / YOLO11 ``export format=onnx``; YOLOv7 ``export.py
-    --grid`` without ``--end2end``). The square input (the model's own size where its input shape is
-    fixed, else ``input_size_px``) is letterboxed as Ultralytics trains (``letterbox=False``: the
-    image stretched to the square, as some exports expect).
+    transpose, without NMS in the graph (YOLOv8 / YOLO11 ``export format=onnx``, run with YOLO11n;
+    YOLOv7's ``export.py --grid`` without ``--end2end`` should give the same, untried). The square input
+    (the model's own size where its input shape is fixed, else ``input_size_px``) is letterboxed as
+    Ultralytics trains (``letterbox=False``: the image stretched to the square, as some exports expect).
 
     ``runtime``: ``onnxruntime`` (the ``yolo`` extra; runs any opset, one thread: episodes run one per
     core), ``opencv`` (OpenCV DNN, always installed, its own threads; it cannot parse some exports, e.g.

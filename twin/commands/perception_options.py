@@ -33,7 +33,8 @@ def add_perception_arguments(parser: argparse.ArgumentParser, rehearsal: bool = 
 
 def add_weights_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--detector-weights", type=Path, default=None, metavar="FILE.onnx",
-                        help="the local weights of --detector yolo (e.g. a YOLOv7 or YOLO11 ONNX export)")
+                        help="the local weights of --detector yolo: a COCO YOLO ONNX export with its raw head "
+                             "(e.g. YOLO11 format=onnx)")
 
 
 def chosen_detector(args: argparse.Namespace) -> str | None:

@@ -112,9 +112,10 @@ def perception_settings(detector: str) -> dict[str, str]:
 @dataclass(frozen=True)
 class PerceptionConfig:
     """``detector``: the ground-truth camera (``perfect``, ``moderate``, ``calibrated``) or a real detector on
-    the rendered pixels (``ssd``, shipped; ``yolo``, a COCO YOLO ONNX export the user gives as ``yolo_weights``,
-    e.g. the paper's YOLOv7); ``scene_scorer``: ``caption`` (object-level: a caption of the detections)
-    or ``image`` (image-level: the frame's ImageNet labels); see :mod:`twin.episode.perception`."""
+    the rendered pixels (``ssd``, shipped; ``yolo``, a COCO YOLO ONNX export the user gives as ``yolo_weights``:
+    run with YOLO11n; the paper's YOLOv7 needs an export with the same raw head); ``scene_scorer``:
+    ``caption`` (object-level: a caption of the detections) or ``image`` (image-level: the frame's ImageNet
+    labels); see :mod:`twin.episode.perception`."""
 
     detector: DetectorName = "perfect"
     ssd_score_threshold: float = 0.5
