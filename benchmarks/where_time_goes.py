@@ -6,8 +6,13 @@ Episodes are the first N of the ``val`` split of the shipped dataset (houses-v1-
 README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s at 2.5 Hz) counts as
 - ``look-around``: the agent's spin in place (at the start); ``backing off``: a bumper recovery;
 - ``driving``: the base moved >= 4 cm (>= 0.1 m/s), ``turning``: it turned >= 0.1 rad and moved less,
-  ``still``: neither (waiting on a plan, a back-off's pause, a stop);
-per phase (to a frontier or to a target). Printed: the share of time per class, the mean speed while
+  ``still``: neither;
+per phase (to a frontier or to a target). A still step is broken down by what its control ticks
+were doing most often (the navigator's ticks are watched, not changed): ``no path`` (waiting to plan
+or replan), ``recovery <mode>``, ``controller braking`` (every rollout collides), ``held by unseen``
+(the controller slows for unseen space on its way), ``stop command`` (the controller commanded nothing),
+``creeping command`` (it commanded less than 0.1 m/s and 0.25 rad/s), ``commanded motion`` (it asked
+for more than the base then did), ``no goal``. Printed: the share of time per class, the mean speed while
 driving, the number of goal changes per episode, and the path length against l.
 """
 
@@ -27,14 +32,58 @@ from twin.trials.dataset import load_dataset
 
 MOVED_M = 0.04
 TURNED_RAD = 0.1
+STOPPED = 1e-3  # m/s and rad/s below which a command is a stop
+CREEP_MPS, CREEP_RADPS = MOVED_M / 0.4, TURNED_RAD / 0.4  # a command slower than a "driving"/"turning" step
+
+
+def watch_ticks(navigator: Any, ticks: Counter[str]) -> None:
+    """Wrap a :class:`finder.planning.navigator.Navigator`'s ``step`` (and its controller) so that every
+    control tick adds what it was doing to ``ticks``."""
+    step, compute = navigator.step, navigator.controller.compute
+    last: dict[str, Any] = {"dwa": None}
+
+    def compute_watched(*args: Any, **kwargs: Any) -> Any:
+        last["dwa"] = out = compute(*args, **kwargs)
+        return out
+
+    def step_watched(*args: Any, **kwargs: Any) -> Any:
+        last["dwa"] = None
+        status = step(*args, **kwargs)
+        dwa, command = last["dwa"], status.command
+        moving = abs(command.linear_mps) > STOPPED or abs(command.angular_radps) > STOPPED
+        if status.state.value == "idle":
+            ticks["no goal"] += 1
+        elif status.recovery.value != "none":
+            ticks[f"recovery {status.recovery.value}"] += 1
+        elif dwa is None:
+            ticks["no path" if not moving else "commanded motion"] += 1
+        elif not dwa.admissible:
+            ticks["controller braking"] += 1
+        elif dwa.held_by_unseen_xy_m is not None and not moving:
+            ticks["held by unseen"] += 1
+        elif not moving:
+            ticks["stop command"] += 1
+        elif abs(command.linear_mps) < CREEP_MPS and abs(command.angular_radps) < CREEP_RADPS:
+            ticks["creeping command"] += 1
+        else:
+            ticks["commanded motion"] += 1
+        return status
+
+    navigator.controller.compute = compute_watched
+    navigator.step = step_watched
 
 
 def classify(episode: EpisodeConfig) -> tuple[Counter[str], dict[str, float], Any]:
     steps: Counter[str] = Counter()
     stats = {"driving_m": 0.0, "goal_changes": 0.0}
     last: dict[str, Any] = {"pose": None, "goal": None}
+    ticks: Counter[str] = Counter()  # this decision step's control ticks, by what the navigator did
 
     def observe(agent: Any, frame: Any) -> None:
+        inner = getattr(getattr(agent, "navigator", None), "navigator", None)
+        if inner is not None and not last.get("watched"):
+            watch_ticks(inner, ticks)
+            last["watched"] = True
         pose = agent.robot.odometry().pose
         phase = getattr(agent, "phase", None)
         name = getattr(phase, "value", "policy")
@@ -56,6 +105,9 @@ def classify(episode: EpisodeConfig) -> tuple[Counter[str], dict[str, float], An
             steps[f"turning ({name})"] += 1
         else:
             steps[f"still ({name})"] += 1
+            cause = ticks.most_common(1)[0][0] if ticks else "no goal"
+            steps[f"  still: {cause}"] += 1
+        ticks.clear()
         goal = getattr(agent, "goal", None)
         if goal is not None and goal != last["goal"] and (last["goal"] is None or goal.xy_m != last["goal"].xy_m):
             stats["goal_changes"] += 1.0
@@ -89,11 +141,16 @@ def main() -> int:
                 optimal += row.optimal_length_m
             print(f"{row.episode_id}: success {row.success} found {len(row.found)}/{row.num_targets} "
                   f"steps {row.decision_steps} path {row.path_length_m:.1f} m (l {row.optimal_length_m:.1f} m)")
-    n_steps = sum(total.values())
+    n_steps = sum(c for k, c in total.items() if not k.startswith("  "))
     print(f"\n{args.method}, {args.episodes} val episodes, {n_steps} decision steps "
           f"({n_steps * period_s:.0f} s simulated)")
     for name, count in total.most_common():
-        print(f"  {name:28s} {100 * count / n_steps:5.1f}%")
+        if not name.startswith("  "):
+            print(f"  {name:28s} {100 * count / n_steps:5.1f}%")
+    print("  still steps, by what their control ticks did most:")
+    for name, count in total.most_common():
+        if name.startswith("  "):
+            print(f"    {name[len('  still: '):]:26s} {100 * count / n_steps:5.1f}%")
     driving = sum(c for k, c in total.items() if k.startswith("driving"))
     if driving:
         print(f"  mean speed while driving: {sums['driving_m'] / (driving * period_s):.2f} m/s")
