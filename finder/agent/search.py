@@ -7,7 +7,9 @@ frontier on the way to a target seen beyond the depth range (:mod:`finder.agent.
 best frontier), then run the local controller
 at the robot's control rate until the next decision. The episode starts with a 360 deg turn in
 place. A target is found when the robot is within ``found_distance_m`` of a target it has seen
-(its tracked waypoint, or a current detection); it then leaves the maps and the search list.
+(its tracked waypoint, or a current detection: its waypoint, or, for one standing nearer than the
+depth camera measures, the bound :func:`finder.perception.waypoints.nearer_than_depth` gives); it
+then leaves the maps and the search list.
 Detections closer than ``min_waypoint_range_m`` do not update waypoints (VLFM). The agent sees
 only frames, odometry and detections, never simulator truth.
 
@@ -34,7 +36,7 @@ from finder.mapping.maps import FinderMaps
 from finder.perception.detector import Detector
 from finder.perception.scene_scorer import SceneScorer
 from finder.perception.tracking import TargetTracker, TrackedTarget
-from finder.perception.waypoints import TargetWaypoint, closest_point_waypoint
+from finder.perception.waypoints import TargetWaypoint, closest_point_waypoint, nearer_than_depth
 from finder.robot import Robot
 from finder.types import STOP, Detection, OdometryReading, Pose2D, StopReason, VelocityCommand
 
@@ -119,8 +121,8 @@ class FinderAgent:
         if self._phase is AgentPhase.DONE:
             return self._status(())
         pose = self.robot.odometry().pose
-        self.last_detections, waypoints = self._perceive(pose)
-        found_now = self._mark_found(pose, waypoints)
+        self.last_detections, close = self._perceive(pose)
+        found_now = self._mark_found(pose, close)
         if not self.remaining:
             return self._finish(StopReason.ALL_FOUND, found_now)
         self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
@@ -142,19 +144,30 @@ class FinderAgent:
         self._drive()
         return self._status(found_now)
 
-    def _perceive(self, pose: Pose2D) -> tuple[list[Detection], list[TargetWaypoint]]:
+    def _perceive(self, pose: Pose2D) -> tuple[list[Detection], set[str]]:
+        """Capture, detect, score and map one frame, track the waypoints; returns the detections and the
+        targets seen within ``found_distance_m`` now."""
         frame = self.robot.capture()
         detections = self.detector.detect(frame)
         active = self.active_targets
         scores = self.scene_scorer.score(frame, detections, active)
         self.maps.update(frame, detections, scores, footprint=pose)
-        waypoints = []
+        waypoints: list[TargetWaypoint] = []
         unlocated = []
+        eps = self.config.found_distance_m
+        close: set[str] = set()
         for det in detections:
             if det.label in active and det.score >= self.config.min_target_score:
                 wp = closest_point_waypoint(frame, det, self.config.waypoint)
                 if wp is not None:
                     waypoints.append(wp)
+                    if _dist(wp.point_world, pose) <= eps:
+                        close.add(det.label)
+                    continue
+                bound = nearer_than_depth(frame, det, self.config.waypoint)
+                if bound is not None:
+                    if _dist(bound, pose) <= eps:
+                        close.add(det.label)
                 elif self.config.sightings.follow:
                     unlocated.append(det)
         if unlocated:
@@ -167,7 +180,7 @@ class FinderAgent:
         min_range = self.config.min_waypoint_range_m
         far = [w for w in waypoints if w.range_m >= min_range and not self._rejected_near(w.label, w.point_world)]
         self.tracker.update(far)
-        return detections, waypoints
+        return detections, close
 
     def _rejected_near(self, label: str, point: Sequence[float] | FloatArray) -> bool:
         """Whether ``point`` lies within the reject radius of a waypoint of ``label`` given up earlier."""
@@ -175,9 +188,10 @@ class FinderAgent:
         x, y = float(point[0]), float(point[1])
         return any(lab == label and math.hypot(rx - x, ry - y) <= radius for lab, (rx, ry) in self._rejected)
 
-    def _mark_found(self, pose: Pose2D, waypoints: Sequence[TargetWaypoint]) -> tuple[str, ...]:
+    def _mark_found(self, pose: Pose2D, close_now: set[str]) -> tuple[str, ...]:
+        """Declare the targets found whose confirmed track is within epsilon, or that were seen within it
+        in ``near_confirmations`` consecutive decisions (``close_now``: this decision's)."""
         eps = self.config.found_distance_m
-        close_now = {w.label for w in waypoints if _dist(w.point_world, pose) <= eps}
         for label in list(self._near_hits):
             if label not in close_now:
                 self._near_hits.pop(label)

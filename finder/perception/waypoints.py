@@ -10,6 +10,12 @@ pixels carries the nearer occluder's depth, enough of them to pass the support t
 closest point would be the occluder's (seen in the twin: waypoints 1.8 m from any instance, and
 the target declared found there). The waypoint is the pixel at a low percentile of the kept
 camera ranges, lifted to the world with the frame's ``T_world_camera``.
+
+A detection nearer than the depth camera measures has no waypoint (the Kinect returns nothing below
+0.8 m). :func:`nearer_than_depth` tells that case from "too far" by the floor: a mask pixel whose ray
+meets the floor (world z = 0) within the camera's range would show either the object or the floor
+at a measurable depth, so when nearly all such pixels of the mask have no depth, the object stands
+in front of the camera's minimum range, and a bound on where it is follows from the pinhole model.
 """
 
 from __future__ import annotations
@@ -38,6 +44,9 @@ class WaypointConfig:
     # In the twin a sofa 5 m away, seen through a gap between wall boxes, had valid depth on 4-13 px only,
     # jittered from the wall.
     min_mask_fraction: float = 0.0015
+    # nearer_than_depth: at least this share of the mask's pixels whose rays meet the floor within
+    # the depth range have no depth (the rest may be the noisy rim, or the floor between the legs)
+    blind_share: float = 0.9
 
     def __post_init__(self) -> None:
         if self.erosion_px < 0 or self.min_support_px < 1 or self.min_valid_px < 1:
@@ -46,6 +55,8 @@ class WaypointConfig:
             raise ConfigError("WaypointConfig.closest_percentile must be in [0, 100]")
         if self.support_m <= 0.0 or self.max_gap_m < 0.0 or not 0.0 <= self.min_mask_fraction < 1.0:
             raise ConfigError("WaypointConfig needs support_m > 0, max_gap_m >= 0 and min_mask_fraction in [0, 1)")
+        if not 0.0 < self.blind_share <= 1.0:
+            raise ConfigError("WaypointConfig.blind_share must be in (0, 1]")
 
 
 @dataclass(frozen=True)
@@ -118,3 +129,40 @@ def closest_point_waypoint(
     return TargetWaypoint(
         detection.label, detection.score, point, float(ranges[best]), (int(u[best]), int(v[best])), frame.stamp_s
     )
+
+
+def nearer_than_depth(
+    frame: RgbdFrame, detection: Detection, config: WaypointConfig | None = None
+) -> FloatArray | None:
+    """For a detection standing nearer than the camera's minimum range: the world point (x, y, z) of
+    the object's nearest possible place, else ``None``.
+
+    Counted are the mask's pixels whose ray meets the floor at a z-depth within the camera's range:
+    there the camera sees the object or, past it, the floor, both measurable unless the object is
+    nearer than ``min_range_m``. When at least ``blind_share`` of them (and ``min_valid_px`` or more)
+    have no depth, each of those rays hits the object before z-depth ``min_range_m``; the point
+    returned is, of those rays' points at that depth, the one horizontally nearest the camera, so the
+    object lies within that distance of the camera's foot along its ray.
+    """
+    cfg = config or WaypointConfig()
+    mask = np.asarray(detection.mask, dtype=bool)
+    if mask.shape != frame.depth_m.shape:
+        raise ConfigError(f"detection mask shape {mask.shape} != depth shape {frame.depth_m.shape}")
+    v, u = np.nonzero(mask)
+    if v.size < cfg.min_valid_px:
+        return None
+    T = np.asarray(frame.T_world_camera, dtype=np.float64)
+    rays = frame.intrinsics.backproject(u.astype(np.float64), v.astype(np.float64), np.ones(v.size))
+    down = rays @ T[:3, :3].T  # world direction per unit of z-depth
+    height = T[2, 3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        floor_depth = np.where(down[:, 2] < 0.0, -height / down[:, 2], np.inf)
+    bounded = floor_depth <= frame.max_range_m
+    if np.count_nonzero(bounded) < cfg.min_valid_px:
+        return None
+    blind = bounded & ~(frame.depth_m[v, u] > 0.0)
+    if np.count_nonzero(blind) < cfg.blind_share * np.count_nonzero(bounded):
+        return None
+    points = T[:3, 3] + frame.min_range_m * down[blind]
+    horizontal = np.hypot(points[:, 0] - T[0, 3], points[:, 1] - T[1, 3])
+    return np.asarray(points[int(np.argmin(horizontal))], dtype=np.float64)

@@ -76,19 +76,24 @@ class KinematicRobot:
 
 
 class ScriptedDetector:
-    """Returns ``script(frame_index)`` detections; a full-image mask by default."""
+    """Returns ``script(frame_index)`` detections, each with ``mask`` (default: rows 8-15, columns 12-19,
+    across the optical axis)."""
 
-    def __init__(self, script: Callable[[int], Sequence[str]]) -> None:
+    def __init__(self, script: Callable[[int], Sequence[str]], mask: np.ndarray | None = None) -> None:
         self.script = script
         self.calls = 0
+        self.mask = mask
 
     def detect(self, frame: RgbdFrame) -> list[Detection]:
         labels = self.script(self.calls)
         self.calls += 1
-        h, w = frame.depth_m.shape
-        mask = np.zeros((h, w), dtype=bool)
-        mask[8:16, 12:20] = True
-        return [Detection(label, 0.9, (12, 8, 20, 16), mask) for label in labels]
+        mask = self.mask
+        if mask is None:
+            mask = np.zeros(frame.depth_m.shape, dtype=bool)
+            mask[8:16, 12:20] = True
+        rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+        box = (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
+        return [Detection(label, 0.9, box, mask) for label in labels]
 
 
 class ZeroScorer:

@@ -103,6 +103,27 @@ def test_close_detections_do_not_make_waypoints_but_count_as_found() -> None:
     assert status.found_now == ("tv",) and status.done and maps.dropped == ["tv"]
 
 
+def test_a_target_nearer_than_the_depth_range_counts_as_found_when_its_rays_meet_the_floor() -> None:
+    """No depth at all (the wall is nearer than the camera's 0.4 m): the detection's lower rows look at
+    the floor within range, so the object stands in front of the minimum range, within epsilon."""
+    agent, _, maps, _ = make_agent([frontier(-4.0, 0.0, 0.9)], wall_m=0.0, script=lambda i: ("tv",))
+    agent.step()
+    status = agent.step()
+    assert status.found_now == ("tv",) and maps.dropped == ["tv"] and agent.tracker.tracks() == []
+
+
+def test_a_target_without_depth_above_the_horizon_is_not_found() -> None:
+    """The same blind frame, the mask above the horizon: too near and too far look alike, so nothing is
+    declared."""
+    agent, _, maps, _ = make_agent([frontier(-4.0, 0.0, 0.9)], wall_m=0.0, script=lambda i: ("tv",))
+    high = np.zeros((24, 32), dtype=bool)
+    high[2:10, 12:20] = True
+    agent.detector = ScriptedDetector(lambda i: ("tv",), mask=high)
+    for _ in range(3):
+        status = agent.step()
+    assert status.found_now == () and maps.dropped == []
+
+
 def test_non_targets_and_low_scores_are_ignored() -> None:
     agent, _, _, _ = make_agent([frontier(-4.0, 0.0, 0.9)], script=lambda i: ("chair",))
     for _ in range(3):

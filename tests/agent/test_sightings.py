@@ -104,10 +104,12 @@ def test_the_memory_follows_the_freshest_live_sighting_to_a_frontier_not_given_u
 
 def make_agent(follow: bool) -> tuple[FinderAgent, RecordingNavigator]:
     robot = KinematicRobot(wall_depth_m=0.0)  # no depth return anywhere: the tv is seen, never located
+    above_horizon = np.zeros((24, 32), dtype=bool)  # (below it, with no depth, it would be too near)
+    above_horizon[2:10, 12:20] = True
     nav = RecordingNavigator()
     config = AgentConfig(look_around_rad=0.0, sightings=SightingConfig(follow=follow))
     agent = FinderAgent(
-        robot, ScriptedDetector(lambda i: ("tv",)), ZeroScorer(),
+        robot, ScriptedDetector(lambda i: ("tv",), mask=above_horizon), ZeroScorer(),
         StubMaps([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.2, 0.1)]), nav,  # type: ignore[arg-type]
         FrontierSelector(UnifiedValueScorer()), ("tv",), config,
     )  # fmt: skip

@@ -10,9 +10,16 @@ import pytest
 from finder.errors import ConfigError
 from finder.geometry import transform_points
 from finder.perception.tracking import TargetTracker, TrackerConfig
-from finder.perception.waypoints import TargetWaypoint, WaypointConfig, closest_point_waypoint, supported
+from finder.perception.waypoints import (
+    TargetWaypoint,
+    WaypointConfig,
+    closest_point_waypoint,
+    nearer_than_depth,
+    supported,
+)
+from finder.types import RgbdFrame
 
-from .frames import camera_pose, detection, make_frame, sphere_depth
+from .frames import INTR, camera_pose, detection, make_frame, sphere_depth
 
 CENTRE = (0.2, 0.1, 2.0)  # optical frame, metres
 RADIUS = 0.3
@@ -144,3 +151,50 @@ def test_tracker_gives_each_track_at_most_one_waypoint_per_frame() -> None:
     tracker.update([_wp("chair", 0.0, 0.0, 0.0)])
     out = tracker.update([_wp("chair", 0.5, 0.0, 1.0), _wp("chair", 0.2, 0.0, 1.0)])
     assert [(t.track_id, float(t.goal_world[0])) for t in out] == [(0, 0.2), (1, 0.5)]
+
+
+def _kinect_frame(depth: np.ndarray, height_m: float = 0.5) -> RgbdFrame:
+    """160 x 120, level at ``height_m`` facing +x, the Kinect's 0.8-4 m range."""
+    return RgbdFrame(0.0, np.zeros((120, 160, 3), np.uint8), depth.astype(np.float32), INTR, camera_pose(z_m=height_m),
+                     0.8, 4.0)  # fmt: skip
+
+
+def _floor_depth(height_m: float = 0.5) -> np.ndarray:
+    """The z-depth at which each pixel's ray meets the floor (0 above the horizon)."""
+    v = np.arange(120, dtype=np.float64)[:, None] * np.ones((1, 160))
+    down = (v - INTR.cy_px) / INTR.fy_px  # per unit of z-depth, for a level camera
+    with np.errstate(divide="ignore"):
+        return np.where(down > 0.0, height_m / down, 0.0)
+
+
+def test_an_object_nearer_than_the_range_is_bounded_by_the_floor_its_lower_rays_would_meet() -> None:
+    """A box from row 20 to the bottom, columns 60-99, with no depth; the floor around it is measured.
+    Rows from 79 down meet the floor within 4 m ((v - 59.5) / fy >= 0.5 / 4 with fy = 152.4), so the
+    object is nearer than 0.8 m z-depth along them; the nearest such point lies 0.8 m ahead, by the
+    axis (half a pixel off it: the image has no centre column)."""
+    floor = _floor_depth()
+    depth = np.where((floor >= 0.8) & (floor <= 4.0), floor, 0.0)
+    mask = np.zeros((120, 160), dtype=bool)
+    mask[20:, 60:100] = True
+    depth[mask] = 0.0
+    bound = nearer_than_depth(_kinect_frame(depth), detection("plant", mask))
+    assert bound is not None
+    assert bound[0] == pytest.approx(0.8, abs=1e-9) and abs(bound[1]) < 0.8 * 0.5 / INTR.fx_px + 1e-9
+    assert closest_point_waypoint(_kinect_frame(depth), detection("plant", mask)) is None
+
+
+def test_no_bound_when_the_object_is_measured_far_or_only_seen_above_the_horizon() -> None:
+    floor = _floor_depth()
+    mask = np.zeros((120, 160), dtype=bool)
+    mask[20:, 60:100] = True
+    measured = np.where(mask, 2.0, 0.0)  # the object at 2 m: it has depth
+    assert nearer_than_depth(_kinect_frame(measured), detection("plant", mask)) is None
+    # A loose mask over a far object: its lower rows show the floor at a measured depth.
+    spilled = np.where(mask & (floor >= 0.8) & (floor <= 4.0), floor, 0.0)
+    assert nearer_than_depth(_kinect_frame(spilled), detection("plant", mask)) is None
+    # Above the horizon no ray meets the floor within range: too near and too far look alike.
+    high = np.zeros((120, 160), dtype=bool)
+    high[10:60, 60:100] = True
+    assert nearer_than_depth(_kinect_frame(np.zeros((120, 160))), detection("tv", high)) is None
+    with pytest.raises(ConfigError):
+        WaypointConfig(blind_share=0.0)
