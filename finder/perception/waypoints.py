@@ -137,9 +137,10 @@ def nearer_than_depth(
     """For a detection standing nearer than the camera's minimum range: the world point (x, y, z) of
     the object's nearest possible place, else ``None``.
 
-    Counted are the mask's pixels whose ray meets the floor at a z-depth within the camera's range:
-    there the camera sees the object or, past it, the floor, both measurable unless the object is
-    nearer than ``min_range_m``. When at least ``blind_share`` of them (and ``min_valid_px`` or more)
+    Counted are the mask's pixels whose ray meets the floor at a z-depth within the camera's range
+    (the rays :mod:`finder.mapping.projection` calls blind when they return nothing): there the camera
+    sees the object or, past it, the floor, both measurable unless the object is nearer than
+    ``min_range_m``. When at least ``blind_share`` of them (and ``min_valid_px`` or more)
     have no depth, each of those rays hits the object before z-depth ``min_range_m``; the point
     returned is, of those rays' points at that depth, the one horizontally nearest the camera, so the
     object lies within that distance of the camera's foot along its ray.
@@ -157,7 +158,7 @@ def nearer_than_depth(
     height = T[2, 3]
     with np.errstate(divide="ignore", invalid="ignore"):
         floor_depth = np.where(down[:, 2] < 0.0, -height / down[:, 2], np.inf)
-    bounded = floor_depth <= frame.max_range_m
+    bounded = (frame.min_range_m <= floor_depth) & (floor_depth <= frame.max_range_m)  # as the mapper's blind rays
     if np.count_nonzero(bounded) < cfg.min_valid_px:
         return None
     blind = bounded & ~(frame.depth_m[v, u] > 0.0)
