@@ -127,3 +127,41 @@ def test_robot_drives_through_a_doorway_of_a_generated_house() -> None:
         run(robot, VelocityCommand(0.0, 0.0), 0.5)
         run(robot, VelocityCommand(0.0, 1.0), 1.0)
         assert abs(robot.ground_truth_pose().yaw_rad - start.yaw_rad) > 0.5  # wheels loaded: it turns
+
+
+def _normal_forces(robot: TurtleBot2) -> dict[str, float]:
+    """Normal force (N) per link touching anything, summed over its contact points."""
+    import pybullet as pb
+
+    cid = robot.sim.client_id
+    names = {-1: "base_link"} | {
+        j: pb.getJointInfo(robot.body_id, j, physicsClientId=cid)[12].decode()
+        for j in range(pb.getNumJoints(robot.body_id, physicsClientId=cid))
+    }
+    out: dict[str, float] = {}
+    for cp in pb.getContactPoints(bodyA=robot.body_id, physicsClientId=cid):
+        out[names[cp[3]]] = out.get(names[cp[3]], 0.0) + cp[9]
+    return out
+
+
+def test_the_wheels_carry_the_robot_even_from_a_flush_start(sim: Simulation) -> None:
+    """Regression: with the casters flush with the wheels the contact solver could put the whole weight
+    on the frictionless casters, the wheels spinning unloaded (val house 12 after a graze: 520 decisions
+    in place). Placed in exact zero-distance contact (no settling drop), 2 of these 41 poses did that;
+    with the casters 1 mm clear the wheels always hold most of the weight and the robot drives off."""
+    import pybullet as pb
+
+    robot = make_robot(sim, room_m=30.0)
+    rng = np.random.default_rng(5)
+    poses = [Pose2D(6.775, 1.3250000000000002, -2.220139222609621)]
+    poses += [Pose2D(float(x), float(y), float(a)) for x, y, a in rng.uniform((-8, -8, -3.14), (8, 8, 3.14), (40, 3))]
+    for pose in poses:
+        robot.reset(pose)
+        pb.resetBasePositionAndOrientation(robot.body_id, (pose.x_m, pose.y_m, 0.0),
+                                          pb.getQuaternionFromEuler((0.0, 0.0, pose.yaw_rad)),
+                                          physicsClientId=robot.sim.client_id)  # fmt: skip
+        run(robot, VelocityCommand(0.2, 0.0), 2.0)
+        forces = _normal_forces(robot)
+        wheels = forces.get("wheel_left_link", 0.0) + forces.get("wheel_right_link", 0.0)
+        assert wheels >= 0.8 * sum(forces.values()), (pose, forces)
+        assert robot.ground_truth_pose().distance_to(pose) > 0.25, f"robot did not move from {pose}"
