@@ -134,16 +134,16 @@ def closest_point_waypoint(
 def nearer_than_depth(
     frame: RgbdFrame, detection: Detection, config: WaypointConfig | None = None
 ) -> FloatArray | None:
-    """For a detection standing nearer than the camera's minimum range: the world point (x, y, z) of
-    the object's nearest possible place, else ``None``.
+    """For a detection standing nearer than the camera's minimum range: a world point (x, y, z) no
+    nearer to the camera than some part of the object, else ``None``.
 
     Counted are the mask's pixels whose ray meets the floor at a z-depth within the camera's range
     (the rays :mod:`finder.mapping.projection` calls blind when they return nothing): there the camera
     sees the object or, past it, the floor, both measurable unless the object is nearer than
     ``min_range_m``. When at least ``blind_share`` of them (and ``min_valid_px`` or more)
     have no depth, each of those rays hits the object before z-depth ``min_range_m``; the point
-    returned is, of those rays' points at that depth, the one horizontally nearest the camera, so the
-    object lies within that distance of the camera's foot along its ray.
+    returned is, of those rays' points at that depth, the one horizontally nearest the camera: the
+    object meets that ray between the camera and it.
     """
     cfg = config or WaypointConfig()
     mask = np.asarray(detection.mask, dtype=bool)
