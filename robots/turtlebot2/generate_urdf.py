@@ -23,8 +23,9 @@ CASTER_RADIUS_M = 0.017
 # the floor (kobuki_description's numbers) the contact solver may put the whole weight on the two
 # frictionless casters; the wheels then spin without load and the robot cannot move, as in val house 12
 # (Finder+, after a graze at step 440: 38.6 N on the casters, 0 on the wheels, 520 decisions in place).
-# At 1 mm the robot rests on its wheels and the back caster, tilted 0.4 deg.
-CASTER_CLEARANCE_M = 0.001
+# At 0.5 mm the robot rests on its wheels and the back caster, tilted 0.2 deg back (0.25 deg forward at
+# most, on the front caster): at 4 m that puts the floor 1.5-1.7 cm off, under the depth noise there (2.6 cm).
+CASTER_CLEARANCE_M = 0.0005
 # The hexagon stack of turtlebot_description's current hexagons.urdf.xacro: plates at 0.1306 / 0.1874 /
 # 0.3966 m above base_link, collision discs r 0.170 m centred on base_link. (Its older revision had
 # 0.1006 / 0.1574 / 0.3666 m; with the top plate that low the front edge of its mesh, 0.217 m ahead of the

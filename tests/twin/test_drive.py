@@ -148,7 +148,7 @@ def test_the_wheels_carry_the_robot_even_from_a_flush_start(sim: Simulation) -> 
     """Regression: with the casters flush with the wheels the contact solver could put the whole weight
     on the frictionless casters, the wheels spinning unloaded (val house 12 after a graze: 520 decisions
     in place). Placed in exact zero-distance contact (no settling drop), 2 of these 41 poses did that;
-    with the casters 1 mm clear the wheels always hold most of the weight and the robot drives off."""
+    with the casters 0.5 mm clear the wheels always hold most of the weight and the robot drives off."""
     import pybullet as pb
 
     robot = make_robot(sim, room_m=30.0)
