@@ -47,6 +47,10 @@ class WaypointConfig:
     # nearer_than_depth: at least this share of the mask's pixels whose rays meet the floor within
     # the depth range have no depth (the rest may be the noisy rim, or the floor between the legs)
     blind_share: float = 0.9
+    # ... and only rays meeting the floor nearer than this share of the maximum range: the frame's pose
+    # assumes a level camera, and a pitch of a fraction of a degree (braking, a sprung base) moves where a
+    # ray near the maximum meets the floor by decimetres (0.25 deg: 0.23 m at 4 m from 0.30 m up)
+    blind_floor_within: float = 0.8
 
     def __post_init__(self) -> None:
         if self.erosion_px < 0 or self.min_support_px < 1 or self.min_valid_px < 1:
@@ -55,8 +59,8 @@ class WaypointConfig:
             raise ConfigError("WaypointConfig.closest_percentile must be in [0, 100]")
         if self.support_m <= 0.0 or self.max_gap_m < 0.0 or not 0.0 <= self.min_mask_fraction < 1.0:
             raise ConfigError("WaypointConfig needs support_m > 0, max_gap_m >= 0 and min_mask_fraction in [0, 1)")
-        if not 0.0 < self.blind_share <= 1.0:
-            raise ConfigError("WaypointConfig.blind_share must be in (0, 1]")
+        if not (0.0 < self.blind_share <= 1.0 and 0.0 < self.blind_floor_within <= 1.0):
+            raise ConfigError("WaypointConfig.blind_share and blind_floor_within must be in (0, 1]")
 
 
 @dataclass(frozen=True)
@@ -138,9 +142,10 @@ def nearer_than_depth(
     nearer to the camera than some part of the object, else ``None``.
 
     Counted are the mask's pixels whose ray meets the floor at a z-depth within the camera's range
-    (the rays :mod:`finder.mapping.projection` calls blind when they return nothing): there the camera
+    (short of its far end by ``blind_floor_within``; :mod:`finder.mapping.projection` calls such rays
+    blind when they return nothing): there the camera
     sees the object or, past it, the floor, both measurable unless the object is nearer than
-    ``min_range_m``. When at least ``blind_share`` of them (and ``min_valid_px`` or more)
+    ``min_range_m``. When there are ``min_valid_px`` or more of them and at least ``blind_share`` of them
     have no depth, each of those rays hits the object before z-depth ``min_range_m``; the point
     returned is, of those rays' points at that depth, the one horizontally nearest the camera: the
     object meets that ray between the camera and it.
@@ -150,20 +155,21 @@ def nearer_than_depth(
     if mask.shape != frame.depth_m.shape:
         raise ConfigError(f"detection mask shape {mask.shape} != depth shape {frame.depth_m.shape}")
     v, u = np.nonzero(mask)
-    if v.size < cfg.min_valid_px:
-        return None
+    if v.size < cfg.min_valid_px or not frame.min_range_m > 0.0:
+        return None  # a camera that measures from 0 m has no "nearer than it measures"
     T = np.asarray(frame.T_world_camera, dtype=np.float64)
     rays = frame.intrinsics.backproject(u.astype(np.float64), v.astype(np.float64), np.ones(v.size))
-    down = rays @ T[:3, :3].T  # world direction per unit of z-depth
+    step = rays @ T[:3, :3].T  # world displacement per metre of z-depth
     height = T[2, 3]
     with np.errstate(divide="ignore", invalid="ignore"):
-        floor_depth = np.where(down[:, 2] < 0.0, -height / down[:, 2], np.inf)
-    bounded = (frame.min_range_m <= floor_depth) & (floor_depth <= frame.max_range_m)  # as the mapper's blind rays
+        floor_depth = np.where(step[:, 2] < 0.0, -height / step[:, 2], np.inf)
+    bounded = (frame.min_range_m <= floor_depth) & (floor_depth <= cfg.blind_floor_within * frame.max_range_m)
     if np.count_nonzero(bounded) < cfg.min_valid_px:
         return None
-    blind = bounded & ~(frame.depth_m[v, u] > 0.0)
+    depth = frame.depth_m[v, u]
+    blind = bounded & ~(np.isfinite(depth) & (depth > 0.0))  # no return, as the mapper reads it
     if np.count_nonzero(blind) < cfg.blind_share * np.count_nonzero(bounded):
         return None
-    points = T[:3, 3] + frame.min_range_m * down[blind]
+    points = T[:3, 3] + frame.min_range_m * step[blind]
     horizontal = np.hypot(points[:, 0] - T[0, 3], points[:, 1] - T[1, 3])
     return np.asarray(points[int(np.argmin(horizontal))], dtype=np.float64)

@@ -18,14 +18,6 @@ WHEEL_RADIUS_M = 0.035
 WHEEL_WIDTH_M = 0.0206
 WHEEL_Y_M = 0.115
 CASTER_RADIUS_M = 0.017
-# The casters ride this far above the floor when the base is level: the Kobuki's drive wheels are
-# spring-loaded and always carry the robot, its casters only steady it. With all four resting exactly on
-# the floor (kobuki_description's numbers) the contact solver may put the whole weight on the two
-# frictionless casters; the wheels then spin without load and the robot cannot move, as in val house 12
-# (Finder+, after a graze at step 440: 38.6 N on the casters, 0 on the wheels, 520 decisions in place).
-# At 0.5 mm the robot rests on its wheels and the back caster, tilted 0.2 deg back (0.25 deg forward at
-# most, on the front caster): at 4 m that puts the floor 1.5-1.7 cm off, under the depth noise there (2.6 cm).
-CASTER_CLEARANCE_M = 0.0005
 # The hexagon stack of turtlebot_description's current hexagons.urdf.xacro: plates at 0.1306 / 0.1874 /
 # 0.3966 m above base_link, collision discs r 0.170 m centred on base_link. (Its older revision had
 # 0.1006 / 0.1574 / 0.3666 m; with the top plate that low the front edge of its mesh, 0.217 m ahead of the
@@ -188,7 +180,7 @@ def build() -> str:
             )
         )
 
-    caster_z = CASTER_RADIUS_M + CASTER_CLEARANCE_M - BASE_LINK_HEIGHT_M
+    caster_z = CASTER_RADIUS_M - BASE_LINK_HEIGHT_M  # flush with the wheels; the twin makes their contact compliant
     for name, x in (("caster_front", 0.115), ("caster_back", -0.135)):
         caster = inertial(0.01, sphere_inertia(0.01, CASTER_RADIUS_M))
         caster += both(f'<sphere radius="{CASTER_RADIUS_M}"/>', (0, 0, 0), "wheel_grey")

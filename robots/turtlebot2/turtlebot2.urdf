@@ -97,7 +97,7 @@
   <joint name="caster_front_joint" type="fixed">
     <parent link="base_link"/>
     <child link="caster_front_link"/>
-    <origin xyz="0.115 0 0.0073" rpy="0 0 0"/>
+    <origin xyz="0.115 0 0.0068" rpy="0 0 0"/>
   </joint>
   <link name="caster_back_link">
     <inertial>
@@ -118,7 +118,7 @@
   <joint name="caster_back_joint" type="fixed">
     <parent link="base_link"/>
     <child link="caster_back_link"/>
-    <origin xyz="-0.135 0 0.0073" rpy="0 0 0"/>
+    <origin xyz="-0.135 0 0.0068" rpy="0 0 0"/>
   </joint>
   <link name="plate_bottom_link">
     <inertial>

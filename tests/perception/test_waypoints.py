@@ -169,9 +169,9 @@ def _floor_depth(height_m: float = 0.5) -> np.ndarray:
 
 def test_an_object_nearer_than_the_range_is_bounded_by_the_floor_its_lower_rays_would_meet() -> None:
     """A box from row 20 to the bottom, columns 60-99, with no depth; the floor around it is measured.
-    Rows from 79 down meet the floor within 4 m ((v - 59.5) / fy >= 0.5 / 4 with fy = 152.4), so the
-    object is nearer than 0.8 m z-depth along them; the nearest such point lies 0.8 m ahead, by the
-    axis (half a pixel off it: the image has no centre column)."""
+    Rows from 84 down meet the floor within 3.2 m, 0.8 of the range ((v - 59.5) / fy >= 0.5 / 3.2 with
+    fy = 152.4), so the object is nearer than 0.8 m z-depth along them; the nearest such point lies
+    0.8 m ahead, by the axis (half a pixel off it: the image has no centre column)."""
     floor = _floor_depth()
     depth = np.where((floor >= 0.8) & (floor <= 4.0), floor, 0.0)
     mask = np.zeros((120, 160), dtype=bool)
@@ -196,5 +196,12 @@ def test_no_bound_when_the_object_is_measured_far_or_only_seen_above_the_horizon
     high = np.zeros((120, 160), dtype=bool)
     high[10:60, 60:100] = True
     assert nearer_than_depth(_kinect_frame(np.zeros((120, 160))), detection("tv", high)) is None
+    # Rows 76-82 meet the floor 3.3-4.6 m away: a camera pitched a quarter degree up sees no floor there
+    # (beyond 4 m) and reports none, which is not an object standing near.
+    far_end = np.zeros((120, 160), dtype=bool)
+    far_end[76:83, 60:100] = True
+    assert nearer_than_depth(_kinect_frame(np.zeros((120, 160))), detection("tv", far_end)) is None
+    assert nearer_than_depth(_kinect_frame(np.zeros((120, 160))), detection("tv", far_end),
+                             WaypointConfig(blind_floor_within=1.0)) is not None  # fmt: skip
     with pytest.raises(ConfigError):
         WaypointConfig(blind_share=0.0)

@@ -145,10 +145,11 @@ def _normal_forces(robot: TurtleBot2) -> dict[str, float]:
 
 
 def test_the_wheels_carry_the_robot_even_from_a_flush_start(sim: Simulation) -> None:
-    """Regression: with the casters flush with the wheels the contact solver could put the whole weight
-    on the frictionless casters, the wheels spinning unloaded (val house 12 after a graze: 520 decisions
-    in place). Placed in exact zero-distance contact (no settling drop), 2 of these 41 poses did that;
-    with the casters 0.5 mm clear the wheels always hold most of the weight and the robot drives off."""
+    """Regression: with four rigid contacts flush on the floor the solver could put the whole weight on
+    the frictionless casters, the wheels spinning unloaded (val house 12 after a graze: 520 decisions in
+    place). Placed in exact zero-distance contact (no settling drop), 2 of these 41 poses did that with
+    rigid casters; with their contact a stiff spring the wheels always hold most of the weight and the
+    robot drives off."""
     import pybullet as pb
 
     robot = make_robot(sim, room_m=30.0)
