@@ -10,10 +10,11 @@ README benchmark's settings (160x120 Kinect, perfect detector). A decision step 
 per phase (to a frontier or to a target). A still step is broken down by what its control ticks
 were doing most often (the navigator's ticks are watched, not changed): ``no path`` (waiting to plan
 or replan), ``recovery <mode>``, ``controller braking`` (every rollout collides), ``held by unseen``
-(the controller slows for unseen space on its way), ``stop command`` (the controller commanded nothing),
-``creeping command`` (it commanded less than 0.1 m/s and 0.25 rad/s), ``commanded motion`` (it asked
-for more than the base then did), ``no goal``. Printed: the share of time per class, the mean speed while
-driving, the number of goal changes per episode, and the path length against l.
+(the controller stops short of unseen space on its way), ``stop command`` (the controller commanded
+nothing), ``creeping command`` (it commanded less than 0.1 m/s and 0.25 rad/s), ``commanded motion``
+(it asked for more than the base then did), ``no goal`` (``unwatched``: a method without the planned
+navigator). Printed: the share of time per class, the mean speed while driving, the number of goal
+changes per episode, and the path length against l.
 """
 
 from __future__ import annotations
@@ -105,7 +106,7 @@ def classify(episode: EpisodeConfig) -> tuple[Counter[str], dict[str, float], An
             steps[f"turning ({name})"] += 1
         else:
             steps[f"still ({name})"] += 1
-            cause = ticks.most_common(1)[0][0] if ticks else "no goal"
+            cause = ticks.most_common(1)[0][0] if ticks else ("no goal" if last.get("watched") else "unwatched")
             steps[f"  still: {cause}"] += 1
         ticks.clear()
         goal = getattr(agent, "goal", None)
