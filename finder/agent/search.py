@@ -157,19 +157,17 @@ class FinderAgent:
         eps = self.config.found_distance_m
         close: set[str] = set()
         for det in detections:
-            if det.label in active and det.score >= self.config.min_target_score:
-                wp = closest_point_waypoint(frame, det, self.config.waypoint)
-                if wp is not None:
-                    waypoints.append(wp)
-                    if _dist(wp.point_world, pose) <= eps:
-                        close.add(det.label)
-                    continue
-                bound = nearer_than_depth(frame, det, self.config.waypoint)
-                if bound is not None:
-                    if _dist(bound, pose) <= eps:
-                        close.add(det.label)
-                elif self.config.sightings.follow:
-                    unlocated.append(det)
+            if det.label not in active or det.score < self.config.min_target_score:
+                continue
+            wp = closest_point_waypoint(frame, det, self.config.waypoint)
+            if wp is not None:
+                waypoints.append(wp)
+            point = wp.point_world if wp is not None else nearer_than_depth(frame, det, self.config.waypoint)
+            if point is None:
+                if self.config.sightings.follow:
+                    unlocated.append(det)  # beyond the depth range, or too little depth
+            elif _dist(point, pose) <= eps:
+                close.add(det.label)
         if unlocated:
             located = {w.label for w in waypoints}
             grid = self.maps.occupancy_grid()

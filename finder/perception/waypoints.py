@@ -75,6 +75,13 @@ class TargetWaypoint:
     stamp_s: float
 
 
+def _mask_of(frame: RgbdFrame, detection: Detection) -> NDArray[np.bool_]:
+    mask = np.asarray(detection.mask, dtype=bool)
+    if mask.shape != frame.depth_m.shape:
+        raise ConfigError(f"detection mask shape {mask.shape} != depth shape {frame.depth_m.shape}")
+    return mask
+
+
 def _eroded(mask: NDArray[np.bool_], erosion_px: int, min_px: int) -> NDArray[np.bool_]:
     if erosion_px == 0:
         return mask
@@ -108,9 +115,7 @@ def closest_point_waypoint(
     """The detection's closest robust surface point, or ``None`` with too little valid depth."""
     cfg = config or WaypointConfig()
     depth = frame.depth_m
-    mask = np.asarray(detection.mask, dtype=bool)
-    if mask.shape != depth.shape:
-        raise ConfigError(f"detection mask shape {mask.shape} != depth shape {depth.shape}")
+    mask = _mask_of(frame, detection)
     with np.errstate(invalid="ignore"):
         valid = np.isfinite(depth) & (depth >= max(frame.min_range_m, 1e-6)) & (depth <= frame.max_range_m)
     if np.count_nonzero(mask & valid) < cfg.min_mask_fraction * mask.size:
@@ -151,10 +156,7 @@ def nearer_than_depth(
     object meets that ray between the camera and it.
     """
     cfg = config or WaypointConfig()
-    mask = np.asarray(detection.mask, dtype=bool)
-    if mask.shape != frame.depth_m.shape:
-        raise ConfigError(f"detection mask shape {mask.shape} != depth shape {frame.depth_m.shape}")
-    v, u = np.nonzero(mask)
+    v, u = np.nonzero(_mask_of(frame, detection))
     if v.size < cfg.min_valid_px or not frame.min_range_m > 0.0:
         return None  # a camera that measures from 0 m has no "nearer than it measures"
     T = np.asarray(frame.T_world_camera, dtype=np.float64)
