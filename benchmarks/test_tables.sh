@@ -10,8 +10,8 @@
 # - the first 30 of them: L3MVN-style, CoW-style, the random walk and Eq. 3 as printed;
 # - the shuffled layout's first 100 houses: Finder and Finder without StO.
 # Each `finder bench` resumes from its results file, so an interrupted run continues where it stopped
-# (`--retry-failed` reruns rows that failed). About 10 core-hours on this machine (about 18 decision
-# steps a second per core at 160x120, some 690,000 steps), so 5 hours with its two cores.
+# (`--retry-failed` reruns rows that failed). Estimated (not yet run whole) at about 10 core-hours on this
+# machine: some 690,000 decision steps at the 18 a second per core where_time_goes.py ran at 160x120.
 set -eu
 OUT=${1:-out/test_tables}
 FINDER=${FINDER:-.venv/bin/finder}
