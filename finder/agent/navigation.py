@@ -45,7 +45,9 @@ class NavStep:
 
 
 class GoalNavigator(Protocol):
-    def set_goal(self, goal_xy_m: XY) -> None: ...
+    def set_goal(self, goal_xy_m: XY, within_m: float = 0.0) -> None:
+        """``within_m`` > 0: coming within that distance of the goal (through seen space) reaches it."""
+        ...
 
     def clear_goal(self) -> None: ...
 
@@ -156,8 +158,8 @@ class PlannedNavigator:
     def path_xy_m(self) -> np.ndarray | None:
         return self._path
 
-    def set_goal(self, goal_xy_m: XY) -> None:
-        self.navigator.set_goal(goal_xy_m, self._now_s)
+    def set_goal(self, goal_xy_m: XY, within_m: float = 0.0) -> None:
+        self.navigator.set_goal(goal_xy_m, self._now_s, within_m)
         self._path = None
 
     def clear_goal(self) -> None:

@@ -281,9 +281,14 @@ class FinderAgent:
             self._goal = goal
             self._goal_decisions = 0
             self._bumps = 0
-            self.navigator.set_goal(goal.xy_m)
+            self.navigator.set_goal(goal.xy_m, self._within_m(goal))
         if self._goal_decisions >= self.config.max_decisions_per_goal:
             self._give_up("took too long")
+
+    def _within_m(self, goal: Goal) -> float:
+        """How near the navigator must come: a target's waypoint within reach, anything else itself."""
+        c = self.config
+        return c.found_distance_m - c.approach_margin_m if goal.kind is AgentPhase.TO_TARGET else 0.0
 
     def _drive(self) -> None:
         for _ in range(self._ticks):
@@ -292,7 +297,7 @@ class FinderAgent:
                 self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), out.stamp_s)
                 self._bumped()
             if out.backoff_ended and self._goal is not None:
-                self.navigator.set_goal(self._goal.xy_m)  # replan from where the back-off ended
+                self.navigator.set_goal(self._goal.xy_m, self._within_m(self._goal))  # replan from where it ended
             if out.nav is None:
                 continue
             if out.nav.phase is NavPhase.FAILED:

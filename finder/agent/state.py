@@ -25,6 +25,9 @@ class AgentConfig:
     look_around_rad: float = 2.0 * math.pi
     look_around_radps: float = 1.0
     found_distance_m: float = 1.0  # epsilon of IV-D
+    # A target's waypoint is approached until the robot is within epsilon less this margin of it
+    # (through seen space, to the nearest such point), so that the next decision declares it found.
+    approach_margin_m: float = 0.05
     min_waypoint_range_m: float = 1.0
     min_target_score: float = 0.5
     near_confirmations: int = 2  # consecutive close sightings that count as found without a track
@@ -44,6 +47,8 @@ class AgentConfig:
                 raise ConfigError(f"AgentConfig.{name} must be positive")
         if self.look_around_rad < 0.0 or self.min_waypoint_range_m < 0.0:
             raise ConfigError("AgentConfig.look_around_rad and min_waypoint_range_m must be >= 0")
+        if not 0.0 <= self.approach_margin_m < self.found_distance_m:
+            raise ConfigError("AgentConfig.approach_margin_m must be in [0, found_distance_m)")
         if min(self.near_confirmations, self.max_decisions_per_goal, self.max_goal_retries,
                self.max_bumps_per_goal) < 1:  # fmt: skip
             raise ConfigError(

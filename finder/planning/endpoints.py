@@ -5,6 +5,8 @@
 * A goal inside an obstacle (or its inflation, or off the map) is projected to the nearest free
   cell *reachable from the start* within ``goal_projection_m``; a free goal in another connected
   component is unreachable. Either way the caller learns it from a typed result.
+* A goal only to be come near (``approach_point``): the seen, reachable free cell within a radius of
+  it that is nearest to the start.
 """
 
 from __future__ import annotations
@@ -50,28 +52,41 @@ def nearest_in_mask(costmap: Costmap, mask: np.ndarray, xy: XY, radius_m: float)
     return int(rows[best]), int(cols[best])
 
 
+def _start_cell(costmap: Costmap, start: XY, start_escape_m: float) -> tuple[tuple[int, int], bool] | EndpointFailure:
+    """The start's cell, or the nearest free one within ``start_escape_m``; whether it was moved."""
+    spec = costmap.spec
+    if not bool(spec.contains_world(start[0], start[1])):
+        return EndpointFailure(PlanFailureReason.START_OUTSIDE_MAP, f"start {start} is outside the map")
+    sr, sc = (int(v) for v in spec.world_to_cell(start[0], start[1]))
+    if not costmap.blocked[sr, sc]:
+        return (sr, sc), False
+    cell = nearest_in_mask(costmap, ~costmap.blocked, start, start_escape_m)
+    if cell is None:
+        return EndpointFailure(
+            PlanFailureReason.START_BLOCKED,
+            f"start {start} is blocked with no free cell within {start_escape_m} m",
+        )
+    return cell, True
+
+
+def _component(costmap: Costmap, cell: tuple[int, int]) -> np.ndarray:
+    """The free cells 8-connected to ``cell`` (a free cell)."""
+    labels, _ = ndimage.label(~costmap.blocked, structure=_EIGHT)
+    return np.asarray(labels == labels[cell])
+
+
 def resolve_endpoints(
     costmap: Costmap, start: XY, goal: XY, start_escape_m: float, goal_projection_m: float
 ) -> Endpoints | EndpointFailure:
     spec = costmap.spec
-    if not bool(spec.contains_world(start[0], start[1])):
-        return EndpointFailure(PlanFailureReason.START_OUTSIDE_MAP, f"start {start} is outside the map")
-    free = ~costmap.blocked
-    sr, sc = (int(v) for v in spec.world_to_cell(start[0], start[1]))
-    start_projected = False
-    if not free[sr, sc]:
-        cell = nearest_in_mask(costmap, free, start, start_escape_m)
-        if cell is None:
-            return EndpointFailure(
-                PlanFailureReason.START_BLOCKED,
-                f"start {start} is blocked with no free cell within {start_escape_m} m",
-            )
-        (sr, sc), start_projected = cell, True
-    labels, _ = ndimage.label(free, structure=_EIGHT)
-    component = labels == labels[sr, sc]
+    begin = _start_cell(costmap, start, start_escape_m)
+    if isinstance(begin, EndpointFailure):
+        return begin
+    (sr, sc), start_projected = begin
+    component = _component(costmap, (sr, sc))
     gr, gc = (int(v) for v in spec.world_to_cell(goal[0], goal[1]))
     goal_inside = bool(spec.contains_cell(gr, gc))
-    if goal_inside and free[gr, gc]:
+    if goal_inside and not costmap.blocked[gr, gc]:
         if not component[gr, gc]:
             return EndpointFailure(
                 PlanFailureReason.GOAL_UNREACHABLE, f"goal {goal} is free but not connected to the start"
@@ -85,3 +100,29 @@ def resolve_endpoints(
             f"goal {goal} is {where} and no reachable free cell lies within {goal_projection_m} m",
         )
     return Endpoints((sr, sc), cell, start_projected, True)
+
+
+def approach_point(costmap: Costmap, seen: np.ndarray, start: XY, goal: XY, within_m: float,
+                   start_escape_m: float) -> XY | None:  # fmt: skip
+    """The free, ``seen`` cell within ``within_m`` of ``goal`` and reachable from ``start`` that lies
+    nearest to the start (its centre), or None if there is none. A goal to come near rather than reach
+    (a target object): its own cell is blocked or unseen, and the nearest reachable cell to *it* may lie
+    behind the object or through space never seen, while the robot only has to stand within reach."""
+    begin = _start_cell(costmap, start, start_escape_m)
+    if isinstance(begin, EndpointFailure):
+        return None
+    spec = costmap.spec
+    rows, cols = spec.clipped_window(goal[0] - within_m, goal[1] - within_m, goal[0] + within_m, goal[1] + within_m)
+    if rows.start >= rows.stop or cols.start >= cols.stop:
+        return None
+    r, c = np.mgrid[rows, cols]
+    x, y = spec.cell_to_world(r, c)
+    ok = (np.hypot(x - goal[0], y - goal[1]) <= within_m) & seen[rows, cols] & ~costmap.blocked[rows, cols]
+    if not ok.any():
+        return None
+    ok &= _component(costmap, begin[0])[rows, cols]
+    if not ok.any():
+        return None
+    d = np.where(ok, np.hypot(x - start[0], y - start[1]), np.inf)
+    best = np.unravel_index(int(np.argmin(d)), d.shape)
+    return float(x[best]), float(y[best])

@@ -5,6 +5,9 @@ moved, when the map changed under the remaining path, or when a recovery asks fo
 planning failure is retried ``max_plan_failures`` times (with a request to clear stale
 obstacles) before the goal fails with the planner's reason.
 
+A goal may be one to come near rather than reach (``set_goal(..., within_m)``, a target object):
+the path then ends at a seen free cell within reach of it.
+
 Unseen space near the robot is planned round when seen space allows (the controller will not
 drive into it); when it does not, the path goes through it and a stall starts a recovery that
 faces it and backs away, so that the Kinect, blind below 0.8 m, can see it.
@@ -24,6 +27,7 @@ from finder.geometry import wrap_angle
 from finder.mapping.grid import OccupancyGrid
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.planning.dwa import DwaConfig, DynamicWindowController, path_progress, point_at
+from finder.planning.endpoints import approach_point
 from finder.planning.lines import first_blocked_segment
 from finder.planning.recovery import RecoveryConfig, RecoveryMachine, RecoveryMode, RecoveryOutput, turn_to_face
 from finder.planning.result import XY, FloatArray, GlobalPlanner, PlanFailure, PlanFailureReason, PlanSuccess, as_xy
@@ -31,6 +35,7 @@ from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
 UNSEEN_WINDOW_SLACK_M = 0.5  # the robot may move this far before the unseen window is recentred
 UNSEEN_AHEAD_M = 1.5  # how far along the path a recovery looks for the unseen space to face
+APPROACH_SLACK_M = 0.005  # an approach point lies this much inside where the controller stops short of it
 
 
 class NavState(enum.Enum):
@@ -53,6 +58,7 @@ class NavigatorConfig:
     recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
     goal_tolerance_m: float = 0.25
     goal_moved_m: float = 0.3  # a set_goal closer than this to the current goal keeps the path
+    start_escape_m: float = 0.3  # how far a start inside the inflation looks for a free cell (as the planners')
     max_plan_failures: int = 3
     plan_retry_s: float = 1.0
     # Unseen cells this close to the robot, grown by the controller's radius plus a cell, are
@@ -88,8 +94,11 @@ class Navigator:
         self.recovery = RecoveryMachine(self.config.recovery)
         self.on_clear_obstacles = on_clear_obstacles  # the CLEAR recovery erases obstacles near the robot in the map
         self._goal: XY | None = None
+        self._within_m = 0.0  # > 0: the goal is to be come near, to within this (see set_goal)
+        self._seen: np.ndarray | None = None  # the cells of the current map that are not unknown
         self._target: XY | None = None  # the goal the path ends at (projected if needed)
         self._target_projected = False
+        self._target_near = False  # the path ends at an approach point: reached once within _within_m of the goal
         self._faced_goal = False  # at a projected stand-in: turned to look at the goal itself
         self._plan_key: tuple[int, int] | None = None  # the map the path was planned on
         self._path: FloatArray | None = None
@@ -102,11 +111,19 @@ class Navigator:
         self._costmap: Costmap | None = None
         self._unseen_centre: tuple[float, float] | None = None  # where the costmap's unseen window is
 
-    def set_goal(self, goal: XY, now_s: float = 0.0) -> None:
+    def set_goal(self, goal: XY, now_s: float = 0.0, within_m: float = 0.0) -> None:
+        """``within_m`` > 0: the goal is reached once the robot is that close to it. The path then ends
+        at the seen free cell nearest to the robot among those a little closer than that (chosen anew
+        at each plan; the controller slows to a stop just short of a path's end), instead of at the goal
+        or the free cell nearest to it, which may lie behind it or in space never seen; at those when
+        there is no such cell."""
         g = as_xy(goal, "goal")
-        if self._goal is not None and self._final is None and math.dist(g, self._goal) < self.config.goal_moved_m:
+        if not within_m >= 0.0:
+            raise ValueError(f"within_m must be >= 0, got {within_m}")
+        if (self._goal is not None and self._final is None and within_m == self._within_m
+                and math.dist(g, self._goal) < self.config.goal_moved_m):  # fmt: skip
             return
-        self._goal, self._final = g, None
+        self._goal, self._final, self._within_m = g, None, within_m
         self._need_plan, self._plan_failures, self._next_plan_s = True, 0, -math.inf
         self.recovery.reset(now_s)
 
@@ -155,7 +172,7 @@ class Navigator:
         assert self._goal is not None
         if now_s < self._next_plan_s:
             return NavStatus(STOP, NavState.ACTIVE, replans=self._replans)
-        result = self._plan(costmap, pose)
+        result, near = self._plan(costmap, pose)
         if isinstance(result, PlanFailure):
             self._plan_failures += 1
             self._next_plan_s = now_s + self.config.plan_retry_s
@@ -168,21 +185,28 @@ class Navigator:
         if self._projected_onto(result.goal_projected, result.goal_xy_m, pose):
             # Driving "to" it would report REACHED at once although the goal itself was never approached.
             return self._finish(NavStatus(STOP, NavState.FAILED, NavFailure.GOAL_AT_START, replans=self._replans))
-        self._adopt(result)
+        self._adopt(result, near)
         return None
 
-    def _plan(self, costmap: Costmap, pose: Pose2D) -> PlanSuccess | PlanFailure:
+    def _plan(self, costmap: Costmap, pose: Pose2D) -> tuple[PlanSuccess | PlanFailure, bool]:
+        """The plan, and whether it ends at an approach point (see ``set_goal``)."""
         assert self._goal is not None
+        near = None
+        inside = self._within_m - (0.5 * self.config.dwa.goal_tolerance_m + APPROACH_SLACK_M)
+        if inside > 0.0 and self._seen is not None:
+            start = (pose.x_m, pose.y_m)
+            near = approach_point(costmap, self._seen, start, self._goal, inside, self.config.start_escape_m)
+        end = self._goal if near is None else near
         view = self._planning_view(costmap, pose)
-        result = self.planner.plan(view, pose, self._goal)
+        result = self.planner.plan(view, pose, end)
         if isinstance(result, PlanFailure) and view is not costmap:
             # Nothing through seen space: take the path through unknown; the controller turns to look first.
-            result = self.planner.plan(costmap, pose, self._goal)
-        return result
+            result = self.planner.plan(costmap, pose, end)
+        return result, near is not None
 
-    def _adopt(self, result: PlanSuccess) -> None:
+    def _adopt(self, result: PlanSuccess, near: bool = False) -> None:
         self._replans += 1
-        self._path, self._target = result.path_xy_m, result.goal_xy_m
+        self._path, self._target, self._target_near = result.path_xy_m, result.goal_xy_m, near
         self._target_projected, self._plan_key = result.goal_projected, self._map_key
         self._faced_goal = False
         self._need_plan, self._plan_failures = False, 0
@@ -209,14 +233,14 @@ class Navigator:
         since corrected. True when the new stand-in lies beyond the goal tolerance (drive on)."""
         if not self._target_projected or self._plan_key == self._map_key:
             return False
-        result = self._plan(costmap, pose)
+        result, near = self._plan(costmap, pose)
         self._plan_key = self._map_key
         if isinstance(result, PlanFailure):
             return False
         target = result.goal_xy_m
         if math.hypot(target[0] - pose.x_m, target[1] - pose.y_m) <= self.config.goal_tolerance_m:
             return False
-        self._adopt(result)
+        self._adopt(result, near)
         return True
 
     def _unseen_ahead_yaw(self, costmap: Costmap, pose: Pose2D) -> float | None:
@@ -258,6 +282,9 @@ class Navigator:
     def _reached(self, pose: Pose2D) -> bool:
         if self._target is None or self._path is None or self._need_plan:
             return False
+        if self._target_near:
+            assert self._goal is not None
+            return math.hypot(self._goal[0] - pose.x_m, self._goal[1] - pose.y_m) <= self._within_m
         return math.hypot(self._target[0] - pose.x_m, self._target[1] - pose.y_m) <= self.config.goal_tolerance_m
 
     def _costmap_for(self, grid: OccupancyGrid, pose: Pose2D) -> tuple[Costmap, bool]:
@@ -274,6 +301,7 @@ class Navigator:
         half = max(self.config.unseen_blocked_within_m, UNSEEN_AHEAD_M) + UNSEEN_WINDOW_SLACK_M + 0.5
         self._unseen_centre = (pose.x_m, pose.y_m)
         costmap = build_costmap(grid, self.config.costmap, (pose.x_m, pose.y_m, half))
+        self._seen = ~grid.unknown()
         changed = key != self._map_key
         self._map_key, self._costmap = key, costmap
         return costmap, changed

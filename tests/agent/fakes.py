@@ -135,13 +135,15 @@ class RecordingNavigator:
 
     def __init__(self, unreachable: Sequence[tuple[float, float]] = (), speed_mps: float = 0.3) -> None:
         self.goals: list[tuple[float, float]] = []
+        self.within: list[float] = []  # each goal's within_m (it drives to the goal itself regardless)
         self.goal: tuple[float, float] | None = None
         self.unreachable = list(unreachable)
         self.speed_mps = speed_mps
 
-    def set_goal(self, goal_xy_m: tuple[float, float]) -> None:
+    def set_goal(self, goal_xy_m: tuple[float, float], within_m: float = 0.0) -> None:
         self.goal = goal_xy_m
         self.goals.append(goal_xy_m)
+        self.within.append(within_m)
 
     def clear_goal(self) -> None:
         self.goal = None

@@ -78,12 +78,14 @@ def test_no_frontier_and_no_target_stops() -> None:
 
 def test_a_seen_target_becomes_the_goal_and_is_found_within_epsilon() -> None:
     # The target is seen 3 m ahead in the first two frames only (confirmation), then approached.
-    agent, _robot, maps, _nav = make_agent([frontier(6.0, 0.0, 0.9)], script=lambda i: ("tv",) if i < 2 else ())
+    agent, _robot, maps, nav = make_agent([frontier(6.0, 0.0, 0.9)], script=lambda i: ("tv",) if i < 2 else ())
     first = agent.step()
     assert first.phase is AgentPhase.TO_FRONTIER  # one sighting is not yet a confirmed track
     second = agent.step()
     assert second.phase is AgentPhase.TO_TARGET and second.goal is not None and second.goal.label == "tv"
     assert second.goal.xy_m[0] == pytest.approx(3.0, abs=0.3) and abs(second.goal.xy_m[1]) < 0.3
+    # the frontier is a goal to reach, the target's waypoint one to come within reach of
+    assert nav.within == [0.0, pytest.approx(0.95)]  # epsilon (1 m) less the approach margin
     for _ in range(40):
         status = agent.step()
         if status.done:

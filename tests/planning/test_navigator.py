@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from finder.footprint import TURTLEBOT2
-from finder.mapping.grid import OCCUPIED, GridSpec, OccupancyGrid
+from finder.mapping.grid import OCCUPIED, UNKNOWN, GridSpec, OccupancyGrid
 from finder.planning.astar import AStarPlanner
 from finder.planning.navigator import NavFailure, Navigator, NavigatorConfig, NavState
 from finder.planning.ompl_planner import OmplPlanner
@@ -112,6 +112,34 @@ def test_obstacle_appearing_on_the_path_triggers_a_replan() -> None:
     assert max(abs(x + 3.0) for x, _ in second.path_xy_m) > 0.5  # goes around the box
     third = nav.step(OdometryReading(0.2, pose, 0.0, 0.0, False), blocked, 0.2)
     assert third.replans == 2  # unchanged map: no further replan
+
+
+def _object_seen_from_the_west() -> OccupancyGrid:
+    """A 0.2 x 1.0 m object at x = 1.9..2.1 in a seen room; everything east of it never seen."""
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    data[:2, :] = data[-2:, :] = data[:, :2] = data[:, -2:] = OCCUPIED
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(1.9, -0.5))
+    data[r0 : r0 + 20, c0 : c0 + 4] = OCCUPIED
+    data[2:-2, c0 + 4 : -2] = UNKNOWN
+    return OccupancyGrid(SPEC, data)
+
+
+def test_a_goal_to_come_near_ends_on_the_seen_side_within_reach() -> None:
+    grid = _object_seen_from_the_west()
+    goal, start = (2.2, 0.0), Pose2D(-3.0, 0.0, 0.0)  # a waypoint 0.1 m behind the object's seen face
+    plain = Navigator(AStarPlanner())
+    plain.set_goal(goal)
+    first = plain.step(OdometryReading(0.0, start, 0.0, 0.0, False), grid, 0.0)
+    assert first.path_xy_m is not None and first.path_xy_m[-1][0] > 2.1  # round it, into unseen space
+    nav = Navigator(AStarPlanner())
+    nav.set_goal(goal, within_m=0.9)
+    state, poses, _ = _run(nav, grid, start, ticks=600)
+    assert state is NavState.REACHED, poses[-1]
+    end = poses[-1]
+    assert end.x_m < 1.9 and math.dist((end.x_m, end.y_m), goal) <= 0.9
+    assert all(p.x_m < 1.9 for p in poses)  # never round the object
+    with pytest.raises(ValueError, match="within_m"):
+        nav.set_goal(goal, within_m=-1.0)
 
 
 def test_unreachable_goal_fails_with_the_planner_reason_after_bounded_retries() -> None:

@@ -9,7 +9,7 @@ from scipy import ndimage
 from finder.errors import ConfigError
 from finder.mapping.grid import OCCUPIED, UNKNOWN, GridSpec, OccupancyGrid
 from finder.planning.costmap import CostmapConfig, build_costmap
-from finder.planning.endpoints import EndpointFailure, resolve_endpoints
+from finder.planning.endpoints import EndpointFailure, approach_point, resolve_endpoints
 from finder.planning.lines import densify, segment_is_free, shortcut_path, supercover_cells
 from finder.planning.result import PlanFailureReason
 
@@ -137,6 +137,32 @@ def test_start_escapes_a_thin_inflation_but_not_a_deep_obstacle() -> None:
     assert isinstance(fail, EndpointFailure) and fail.reason is PlanFailureReason.START_BLOCKED
     out = resolve_endpoints(cm, (-1.0, 0.5), (0.5, 0.5), start_escape_m=0.5, goal_projection_m=1.0)
     assert isinstance(out, EndpointFailure) and out.reason is PlanFailureReason.START_OUTSIDE_MAP
+
+
+def test_approach_point_is_the_seen_reachable_cell_within_reach_nearest_the_start() -> None:
+    spec = GridSpec(0.0, 0.0, 1.0, 10, 10)
+    grid = _grid(spec, [(5, 5)])  # the object: cell (5, 5), centre (5.5, 5.5)
+    seen = np.ones(spec.shape, dtype=bool)
+    seen[6:, :] = False  # never seen north of it
+    cm = build_costmap(grid, CostmapConfig(inflation_radius_m=0.0))
+    # Within 1.5 m of (5.5, 5.5) and seen: rows 4-5, columns 4-6 but the object. From (9.5, 5.5) the
+    # nearest is (5, 6), centre (6.5, 5.5), 3 m away ((4, 6) is 3.16 m).
+    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), 1.5, start_escape_m=0.5) == (6.5, 5.5)
+    # From the north-west, through unseen space, still a seen cell: (5, 4), centre (4.5, 5.5).
+    assert approach_point(cm, seen, (0.5, 9.5), (5.5, 5.5), 1.5, start_escape_m=0.5) == (4.5, 5.5)
+    # Only unseen cells within reach: none.
+    assert approach_point(cm, np.zeros(spec.shape, dtype=bool), (9.5, 5.5), (5.5, 5.5), 1.5, 0.5) is None
+
+
+def test_approach_point_ignores_cells_the_start_cannot_reach() -> None:
+    spec = GridSpec(0.0, 0.0, 1.0, 10, 10)
+    wall = [(r, 7) for r in range(10)]  # a closed wall at x = 7: (5, 6) lies on the far side
+    cm = build_costmap(_grid(spec, [(5, 5), *wall]), CostmapConfig(inflation_radius_m=0.0))
+    seen = np.ones(spec.shape, dtype=bool)
+    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), 1.5, start_escape_m=0.5) is None
+    door = [(r, 7) for r in range(1, 10)]  # the wall open at row 0
+    cm = build_costmap(_grid(spec, [(5, 5), *door]), CostmapConfig(inflation_radius_m=0.0))
+    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), 1.5, start_escape_m=0.5) == (6.5, 5.5)
 
 
 def test_unknown_clearance_by_hand_and_unseen_blocking_near_the_robot_only() -> None:
