@@ -35,7 +35,12 @@ from finder.types import STOP, OdometryReading, Pose2D, VelocityCommand
 
 UNSEEN_WINDOW_SLACK_M = 0.5  # the robot may move this far before the unseen window is recentred
 UNSEEN_AHEAD_M = 1.5  # how far along the path a recovery looks for the unseen space to face
-APPROACH_SLACK_M = 0.005  # an approach point lies this much inside where the controller stops short of it
+# Approach points (set_goal's within_m) lie APPROACH_DEPTH_M inside the reach where the map allows: the
+# robot then still moves at speed when it comes within reach, so the decision that sees it there is not
+# one that caught it crawling at the edge (which made claims at 0.96 m). Else as deep as the controller,
+# slowing to a stop just short of a path's end, still gets it inside.
+APPROACH_DEPTH_M = 0.35
+APPROACH_SLACK_M = 0.005
 
 
 class NavState(enum.Enum):
@@ -113,10 +118,9 @@ class Navigator:
 
     def set_goal(self, goal: XY, now_s: float = 0.0, within_m: float = 0.0) -> None:
         """``within_m`` > 0: the goal is reached once the robot is that close to it. The path then ends
-        at the seen free cell nearest to the robot among those a little closer than that (chosen anew
-        at each plan; the controller slows to a stop just short of a path's end), instead of at the goal
-        or the free cell nearest to it, which may lie behind it or in space never seen; at those when
-        there is no such cell."""
+        at the seen free cell nearest to the robot among those well inside that reach (see
+        APPROACH_DEPTH_M; chosen anew at each plan), instead of at the goal or the free cell nearest to
+        it, which may lie behind it or in space never seen; at those when there is no such cell."""
         g = as_xy(goal, "goal")
         if not within_m >= 0.0:
             raise ValueError(f"within_m must be >= 0, got {within_m}")
@@ -192,10 +196,12 @@ class Navigator:
         """The plan, and whether it ends at an approach point (see ``set_goal``)."""
         assert self._goal is not None
         near = None
-        inside = self._within_m - (0.5 * self.config.dwa.goal_tolerance_m + APPROACH_SLACK_M)
-        if inside > 0.0 and self._seen is not None:
-            start = (pose.x_m, pose.y_m)
-            near = approach_point(costmap, self._seen, start, self._goal, inside, self.config.start_escape_m)
+        shallow = 0.5 * self.config.dwa.goal_tolerance_m + APPROACH_SLACK_M
+        for depth in (APPROACH_DEPTH_M, shallow):
+            if near is not None or self._within_m - depth <= 0.0 or self._seen is None:
+                continue
+            start, radius = (pose.x_m, pose.y_m), self._within_m - depth
+            near = approach_point(costmap, self._seen, start, self._goal, radius, self.config.start_escape_m)
         end = self._goal if near is None else near
         view = self._planning_view(costmap, pose)
         result = self.planner.plan(view, pose, end)

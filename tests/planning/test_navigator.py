@@ -138,6 +138,11 @@ def test_a_goal_to_come_near_ends_on_the_seen_side_within_reach() -> None:
     end = poses[-1]
     assert end.x_m < 1.9 and math.dist((end.x_m, end.y_m), goal) <= 0.9
     assert all(p.x_m < 1.9 for p in poses)  # never round the object
+    # A waypoint on the seen face: the path ends deep inside the reach (0.35 m), not at its edge.
+    deep = Navigator(AStarPlanner())
+    deep.set_goal((1.9, 0.0), within_m=0.9)
+    status = deep.step(OdometryReading(0.0, start, 0.0, 0.0, False), grid, 0.0)
+    assert status.path_xy_m is not None and math.dist(status.path_xy_m[-1], (1.9, 0.0)) <= 0.9 - 0.35
     with pytest.raises(ValueError, match="within_m"):
         nav.set_goal(goal, within_m=-1.0)
 
