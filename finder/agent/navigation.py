@@ -46,7 +46,8 @@ class NavStep:
 
 class GoalNavigator(Protocol):
     def set_goal(self, goal_xy_m: XY, within_m: float = 0.0) -> None:
-        """``within_m`` > 0: coming within that distance of the goal (through seen space) reaches it."""
+        """``within_m`` > 0: coming within that (Euclidean) distance of the goal reaches it; the path ends
+        at a seen cell. Called again with a goal moved a little, it keeps the path and judges reach to it."""
         ...
 
     def clear_goal(self) -> None: ...

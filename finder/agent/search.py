@@ -277,6 +277,8 @@ class FinderAgent:
         if same:
             self._goal_decisions += 1
             self._goal = Goal(goal.kind, old.xy_m, goal.label) if old is not None else goal
+            if goal.kind is AgentPhase.TO_TARGET:  # the waypoint's estimate moved a little: reach is judged to it
+                self.navigator.set_goal(goal.xy_m, self._within_m(goal))
         else:
             self._goal = goal
             self._goal_decisions = 0

@@ -25,8 +25,8 @@ class AgentConfig:
     look_around_rad: float = 2.0 * math.pi
     look_around_radps: float = 1.0
     found_distance_m: float = 1.0  # epsilon of IV-D
-    # A target's waypoint is approached until the robot is within epsilon less this margin of it
-    # (through seen space, to the nearest such point), so that the next decision declares it found.
+    # A target's waypoint is approached until the robot is within epsilon less this margin of it (the
+    # path ending at a seen cell, the nearest such to the robot), so that the next decision declares it found.
     approach_margin_m: float = 0.05
     min_waypoint_range_m: float = 1.0
     min_target_score: float = 0.5

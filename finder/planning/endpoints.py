@@ -6,11 +6,12 @@
   cell *reachable from the start* within ``goal_projection_m``; a free goal in another connected
   component is unreachable. Either way the caller learns it from a typed result.
 * A goal only to be come near (``approach_point``): the seen, reachable free cell within a radius of
-  it that is nearest to the start.
+  it that is nearest to the start (the first of several radii that has one).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,27 +103,27 @@ def resolve_endpoints(
     return Endpoints((sr, sc), cell, start_projected, True)
 
 
-def approach_point(costmap: Costmap, seen: np.ndarray, start: XY, goal: XY, within_m: float,
+def approach_point(costmap: Costmap, seen: np.ndarray, start: XY, goal: XY, radii_m: Sequence[float],
                    start_escape_m: float) -> XY | None:  # fmt: skip
-    """The free, ``seen`` cell within ``within_m`` of ``goal`` and reachable from ``start`` that lies
-    nearest to the start (its centre), or None if there is none. A goal to come near rather than reach
-    (a target object): its own cell is blocked or unseen, and the nearest reachable cell to *it* may lie
-    behind the object or through space never seen, while the robot only has to stand within reach."""
+    """For the first radius in ``radii_m`` that has any: the centre of the free, ``seen`` cell within it of
+    ``goal``, connected to ``start`` through unblocked cells (seen or not, as the planners go), that lies
+    nearest to the start; None if no radius has one. For a goal to come near rather than reach (a target
+    object): its own cell is blocked or unseen, and the free cell nearest to *it* may lie behind the
+    object or in space never seen, while the robot only has to stand within reach."""
     begin = _start_cell(costmap, start, start_escape_m)
     if isinstance(begin, EndpointFailure):
         return None
-    spec = costmap.spec
-    rows, cols = spec.clipped_window(goal[0] - within_m, goal[1] - within_m, goal[0] + within_m, goal[1] + within_m)
-    if rows.start >= rows.stop or cols.start >= cols.stop:
-        return None
-    r, c = np.mgrid[rows, cols]
-    x, y = spec.cell_to_world(r, c)
-    ok = (np.hypot(x - goal[0], y - goal[1]) <= within_m) & seen[rows, cols] & ~costmap.blocked[rows, cols]
-    if not ok.any():
-        return None
-    ok &= _component(costmap, begin[0])[rows, cols]
-    if not ok.any():
-        return None
-    d = np.where(ok, np.hypot(x - start[0], y - start[1]), np.inf)
-    best = np.unravel_index(int(np.argmin(d)), d.shape)
-    return float(x[best]), float(y[best])
+    component: np.ndarray | None = None
+    for radius in radii_m:
+        rows, cols = costmap.spec.disc_cells(goal[0], goal[1], radius)
+        ok = seen[rows, cols] & ~costmap.blocked[rows, cols]
+        if not ok.any():
+            continue
+        component = _component(costmap, begin[0]) if component is None else component
+        rows, cols = rows[ok & component[rows, cols]], cols[ok & component[rows, cols]]
+        if len(rows) == 0:
+            continue
+        x, y = costmap.spec.cell_to_world(rows, cols)
+        best = int(np.argmin(np.hypot(x - start[0], y - start[1])))
+        return float(x[best]), float(y[best])
+    return None

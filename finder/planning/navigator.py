@@ -99,11 +99,12 @@ class Navigator:
         self.recovery = RecoveryMachine(self.config.recovery)
         self.on_clear_obstacles = on_clear_obstacles  # the CLEAR recovery erases obstacles near the robot in the map
         self._goal: XY | None = None
+        self._goal_set: XY | None = None  # the goal as last set with a replan (``_goal`` may have moved since)
         self._within_m = 0.0  # > 0: the goal is to be come near, to within this (see set_goal)
         self._seen: np.ndarray | None = None  # the cells of the current map that are not unknown
         self._target: XY | None = None  # the goal the path ends at (projected if needed)
         self._target_projected = False
-        self._target_near = False  # the path ends at an approach point: reached once within _within_m of the goal
+        self._ends_at_approach = False  # the path ends at an approach point: reached once within _within_m of the goal
         self._faced_goal = False  # at a projected stand-in: turned to look at the goal itself
         self._plan_key: tuple[int, int] | None = None  # the map the path was planned on
         self._path: FloatArray | None = None
@@ -117,22 +118,26 @@ class Navigator:
         self._unseen_centre: tuple[float, float] | None = None  # where the costmap's unseen window is
 
     def set_goal(self, goal: XY, now_s: float = 0.0, within_m: float = 0.0) -> None:
-        """``within_m`` > 0: the goal is reached once the robot is that close to it. The path then ends
-        at the seen free cell nearest to the robot among those well inside that reach (see
+        """``within_m`` > 0: the goal is reached once the robot is that close to it (Euclidean). The path
+        then ends at the seen free cell nearest to the robot among those well inside that reach (see
         APPROACH_DEPTH_M; chosen anew at each plan), instead of at the goal or the free cell nearest to
-        it, which may lie behind it or in space never seen; at those when there is no such cell."""
+        it, which may lie behind it or in space never seen; with no such cell, as for ``within_m`` = 0.
+        Such a goal moved less than ``goal_moved_m`` (a waypoint's estimate) keeps the path, but reach is
+        judged to where it is now."""
         g = as_xy(goal, "goal")
         if not within_m >= 0.0:
             raise ValueError(f"within_m must be >= 0, got {within_m}")
-        if (self._goal is not None and self._final is None and within_m == self._within_m
-                and math.dist(g, self._goal) < self.config.goal_moved_m):  # fmt: skip
+        kept = self._goal_set is not None and self._final is None and within_m == self._within_m
+        if kept and self._goal_set is not None and math.dist(g, self._goal_set) < self.config.goal_moved_m:
+            if within_m > 0.0:
+                self._goal = g
             return
-        self._goal, self._final, self._within_m = g, None, within_m
+        self._goal, self._goal_set, self._final, self._within_m = g, g, None, within_m
         self._need_plan, self._plan_failures, self._next_plan_s = True, 0, -math.inf
         self.recovery.reset(now_s)
 
     def cancel(self) -> None:
-        self._goal, self._path, self._final = None, None, None
+        self._goal, self._goal_set, self._path, self._final = None, None, None, None
 
     def step(self, odom: OdometryReading, grid: OccupancyGrid, now_s: float) -> NavStatus:
         if self._final is not None:
@@ -176,7 +181,7 @@ class Navigator:
         assert self._goal is not None
         if now_s < self._next_plan_s:
             return NavStatus(STOP, NavState.ACTIVE, replans=self._replans)
-        result, near = self._plan(costmap, pose)
+        result, approach = self._plan(costmap, pose)
         if isinstance(result, PlanFailure):
             self._plan_failures += 1
             self._next_plan_s = now_s + self.config.plan_retry_s
@@ -186,33 +191,32 @@ class Navigator:
             self._clear(pose)
             self._path = None
             return NavStatus(STOP, NavState.ACTIVE, plan_failure=result.reason, replans=self._replans)
-        if self._projected_onto(result.goal_projected, result.goal_xy_m, pose):
+        if not approach and self._projected_onto(result.goal_projected, result.goal_xy_m, pose):
             # Driving "to" it would report REACHED at once although the goal itself was never approached.
             return self._finish(NavStatus(STOP, NavState.FAILED, NavFailure.GOAL_AT_START, replans=self._replans))
-        self._adopt(result, near)
+        self._adopt(result, approach)
         return None
 
     def _plan(self, costmap: Costmap, pose: Pose2D) -> tuple[PlanSuccess | PlanFailure, bool]:
         """The plan, and whether it ends at an approach point (see ``set_goal``)."""
         assert self._goal is not None
-        near = None
-        shallow = 0.5 * self.config.dwa.goal_tolerance_m + APPROACH_SLACK_M
-        for depth in (APPROACH_DEPTH_M, shallow):
-            if near is not None or self._within_m - depth <= 0.0 or self._seen is None:
-                continue
-            start, radius = (pose.x_m, pose.y_m), self._within_m - depth
-            near = approach_point(costmap, self._seen, start, self._goal, radius, self.config.start_escape_m)
-        end = self._goal if near is None else near
+        approach = None
+        if self._within_m > 0.0 and self._seen is not None:
+            shallow = 0.5 * self.config.dwa.goal_tolerance_m + APPROACH_SLACK_M
+            radii = [r for r in (self._within_m - APPROACH_DEPTH_M, self._within_m - shallow) if r > 0.0]
+            start = (pose.x_m, pose.y_m)
+            approach = approach_point(costmap, self._seen, start, self._goal, radii, self.config.start_escape_m)
+        end = self._goal if approach is None else approach
         view = self._planning_view(costmap, pose)
         result = self.planner.plan(view, pose, end)
         if isinstance(result, PlanFailure) and view is not costmap:
             # Nothing through seen space: take the path through unknown; the controller turns to look first.
             result = self.planner.plan(costmap, pose, end)
-        return result, near is not None
+        return result, approach is not None
 
-    def _adopt(self, result: PlanSuccess, near: bool = False) -> None:
+    def _adopt(self, result: PlanSuccess, approach: bool = False) -> None:
         self._replans += 1
-        self._path, self._target, self._target_near = result.path_xy_m, result.goal_xy_m, near
+        self._path, self._target, self._ends_at_approach = result.path_xy_m, result.goal_xy_m, approach
         self._target_projected, self._plan_key = result.goal_projected, self._map_key
         self._faced_goal = False
         self._need_plan, self._plan_failures = False, 0
@@ -239,14 +243,14 @@ class Navigator:
         since corrected. True when the new stand-in lies beyond the goal tolerance (drive on)."""
         if not self._target_projected or self._plan_key == self._map_key:
             return False
-        result, near = self._plan(costmap, pose)
+        result, approach = self._plan(costmap, pose)
         self._plan_key = self._map_key
         if isinstance(result, PlanFailure):
             return False
         target = result.goal_xy_m
         if math.hypot(target[0] - pose.x_m, target[1] - pose.y_m) <= self.config.goal_tolerance_m:
             return False
-        self._adopt(result, near)
+        self._adopt(result, approach)
         return True
 
     def _unseen_ahead_yaw(self, costmap: Costmap, pose: Pose2D) -> float | None:
@@ -288,7 +292,7 @@ class Navigator:
     def _reached(self, pose: Pose2D) -> bool:
         if self._target is None or self._path is None or self._need_plan:
             return False
-        if self._target_near:
+        if self._ends_at_approach:
             assert self._goal is not None
             return math.hypot(self._goal[0] - pose.x_m, self._goal[1] - pose.y_m) <= self._within_m
         return math.hypot(self._target[0] - pose.x_m, self._target[1] - pose.y_m) <= self.config.goal_tolerance_m

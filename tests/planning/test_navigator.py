@@ -136,15 +136,30 @@ def test_a_goal_to_come_near_ends_on_the_seen_side_within_reach() -> None:
     state, poses, _ = _run(nav, grid, start, ticks=600)
     assert state is NavState.REACHED, poses[-1]
     end = poses[-1]
-    assert end.x_m < 1.9 and math.dist((end.x_m, end.y_m), goal) <= 0.9
+    # Reached on entering the reach (a tick moves 3 cm), short of the path's end 0.53 m from the goal.
+    assert end.x_m < 1.9 and 0.85 < math.dist((end.x_m, end.y_m), goal) <= 0.9
     assert all(p.x_m < 1.9 for p in poses)  # never round the object
-    # A waypoint on the seen face: the path ends deep inside the reach (0.35 m), not at its edge.
+    # A waypoint on the seen face: the path ends 0.35 m inside the reach, at x = 1.375 (its stand-in, the
+    # nearest free cell, would be 0.23 m from it).
     deep = Navigator(AStarPlanner())
     deep.set_goal((1.9, 0.0), within_m=0.9)
     status = deep.step(OdometryReading(0.0, start, 0.0, 0.0, False), grid, 0.0)
-    assert status.path_xy_m is not None and math.dist(status.path_xy_m[-1], (1.9, 0.0)) <= 0.9 - 0.35
+    assert status.path_xy_m is not None and 0.5 < math.dist(status.path_xy_m[-1], (1.9, 0.0)) <= 0.55
     with pytest.raises(ValueError, match="within_m"):
         nav.set_goal(goal, within_m=-1.0)
+
+
+def test_a_goal_to_come_near_that_moves_a_little_keeps_its_path_and_is_reached_where_it_is_now() -> None:
+    grid, start = _object_seen_from_the_west(), Pose2D(-3.0, 0.0, 0.0)
+    nav = Navigator(AStarPlanner())
+    nav.set_goal((1.9, 0.0), within_m=0.9)
+    first = nav.step(OdometryReading(0.0, start, 0.0, 0.0, False), grid, 0.0)
+    nav.set_goal((2.1, 0.0), within_m=0.9)  # the waypoint's estimate moved 0.2 m away
+    second = nav.step(OdometryReading(0.1, start, 0.0, 0.0, False), grid, 0.1)
+    assert first.replans == second.replans == 1
+    state, poses, _ = _run(nav, grid, start, ticks=600)
+    assert state is NavState.REACHED
+    assert 0.85 < math.dist((poses[-1].x_m, poses[-1].y_m), (2.1, 0.0)) <= 0.9  # reach judged to the new point
 
 
 def test_unreachable_goal_fails_with_the_planner_reason_after_bounded_retries() -> None:

@@ -147,11 +147,16 @@ def test_approach_point_is_the_seen_reachable_cell_within_reach_nearest_the_star
     cm = build_costmap(grid, CostmapConfig(inflation_radius_m=0.0))
     # Within 1.5 m of (5.5, 5.5) and seen: rows 4-5, columns 4-6 but the object. From (9.5, 5.5) the
     # nearest is (5, 6), centre (6.5, 5.5), 3 m away ((4, 6) is 3.16 m).
-    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), 1.5, start_escape_m=0.5) == (6.5, 5.5)
+    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), [1.5], start_escape_m=0.5) == (6.5, 5.5)
     # From the north-west, through unseen space, still a seen cell: (5, 4), centre (4.5, 5.5).
-    assert approach_point(cm, seen, (0.5, 9.5), (5.5, 5.5), 1.5, start_escape_m=0.5) == (4.5, 5.5)
+    assert approach_point(cm, seen, (0.5, 9.5), (5.5, 5.5), [1.5], start_escape_m=0.5) == (4.5, 5.5)
+    # Radii in order: from (9.5, 0.5), within 1.5 m the nearest is (4, 6), centre (6.5, 4.5), 5 m away;
+    # within 1 m (tried first) only (4, 5), (5, 4) and (5, 6) qualify, and (4, 5) at (5.5, 4.5) is nearest.
+    assert approach_point(cm, seen, (9.5, 0.5), (5.5, 5.5), [1.5], start_escape_m=0.5) == (6.5, 4.5)
+    assert approach_point(cm, seen, (9.5, 0.5), (5.5, 5.5), [1.0, 1.5], start_escape_m=0.5) == (5.5, 4.5)
+    assert approach_point(cm, seen, (9.5, 0.5), (5.5, 5.5), [0.9, 1.5], start_escape_m=0.5) == (6.5, 4.5)  # none in 0.9
     # Only unseen cells within reach: none.
-    assert approach_point(cm, np.zeros(spec.shape, dtype=bool), (9.5, 5.5), (5.5, 5.5), 1.5, 0.5) is None
+    assert approach_point(cm, np.zeros(spec.shape, dtype=bool), (9.5, 5.5), (5.5, 5.5), [1.5], 0.5) is None
 
 
 def test_approach_point_ignores_cells_the_start_cannot_reach() -> None:
@@ -159,10 +164,10 @@ def test_approach_point_ignores_cells_the_start_cannot_reach() -> None:
     wall = [(r, 7) for r in range(10)]  # a closed wall at x = 7: (5, 6) lies on the far side
     cm = build_costmap(_grid(spec, [(5, 5), *wall]), CostmapConfig(inflation_radius_m=0.0))
     seen = np.ones(spec.shape, dtype=bool)
-    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), 1.5, start_escape_m=0.5) is None
+    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), [1.5], start_escape_m=0.5) is None
     door = [(r, 7) for r in range(1, 10)]  # the wall open at row 0
     cm = build_costmap(_grid(spec, [(5, 5), *door]), CostmapConfig(inflation_radius_m=0.0))
-    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), 1.5, start_escape_m=0.5) == (6.5, 5.5)
+    assert approach_point(cm, seen, (9.5, 5.5), (5.5, 5.5), [1.5], start_escape_m=0.5) == (6.5, 5.5)
 
 
 def test_unknown_clearance_by_hand_and_unseen_blocking_near_the_robot_only() -> None:
