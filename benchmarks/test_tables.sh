@@ -10,8 +10,8 @@
 # - the first 30 of them: L3MVN-style, CoW-style, the random walk and Eq. 3 as printed;
 # - the shuffled layout's first 100 houses: Finder and Finder without StO.
 # Each `finder bench` resumes from its results file, so an interrupted run continues where it stopped
-# (`--retry-failed` reruns rows that failed). Estimated (not yet run whole) at about 10 core-hours on this
-# machine: some 690,000 decision steps at the 18 a second per core where_time_goes.py ran at 160x120.
+# (`--retry-failed` reruns rows that failed). About 13 core-hours on this machine: at commit 524eda2 the
+# first 46 rows took 45-56 s of a core per frontier-method episode (the Oracle 6 s), 1,020 episodes in all.
 set -eu
 OUT=${1:-out/test_tables}
 FINDER=${FINDER:-.venv/bin/finder}
