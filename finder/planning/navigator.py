@@ -99,7 +99,7 @@ class Navigator:
         self.recovery = RecoveryMachine(self.config.recovery)
         self.on_clear_obstacles = on_clear_obstacles  # the CLEAR recovery erases obstacles near the robot in the map
         self._goal: XY | None = None
-        self._goal_set: XY | None = None  # the goal as last set with a replan (``_goal`` may have moved since)
+        self._goal_set: XY | None = None  # the goal as last set anew (a goal to come near may have moved since)
         self._within_m = 0.0  # > 0: the goal is to be come near, to within this (see set_goal)
         self._seen: np.ndarray | None = None  # the cells of the current map that are not unknown
         self._target: XY | None = None  # the goal the path ends at (projected if needed)
@@ -131,6 +131,9 @@ class Navigator:
         if kept and self._goal_set is not None and math.dist(g, self._goal_set) < self.config.goal_moved_m:
             if within_m > 0.0:
                 self._goal = g
+                end = self._target
+                if self._ends_at_approach and end is not None and math.dist(end, g) > within_m - self._depths_m()[1]:
+                    self._need_plan = True  # the path's end is no longer inside the reach of where it is now
             return
         self._goal, self._goal_set, self._final, self._within_m = g, g, None, within_m
         self._need_plan, self._plan_failures, self._next_plan_s = True, 0, -math.inf
@@ -202,8 +205,7 @@ class Navigator:
         assert self._goal is not None
         approach = None
         if self._within_m > 0.0 and self._seen is not None:
-            shallow = 0.5 * self.config.dwa.goal_tolerance_m + APPROACH_SLACK_M
-            radii = [r for r in (self._within_m - APPROACH_DEPTH_M, self._within_m - shallow) if r > 0.0]
+            radii = [r for r in (self._within_m - d for d in self._depths_m()) if r > 0.0]
             start = (pose.x_m, pose.y_m)
             approach = approach_point(costmap, self._seen, start, self._goal, radii, self.config.start_escape_m)
         end = self._goal if approach is None else approach
@@ -213,6 +215,11 @@ class Navigator:
             # Nothing through seen space: take the path through unknown; the controller turns to look first.
             result = self.planner.plan(costmap, pose, end)
         return result, approach is not None
+
+    def _depths_m(self) -> tuple[float, float]:
+        """How far inside the reach an approach point lies: deep where the map allows, else as shallow as
+        the controller, slowing to a stop just short of a path's end, still ends inside it."""
+        return APPROACH_DEPTH_M, 0.5 * self.config.dwa.goal_tolerance_m + APPROACH_SLACK_M
 
     def _adopt(self, result: PlanSuccess, approach: bool = False) -> None:
         self._replans += 1

@@ -86,6 +86,8 @@ def test_a_seen_target_becomes_the_goal_and_is_found_within_epsilon() -> None:
     assert second.goal.xy_m[0] == pytest.approx(3.0, abs=0.3) and abs(second.goal.xy_m[1]) < 0.3
     # the frontier is a goal to reach, the target's waypoint one to come within reach of
     assert nav.within == [0.0, pytest.approx(0.95)]  # epsilon (1 m) less the approach margin
+    third = agent.step()  # the same target kept: its latest estimate is sent again, to judge reach by
+    assert third.phase is AgentPhase.TO_TARGET and nav.goals[-1] == second.goal.xy_m and len(nav.goals) == 3
     for _ in range(40):
         status = agent.step()
         if status.done:

@@ -160,6 +160,26 @@ def test_a_goal_to_come_near_that_moves_a_little_keeps_its_path_and_is_reached_w
     state, poses, _ = _run(nav, grid, start, ticks=600)
     assert state is NavState.REACHED
     assert 0.85 < math.dist((poses[-1].x_m, poses[-1].y_m), (2.1, 0.0)) <= 0.9  # reach judged to the new point
+    # Moves add up against the goal as set, not as last moved: 0.2 m then 0.2 m more replans.
+    again = Navigator(AStarPlanner())
+    for k, x in enumerate((1.9, 2.1, 2.3)):
+        again.set_goal((x, 0.0), within_m=0.9)
+        status = again.step(OdometryReading(0.1 * k, start, 0.0, 0.0, False), grid, 0.1 * k)
+    assert status.replans == 2
+
+
+def test_a_goal_to_come_near_that_moves_past_its_shallow_approach_point_replans() -> None:
+    grid, start = _object_seen_from_the_west(), Pose2D(-3.0, 0.0, 0.0)
+    nav = Navigator(AStarPlanner())
+    # 0.2 m behind the face: free cells end at x = 1.675 (0.22 m inflation), outside the deep radius
+    # (0.55 m); within the shallow one (0.82 m) the nearest to the start is at x = 1.525.
+    nav.set_goal((2.3, 0.0), within_m=0.9)
+    first = nav.step(OdometryReading(0.0, start, 0.0, 0.0, False), grid, 0.0)
+    assert first.path_xy_m is not None and math.dist(first.path_xy_m[-1], (2.3, 0.0)) == pytest.approx(0.775, abs=0.01)
+    nav.set_goal((2.45, 0.0), within_m=0.9)  # 0.15 m on: the path's end, 0.925 m away, is beyond the reach
+    second = nav.step(OdometryReading(0.1, start, 0.0, 0.0, False), grid, 0.1)
+    assert second.replans == 2 and second.path_xy_m is not None
+    assert math.dist(second.path_xy_m[-1], (2.45, 0.0)) <= 0.9 - 0.08
 
 
 def test_unreachable_goal_fails_with_the_planner_reason_after_bounded_retries() -> None:
