@@ -12,7 +12,9 @@ from websockets.sync.client import ClientConnection, connect
 RECV_TIMEOUT_S = 5.0
 
 
-def wait_until(predicate: Callable[[], bool], timeout_s: float = 5.0, what: str = "the condition") -> None:
+def wait_until(predicate: Callable[[], bool], timeout_s: float = 30.0, what: str = "the condition") -> None:
+    """Poll until ``predicate`` holds. The bound catches a hang, not slowness: a loaded machine (a benchmark
+    beside `make test`) once took over 5 s to notice a client dropped in the middle of 12 MB of sends."""
     deadline = time.monotonic() + timeout_s
     while not predicate():
         if time.monotonic() > deadline:
