@@ -303,8 +303,8 @@ class FinderAgent:
             if out.bumped:
                 self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), out.stamp_s)
                 self._bumped()
-            if out.backoff_ended and self._goal is not None:
-                self._send_goal(self._nav_xy or self._goal.xy_m, self._goal)  # replan from where it ended
+            if out.backoff_ended and self._goal is not None and self._nav_xy is not None:
+                self._send_goal(self._nav_xy, self._goal)  # replan from where the back-off ended
             if out.nav is None:
                 continue
             if out.nav.phase is NavPhase.FAILED:

@@ -120,7 +120,8 @@ def approach_point(costmap: Costmap, seen: np.ndarray, start: XY, goal: XY, radi
         if not ok.any():
             continue
         component = _component(costmap, begin[0]) if component is None else component
-        rows, cols = rows[ok & component[rows, cols]], cols[ok & component[rows, cols]]
+        keep = ok & component[rows, cols]
+        rows, cols = rows[keep], cols[keep]
         if len(rows) == 0:
             continue
         x, y = costmap.spec.cell_to_world(rows, cols)

@@ -101,7 +101,7 @@ class Navigator:
         self._goal: XY | None = None
         self._goal_set: XY | None = None  # the goal as last set anew (a goal to come near may have moved since)
         self._within_m = 0.0  # > 0: the goal is to be come near, to within this (see set_goal)
-        self._seen: np.ndarray | None = None  # the cells of the current map that are not unknown
+        self._grid: OccupancyGrid | None = None  # the map of the last step (its seen cells, for approach points)
         self._target: XY | None = None  # the goal the path ends at (projected if needed)
         self._target_projected = False
         self._ends_at_approach = False  # the path ends at an approach point: reached once within _within_m of the goal
@@ -127,8 +127,9 @@ class Navigator:
         g = as_xy(goal, "goal")
         if not within_m >= 0.0:
             raise ValueError(f"within_m must be >= 0, got {within_m}")
-        kept = self._goal_set is not None and self._final is None and within_m == self._within_m
-        if kept and self._goal_set is not None and math.dist(g, self._goal_set) < self.config.goal_moved_m:
+        anchor = self._goal_set
+        if (anchor is not None and self._final is None and within_m == self._within_m
+                and math.dist(g, anchor) < self.config.goal_moved_m):  # fmt: skip
             if within_m > 0.0:
                 self._goal = g
                 end = self._target
@@ -204,10 +205,10 @@ class Navigator:
         """The plan, and whether it ends at an approach point (see ``set_goal``)."""
         assert self._goal is not None
         approach = None
-        if self._within_m > 0.0 and self._seen is not None:
+        if self._within_m > 0.0 and self._grid is not None:
             radii = [r for r in (self._within_m - d for d in self._depths_m()) if r > 0.0]
-            start = (pose.x_m, pose.y_m)
-            approach = approach_point(costmap, self._seen, start, self._goal, radii, self.config.start_escape_m)
+            seen, start = ~self._grid.unknown(), (pose.x_m, pose.y_m)
+            approach = approach_point(costmap, seen, start, self._goal, radii, self.config.start_escape_m)
         end = self._goal if approach is None else approach
         view = self._planning_view(costmap, pose)
         result = self.planner.plan(view, pose, end)
@@ -307,6 +308,7 @@ class Navigator:
     def _costmap_for(self, grid: OccupancyGrid, pose: Pose2D) -> tuple[Costmap, bool]:
         """The costmap of ``grid`` (rebuilt when it changes), with unseen space measured in a window
         round the robot (rebuilt too when the robot nears the window's edge); whether the map changed."""
+        self._grid = grid
         key = (id(grid.data), zlib.crc32(np.ascontiguousarray(grid.data).tobytes()))
         centre = self._unseen_centre
         moved = centre is None or math.hypot(pose.x_m - centre[0], pose.y_m - centre[1]) > UNSEEN_WINDOW_SLACK_M
@@ -318,7 +320,6 @@ class Navigator:
         half = max(self.config.unseen_blocked_within_m, UNSEEN_AHEAD_M) + UNSEEN_WINDOW_SLACK_M + 0.5
         self._unseen_centre = (pose.x_m, pose.y_m)
         costmap = build_costmap(grid, self.config.costmap, (pose.x_m, pose.y_m, half))
-        self._seen = ~grid.unknown()
         changed = key != self._map_key
         self._map_key, self._costmap = key, costmap
         return costmap, changed
