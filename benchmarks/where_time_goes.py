@@ -3,7 +3,7 @@
 Run: .venv/bin/python benchmarks/where_time_goes.py [--method finder] [--episodes 10] [--steps 1000]
 
 Episodes are the first N of the ``val`` split of the shipped dataset (houses-v1-semantic), at the
-README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s at 2.5 Hz) counts as
+README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s at the agent's 2.5 Hz) counts as
 - ``look-around``: the agent's spin in place (at the start); ``backing off``: a bumper recovery;
 - ``driving``: the base moved >= 4 cm (>= 0.1 m/s), ``turning``: it turned >= 0.1 rad and moved less,
   ``still``: neither;
@@ -34,12 +34,13 @@ from twin.trials.dataset import load_dataset
 MOVED_M = 0.04
 TURNED_RAD = 0.1
 STOPPED = 1e-3  # m/s and rad/s below which a command is a stop
-CREEP_MPS, CREEP_RADPS = MOVED_M / 0.4, TURNED_RAD / 0.4  # a command slower than a "driving"/"turning" step
 
 
-def watch_ticks(navigator: Any, ticks: Counter[str]) -> None:
+def watch_ticks(navigator: Any, ticks: Counter[str], decision_s: float) -> None:
     """Wrap a :class:`finder.planning.navigator.Navigator`'s ``step`` (and its controller) so that every
-    control tick adds what it was doing to ``ticks``."""
+    control tick adds what it was doing to ``ticks``. A command slower than a "driving" or "turning"
+    decision step of ``decision_s`` seconds is creeping."""
+    creep_mps, creep_radps = MOVED_M / decision_s, TURNED_RAD / decision_s
     step, compute = navigator.step, navigator.controller.compute
     last: dict[str, Any] = {"dwa": None}
 
@@ -64,7 +65,7 @@ def watch_ticks(navigator: Any, ticks: Counter[str]) -> None:
             ticks["held by unseen"] += 1
         elif not moving:
             ticks["stop command"] += 1
-        elif abs(command.linear_mps) < CREEP_MPS and abs(command.angular_radps) < CREEP_RADPS:
+        elif abs(command.linear_mps) < creep_mps and abs(command.angular_radps) < creep_radps:
             ticks["creeping command"] += 1
         else:
             ticks["commanded motion"] += 1
@@ -83,7 +84,7 @@ def classify(episode: EpisodeConfig) -> tuple[Counter[str], dict[str, float], An
     def observe(agent: Any, frame: Any) -> None:
         inner = getattr(getattr(agent, "navigator", None), "navigator", None)
         if inner is not None and not last.get("watched"):
-            watch_ticks(inner, ticks)
+            watch_ticks(inner, ticks, 1.0 / episode.method.agent.decision_hz)
             last["watched"] = True
         pose = agent.robot.odometry().pose
         phase = getattr(agent, "phase", None)

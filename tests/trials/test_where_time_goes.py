@@ -51,16 +51,22 @@ def test_each_tick_is_counted_by_what_the_navigator_did() -> None:
         (NavStatus(STOP, active), dwa(admissible=False)),
         (NavStatus(STOP, active), dwa(held=(1.0, 2.0))),
         (NavStatus(STOP, active), dwa()),
-        (NavStatus(VelocityCommand(0.05, 0.1), active), dwa()),  # under 0.1 m/s and 0.25 rad/s
+        (NavStatus(VelocityCommand(0.05, 0.1), active), dwa()),  # under 0.1 m/s and 0.25 rad/s at 0.4 s
         (NavStatus(VelocityCommand(0.05, 0.3), active), dwa()),  # a real turn
         (NavStatus(VelocityCommand(0.2, 0.0), active), dwa()),
     ]
-    nav = FakeNavigator(script)
     ticks: Counter[str] = Counter()
-    wtg.watch_ticks(nav, ticks)
+    nav = FakeNavigator(script)
+    wtg.watch_ticks(nav, ticks, 0.4)  # creeping: under 0.04 m and 0.1 rad a 0.4 s decision step
     for _ in range(len(script)):
         nav.step()
     assert ticks == Counter({
         "no goal": 1, "no path": 1, "recovery back_up": 1, "controller braking": 1, "held by unseen": 1,
         "stop command": 1, "creeping command": 1, "commanded motion": 2,
     })
+    ticks.clear()
+    nav = FakeNavigator(script)
+    wtg.watch_ticks(nav, ticks, 0.2)  # a 0.2 s step: under 0.2 m/s and 0.5 rad/s creeps, (0.05, 0.3) too
+    for _ in range(len(script)):
+        nav.step()
+    assert ticks["creeping command"] == 2 and ticks["commanded motion"] == 1
