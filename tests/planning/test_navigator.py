@@ -182,6 +182,29 @@ def test_a_goal_to_come_near_that_moves_past_its_shallow_approach_point_replans(
     assert math.dist(second.path_xy_m[-1], (2.45, 0.0)) <= 0.9 - 0.08
 
 
+def test_an_approach_point_blocked_in_the_planning_view_is_replaced_by_a_stand_in_still_within_reach() -> None:
+    # An object at x = 1.4..1.6 and a patch never seen at x = 0.5..0.8, |y| < 0.2, 0.5 m ahead of the robot.
+    # The approach point, (0.925, -0.025), lies 0.575 m from the goal and 0.125 m from the patch: the
+    # planner's view blocks it (unseen space near the robot, with the robot's radius). The plan ends at
+    # the view's stand-in 0.1 m further on, still inside the reach, and the goal is reached round the patch.
+    data = np.zeros(SPEC.shape, dtype=np.int8)
+    data[:2, :] = data[-2:, :] = data[:, :2] = data[:, -2:] = OCCUPIED
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(1.4, -0.3))
+    data[r0 : r0 + 12, c0 : c0 + 4] = OCCUPIED
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(0.5, -0.2))
+    data[r0 : r0 + 8, c0 : c0 + 6] = UNKNOWN
+    grid, goal, start = OccupancyGrid(SPEC, data), (1.5, 0.0), Pose2D(0.0, 0.0, 0.0)
+    nav = Navigator(AStarPlanner())
+    nav.set_goal(goal, within_m=0.95)
+    first = nav.step(OdometryReading(0.0, start, 0.0, 0.0, False), grid, 0.0)
+    assert first.path_xy_m is not None
+    assert first.path_xy_m[-1] == pytest.approx((1.025, -0.025), abs=1e-6)
+    state, poses, _ = _run(nav, grid, start, ticks=600)
+    end = (poses[-1].x_m, poses[-1].y_m)
+    assert state is NavState.REACHED and 0.8 < math.dist(end, goal) <= 0.95
+    assert min(abs(p.y_m) for p in poses if 0.5 <= p.x_m <= 0.8) > 0.2  # round the patch, not through it
+
+
 def test_unreachable_goal_fails_with_the_planner_reason_after_bounded_retries() -> None:
     cleared: list[Pose2D] = []
     nav = Navigator(
