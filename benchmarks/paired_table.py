@@ -5,8 +5,10 @@ Run: .venv/bin/python benchmarks/paired_table.py out/test1000/results_semantic.j
 
 Rows pair by episode id; only episodes every listed method ran (without a crash) count, and the
 table says how many. Per method: SR and MSPL with bootstrap 95% CIs, progress, mean path and
-decision steps, and SR at each ``--steps`` budget no larger than the run's (an episode is, step for
-step, the start of the same episode at a larger budget). Against ``--reference``: SR by the exact
+decision steps, the episodes with a false claim (a target declared found outside the success
+distance), and SR at each ``--steps`` budget no larger than the run's (an episode is, step for step,
+the start of the same episode at a larger budget); below the table, each method's failures by why
+they ended. Against ``--reference``: SR by the exact
 McNemar test (two-sided binomial on the discordant episodes), MSPL by the Wilcoxon signed-rank
 test, both Bonferroni-corrected over the comparisons. Power: the fewest discordant episodes, all
 one way, that reach the corrected p < 0.05, and the smallest SR gap detectable with 80% power at
@@ -19,6 +21,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -60,8 +63,8 @@ def main() -> int:
           f"digest {results_digest(counted)}\n")  # fmt: skip
     rng = np.random.default_rng(0)
     budget_cols = "".join(f" SR @{s} |" for s in args.steps)
-    print(f"| Method | SR |{budget_cols} MSPL | progress | path (m) | decision steps |")
-    print("| --- | --- |" + " --- |" * len(args.steps) + " --- | --- | --- | --- |")
+    print(f"| Method | SR |{budget_cols} MSPL | progress | path (m) | decision steps | false claims |")
+    print("| --- | --- |" + " --- |" * len(args.steps) + " --- | --- | --- | --- | --- |")
     for m in methods:
         mine = [by[m][e] for e in common]
         sr = bootstrap_ci([float(r.success) for r in mine], rng)
@@ -70,7 +73,12 @@ def main() -> int:
                      for s in args.steps)  # fmt: skip
         print(f"| {m} | {100 * sr.mean:.1f}% [{100 * sr.low:.1f}, {100 * sr.high:.1f}] |{at} "
               f"{mspl.mean:.3f} [{mspl.low:.3f}, {mspl.high:.3f}] | {np.mean([r.progress for r in mine]):.2f} | "
-              f"{np.mean([r.path_length_m for r in mine]):.1f} | {np.mean([r.decision_steps for r in mine]):.0f} |")
+              f"{np.mean([r.path_length_m for r in mine]):.1f} | {np.mean([r.decision_steps for r in mine]):.0f} | "
+              f"{sum(bool(r.false_claims) for r in mine)} |")
+    print("\nFailures by why they ended:")
+    for m in methods:
+        ends = Counter(str(by[m][e].stop_reason) for e in common if not by[m][e].success)
+        print(f"- {m}: " + (", ".join(f"{n} {why}" for why, n in sorted(ends.items())) or "none"))
     others = [m for m in methods if m != args.reference]
     if args.reference not in methods or not others:
         return 0

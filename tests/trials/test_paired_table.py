@@ -1,0 +1,59 @@
+"""benchmarks/paired_table.py on a hand-built results file: pairing, false claims, failures, the tests."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from finder.types import StopReason
+from twin.evaluation.row import EpisodeRow
+from twin.trials.results_io import ResultsWriter
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "paired_table.py"
+
+
+def load_script() -> Any:
+    spec = importlib.util.spec_from_file_location("paired_table", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def row(episode: str, method: str, success: bool, stop: StopReason, false_claims: tuple[str, ...] = (),
+        error: str | None = None) -> EpisodeRow:  # fmt: skip
+    return EpisodeRow(
+        episode_id=episode, method=method, success=success, progress=1.0 if success else 0.5,
+        mspl=0.5 if success else 0.0, ppl=0.5, path_length_m=10.0, optimal_length_m=5.0,
+        decision_steps=100 if success else 1000, sim_time_s=40.0, wall_time_s=1.0, error=error,
+        num_targets=2, false_claims=false_claims, stop_reason=None if error else stop,
+    )  # fmt: skip
+
+
+def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    rows = [
+        row("e0", "a", True, StopReason.ALL_FOUND), row("e0", "b", False, StopReason.BUDGET),
+        row("e1", "a", True, StopReason.ALL_FOUND), row("e1", "b", False, StopReason.ALL_FOUND, ("bed",)),
+        row("e2", "a", False, StopReason.NO_FRONTIER), row("e2", "b", True, StopReason.ALL_FOUND),
+        row("e3", "a", True, StopReason.ALL_FOUND), row("e3", "b", True, StopReason.ALL_FOUND, error="crash"),
+    ]  # fmt: skip
+    path = tmp_path / "results.jsonl"
+    with ResultsWriter(path, fsync=False) as writer:
+        for r in rows:
+            writer.write(r)
+    monkeypatch.setattr(sys, "argv", ["paired_table.py", str(path), "--reference", "a"])
+    assert load_script().main() == 0
+    out = capsys.readouterr().out
+    assert out.startswith("3 paired episodes, 2 methods (1 crashed rows left out)")  # e3 left out: b crashed
+    table = {line.split(" | ")[0]: line.split(" | ") for line in out.splitlines() if line.startswith("| a |")
+             or line.startswith("| b |")}  # fmt: skip
+    assert table["| a"][1].startswith("66.7%") and table["| b"][1].startswith("33.3%")
+    assert table["| a"][-1] == "0 |" and table["| b"][-1] == "1 |"  # episodes with a false claim
+    assert "- a: 1 no_frontier" in out and "- b: 1 all_found, 1 budget" in out
+    assert "- b: SR 66.7% vs 33.3% (2 only a, 1 only b), p = 1;" in out
