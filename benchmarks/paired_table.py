@@ -5,14 +5,15 @@ Run: .venv/bin/python benchmarks/paired_table.py out/test1000/results_semantic.j
 
 Rows pair by episode id; only episodes every listed method ran (without a crash) count, and the
 table says how many. Per method: SR and MSPL with bootstrap 95% CIs, progress, mean path and
-decision steps, the episodes with a false claim (a target declared found outside the success
-distance), and SR at each ``--steps`` budget no larger than the run's (an episode is, step for step,
-the start of the same episode at a larger budget); below the table, each method's failures by why
-they ended. Against ``--reference``: SR by the exact
-McNemar test (two-sided binomial on the discordant episodes), MSPL by the Wilcoxon signed-rank
-test, both Bonferroni-corrected over the comparisons. Power: the fewest discordant episodes, all
-one way, that reach the corrected p < 0.05, and the smallest SR gap detectable with 80% power at
-the observed discordance (normal approximation to McNemar). The digest covers every field of the
+decision steps, the episodes with a false claim (at least one target declared found outside the
+success distance), and SR at each ``--steps`` budget no larger than the run's (an episode is, step
+for step, the start of the same episode at a larger budget); below the table, each method's failures
+by why they ended (``all_found (false claim)``: every target declared found, one or more wrongly).
+Against ``--reference``: SR by the exact McNemar test (two-sided binomial on the discordant
+episodes), MSPL by the Wilcoxon signed-rank test, both Bonferroni-corrected over the comparisons.
+Power: the fewest discordant episodes, all one way, that reach the corrected p < 0.05, and the
+smallest SR gap detectable with 80% power at the observed discordance (normal approximation to
+McNemar). The digest covers every field of the
 counted rows but wall time, so two runs that agree print the same digest.
 """
 
@@ -27,6 +28,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as sps
 
+from finder.types import StopReason
 from twin.evaluation.row import EpisodeRow
 from twin.trials.results_io import latest_rows, read_results, results_digest
 from twin.trials.stats import bootstrap_ci, detectable_sr_gap, mcnemar_exact, min_discordant
@@ -63,7 +65,7 @@ def main() -> int:
           f"digest {results_digest(counted)}\n")  # fmt: skip
     rng = np.random.default_rng(0)
     budget_cols = "".join(f" SR @{s} |" for s in args.steps)
-    print(f"| Method | SR |{budget_cols} MSPL | progress | path (m) | decision steps | false claims |")
+    print(f"| Method | SR |{budget_cols} MSPL | progress | path (m) | decision steps | episodes with a false claim |")
     print("| --- | --- |" + " --- |" * len(args.steps) + " --- | --- | --- | --- | --- |")
     for m in methods:
         mine = [by[m][e] for e in common]
@@ -77,7 +79,7 @@ def main() -> int:
               f"{sum(bool(r.false_claims) for r in mine)} |")
     print("\nFailures by why they ended:")
     for m in methods:
-        ends = Counter(str(by[m][e].stop_reason) for e in common if not by[m][e].success)
+        ends = Counter(_why_failed(by[m][e]) for e in common if not by[m][e].success)
         print(f"- {m}: " + (", ".join(f"{n} {why}" for why, n in sorted(ends.items())) or "none"))
     others = [m for m in methods if m != args.reference]
     if args.reference not in methods or not others:
@@ -100,6 +102,14 @@ def main() -> int:
     print(f"\nPower: with {len(common)} pairs a SR difference needs >= {min_discordant(alpha)} discordant episodes, "
           f"all one way, to reach p < 0.05 after Bonferroni over {len(others)}.")  # fmt: skip
     return 0
+
+
+def _why_failed(row: EpisodeRow) -> str:
+    if row.stop_reason is None:
+        return "unknown"  # a row written before rows carried their stop reason
+    if row.stop_reason is StopReason.ALL_FOUND:
+        return "all_found (false claim)"
+    return row.stop_reason.value
 
 
 if __name__ == "__main__":

@@ -3,15 +3,17 @@
 Run: .venv/bin/python benchmarks/where_time_goes.py [--method finder] [--episodes 10] [--steps 1000]
 
 Episodes are the first N of the ``val`` split of the shipped dataset (houses-v1-semantic), at the
-README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s at the agent's 2.5 Hz) counts as
+README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s at the agent's
+default 2.5 Hz) counts as
 - ``look-around``: the agent's spin in place (at the start); ``backing off``: a bumper recovery;
-- ``driving``: the base moved >= 4 cm (>= 0.1 m/s), ``turning``: it turned >= 0.1 rad and moved less,
-  ``still``: neither;
+- ``driving``: the base moved >= 4 cm (0.1 m/s at 2.5 Hz), ``turning``: it turned >= 0.1 rad and moved
+  less, ``still``: neither;
 per phase (to a frontier or to a target). A still step is broken down by what its control ticks
 were doing most often (the navigator's ticks are watched, not changed): ``no path`` (waiting to plan
 or replan), ``recovery <mode>``, ``controller braking`` (every rollout collides), ``held by unseen``
 (the controller stops short of unseen space on its way), ``stop command`` (the controller commanded
-nothing), ``creeping command`` (it commanded less than 0.1 m/s and 0.25 rad/s), ``commanded motion``
+nothing), ``creeping command`` (it commanded less than 4 cm and 0.1 rad per decision step: 0.1 m/s and
+0.25 rad/s at 2.5 Hz), ``commanded motion``
 (it asked for more than the base then did), ``no goal`` (``unwatched``: a method without the planned
 navigator). Printed: the share of time per class, the mean speed while driving, the number of goal
 changes per episode, and the path length against l.

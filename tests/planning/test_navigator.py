@@ -65,11 +65,15 @@ def _run(
 
 
 def _min_wall_distance_m(grid: OccupancyGrid, poses: list[Pose2D]) -> float:
-    rows, cols = np.nonzero(grid.occupied())
+    return _min_distance_m(grid, grid.occupied(), poses)
+
+
+def _min_distance_m(grid: OccupancyGrid, cells: np.ndarray, poses: list[Pose2D]) -> float:
+    rows, cols = np.nonzero(cells)
     x, y = grid.spec.cell_to_world(rows, cols)
     half = grid.spec.resolution_m / 2
     best = math.inf
-    for p in poses:  # distance from the robot centre to the nearest occupied square
+    for p in poses:  # distance from the robot centre to the nearest square of ``cells``
         dx = np.maximum(np.abs(x - p.x_m) - half, 0.0)
         dy = np.maximum(np.abs(y - p.y_m) - half, 0.0)
         best = min(best, float(np.hypot(dx, dy).min()))
@@ -189,9 +193,9 @@ def test_an_approach_point_blocked_in_the_planning_view_is_replaced_by_a_stand_i
     # the view's stand-in 0.1 m further on, still inside the reach, and the goal is reached round the patch.
     data = np.zeros(SPEC.shape, dtype=np.int8)
     data[:2, :] = data[-2:, :] = data[:, :2] = data[:, -2:] = OCCUPIED
-    r0, c0 = (int(v) for v in SPEC.world_to_cell(1.4, -0.3))
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(1.425, -0.275))  # cell centres: no rounding at the edges
     data[r0 : r0 + 12, c0 : c0 + 4] = OCCUPIED
-    r0, c0 = (int(v) for v in SPEC.world_to_cell(0.5, -0.2))
+    r0, c0 = (int(v) for v in SPEC.world_to_cell(0.525, -0.175))
     data[r0 : r0 + 8, c0 : c0 + 6] = UNKNOWN
     grid, goal, start = OccupancyGrid(SPEC, data), (1.5, 0.0), Pose2D(0.0, 0.0, 0.0)
     nav = Navigator(AStarPlanner())
@@ -202,7 +206,7 @@ def test_an_approach_point_blocked_in_the_planning_view_is_replaced_by_a_stand_i
     state, poses, _ = _run(nav, grid, start, ticks=600)
     end = (poses[-1].x_m, poses[-1].y_m)
     assert state is NavState.REACHED and 0.8 < math.dist(end, goal) <= 0.95
-    assert min(abs(p.y_m) for p in poses if 0.5 <= p.x_m <= 0.8) > 0.2  # round the patch, not through it
+    assert _min_distance_m(grid, grid.unknown(), poses) > BODY_RADIUS_M  # round the patch, not over it
 
 
 def test_unreachable_goal_fails_with_the_planner_reason_after_bounded_retries() -> None:

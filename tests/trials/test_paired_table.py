@@ -39,7 +39,7 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
 ) -> None:
     rows = [
         row("e0", "a", True, StopReason.ALL_FOUND), row("e0", "b", False, StopReason.BUDGET),
-        row("e1", "a", True, StopReason.ALL_FOUND), row("e1", "b", False, StopReason.ALL_FOUND, ("bed",)),
+        row("e1", "a", True, StopReason.ALL_FOUND), row("e1", "b", False, StopReason.ALL_FOUND, ("bed", "tv")),
         row("e2", "a", False, StopReason.NO_FRONTIER), row("e2", "b", True, StopReason.ALL_FOUND),
         row("e3", "a", True, StopReason.ALL_FOUND), row("e3", "b", True, StopReason.ALL_FOUND, error="crash"),
     ]  # fmt: skip
@@ -54,6 +54,7 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
     table = {line.split(" | ")[0]: line.split(" | ") for line in out.splitlines() if line.startswith("| a |")
              or line.startswith("| b |")}  # fmt: skip
     assert table["| a"][1].startswith("66.7%") and table["| b"][1].startswith("33.3%")
-    assert table["| a"][-1] == "0 |" and table["| b"][-1] == "1 |"  # episodes with a false claim
-    assert "- a: 1 no_frontier" in out and "- b: 1 all_found, 1 budget" in out
+    assert table["| a"][-1] == "0 |" and table["| b"][-1] == "1 |"  # episodes with a false claim, not claims
+    lines = out.splitlines()
+    assert "- a: 1 no_frontier" in lines and "- b: 1 all_found (false claim), 1 budget" in lines
     assert "- b: SR 66.7% vs 33.3% (2 only a, 1 only b), p = 1;" in out

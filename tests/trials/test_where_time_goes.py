@@ -57,7 +57,7 @@ def test_each_tick_is_counted_by_what_the_navigator_did() -> None:
     ]
     ticks: Counter[str] = Counter()
     nav = FakeNavigator(script)
-    wtg.watch_ticks(nav, ticks, 0.4)  # creeping: under 0.04 m and 0.1 rad a 0.4 s decision step
+    wtg.watch_ticks(nav, ticks, 0.4)  # creeping: under 0.04 m and 0.1 rad in a 0.4 s decision step
     for _ in range(len(script)):
         nav.step()
     assert ticks == Counter({
