@@ -10,8 +10,9 @@
 # - the first 30 of them: L3MVN-style, CoW-style, the random walk and Eq. 3 as printed;
 # - the shuffled layout's first 100 houses: Finder and Finder without StO.
 # Each `finder bench` resumes from its results file, so an interrupted run continues where it stopped
-# (`--retry-failed` reruns rows that failed). About 13 core-hours on this machine: at commit 524eda2 the
-# first 46 rows took 45-56 s of a core per frontier-method episode (the Oracle 6 s), 1,020 episodes in all.
+# (`--retry-failed` reruns rows that failed). About 8 core-hours on this machine, 1,020 episodes in all: at
+# commit 1f1df3d, two at a time on 2 otherwise idle cores, a frontier method's episode took 25-36 s on
+# average (50-61 ms a decision step), the Oracle's 4 s (beside other work, 45-56 s).
 set -eu
 OUT=${1:-out/test_tables}
 FINDER=${FINDER:-.venv/bin/finder}
