@@ -5,12 +5,12 @@
 #   benchmarks/test_tables.sh [OUT]        (default out/test_tables; WORKERS=2, FINDER, PY override)
 #
 # The ground-truth camera (`perfect`), a 160x120 Kinect, the default budget of 1000 decision steps:
-# - 100 houses (10000-10099): Finder, both ablations, Finder+, Finder with OtO over 1.5 m, VLFM-style
-#   and the Oracle;
-# - the first 30 of them: L3MVN-style, CoW-style, the random walk and Eq. 3 as printed;
+# - 100 houses (10000-10099): Finder, both ablations, Finder+, Finder with OtO over 1.5 m, VLFM-style,
+#   L3MVN-style and the Oracle;
+# - the first 30 of them: CoW-style, the random walk and Eq. 3 as printed;
 # - the shuffled layout's first 100 houses: Finder and Finder without StO.
 # Each `finder bench` resumes from its results file, so an interrupted run continues where it stopped
-# (`--retry-failed` reruns rows that failed). About 8 core-hours on this machine, 1,020 episodes in all: at
+# (`--retry-failed` reruns rows that failed). About 8.5 core-hours on this machine, 1,090 episodes in all: at
 # commit 1f1df3d, two at a time on 2 otherwise idle cores, a frontier method's episode took 25-36 s on
 # average (50-61 ms a decision step), the Oracle's 4 s (beside other work, 45-56 s).
 set -eu
@@ -21,13 +21,13 @@ WORKERS=${WORKERS:-2}
 bench() { "$FINDER" bench --suite table1 --split test --kinect 160x120 --workers "$WORKERS" --retry-failed "$@"; }
 
 bench --episodes 100 --out "$OUT/main" \
-  --methods finder finder_no_sto finder_no_oto finder_plus finder_oto_local vlfm oracle
-bench --episodes 30 --out "$OUT/base30" --methods l3mvn cow random_walk finder_eq3_literal
+  --methods finder finder_no_sto finder_no_oto finder_plus finder_oto_local vlfm l3mvn oracle
+bench --episodes 30 --out "$OUT/base30" --methods cow random_walk finder_eq3_literal
 bench --episodes 100 --layout shuffled --out "$OUT/shuffled" --methods finder finder_no_sto
 
 echo "== 100 test houses"
 "$PY" benchmarks/paired_table.py "$OUT/main/results_semantic.jsonl" --steps 500 750 \
-  --methods finder finder_no_sto finder_no_oto finder_plus finder_oto_local vlfm oracle
+  --methods finder finder_no_sto finder_no_oto finder_plus finder_oto_local vlfm l3mvn oracle
 echo "== the first 30 of them"
 "$PY" benchmarks/paired_table.py "$OUT/main/results_semantic.jsonl" "$OUT/base30/results_semantic.jsonl" \
   --methods finder finder_no_sto finder_eq3_literal l3mvn vlfm cow random_walk oracle
