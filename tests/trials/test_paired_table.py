@@ -2,26 +2,15 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 from finder.types import StopReason
+from tests.benchmark_scripts import load_benchmark
 from twin.evaluation.row import EpisodeRow
 from twin.trials.results_io import ResultsWriter
-
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "paired_table.py"
-
-
-def load_script() -> Any:
-    spec = importlib.util.spec_from_file_location("paired_table", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def row(episode: str, method: str, success: bool, stop: StopReason, false_claims: tuple[str, ...] = (),
@@ -48,7 +37,7 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
         for r in rows:
             writer.write(r)
     monkeypatch.setattr(sys, "argv", ["paired_table.py", str(path), "--reference", "a"])
-    assert load_script().main() == 0
+    assert load_benchmark("paired_table").main() == 0
     out = capsys.readouterr().out
     assert out.startswith("3 paired episodes, 2 methods (1 crashed rows left out)")  # e3 left out: b crashed
     table = {line.split(" | ")[0]: line.split(" | ") for line in out.splitlines() if line.startswith("| a |")

@@ -2,25 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 from collections import Counter
-from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
 
 from finder.planning.navigator import NavState, NavStatus
 from finder.planning.recovery import RecoveryMode
 from finder.types import STOP, VelocityCommand
-
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "where_time_goes.py"
-
-
-def load_script() -> Any:
-    spec = importlib.util.spec_from_file_location("where_time_goes", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tests.benchmark_scripts import load_benchmark
 
 
 def dwa(admissible: bool = True, held: tuple[float, float] | None = None) -> SimpleNamespace:
@@ -42,7 +30,7 @@ class FakeNavigator:
 
 
 def test_each_tick_is_counted_by_what_the_navigator_did() -> None:
-    wtg = load_script()
+    wtg = load_benchmark("where_time_goes")
     active = NavState.ACTIVE
     script = [
         (NavStatus(STOP, NavState.IDLE), None),
