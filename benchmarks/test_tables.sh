@@ -11,8 +11,8 @@
 # - the shuffled layout's first 100 houses: Finder and Finder without StO.
 # Each `finder bench` resumes from its results file, so an interrupted run continues where it stopped
 # (`--retry-failed` reruns rows that failed). About 8.5 core-hours on this machine, 1,090 episodes in all: at
-# commit 1f1df3d, two at a time on 2 otherwise idle cores, a frontier method's episode took 25-36 s on
-# average (50-61 ms a decision step), the Oracle's 4 s (beside other work, 45-56 s).
+# commit 1f1df3d, two at a time on 2 otherwise idle cores, a frontier method's episode took 23-36 s on
+# average (50-55 ms a decision step), the Oracle's 4 s (beside other work, 45-56 s).
 set -eu
 OUT=${1:-out/test_tables}
 FINDER=${FINDER:-.venv/bin/finder}
