@@ -88,7 +88,7 @@ class FinderAgent:
         self._phase = AgentPhase.LOOK_AROUND if self.config.look_around_rad > 0.0 else AgentPhase.TO_FRONTIER
         self._turned_rad = 0.0
         self._goal: Goal | None = None
-        self._nav_xy: XY | None = None  # where the navigator was last sent (a kept target goal's latest estimate)
+        self._sent: Goal | None = None  # what the navigator was last sent: for a kept target, its latest estimate
         self._goal_decisions = 0
         self._rejected: list[tuple[str, XY]] = []
         self._near_hits: dict[str, int] = {}
@@ -279,18 +279,18 @@ class FinderAgent:
             self._goal_decisions += 1
             self._goal = Goal(goal.kind, old.xy_m, goal.label) if old is not None else goal
             if goal.kind is AgentPhase.TO_TARGET:  # the waypoint's estimate moved a little: reach is judged to it
-                self._send_goal(goal.xy_m, goal)
+                self._send_goal(goal)
         else:
             self._goal = goal
             self._goal_decisions = 0
             self._bumps = 0
-            self._send_goal(goal.xy_m, goal)
+            self._send_goal(goal)
         if self._goal_decisions >= self.config.max_decisions_per_goal:
             self._give_up("took too long")
 
-    def _send_goal(self, xy_m: XY, goal: Goal) -> None:
-        self._nav_xy = xy_m
-        self.navigator.set_goal(xy_m, self._within_m(goal))
+    def _send_goal(self, goal: Goal) -> None:
+        self._sent = goal
+        self.navigator.set_goal(goal.xy_m, self._within_m(goal))
 
     def _within_m(self, goal: Goal) -> float:
         """How near the navigator must come: a target's waypoint within reach, anything else itself."""
@@ -303,8 +303,8 @@ class FinderAgent:
             if out.bumped:
                 self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), out.stamp_s)
                 self._bumped()
-            if out.backoff_ended and self._goal is not None and self._nav_xy is not None:
-                self._send_goal(self._nav_xy, self._goal)  # replan from where the back-off ended
+            if out.backoff_ended and self._sent is not None:
+                self._send_goal(self._sent)  # replan from where the back-off ended
             if out.nav is None:
                 continue
             if out.nav.phase is NavPhase.FAILED:
@@ -366,7 +366,7 @@ class FinderAgent:
             self._rejected.append((goal.label, goal.xy_m))
 
     def _clear_goal(self) -> None:
-        self._goal, self._nav_xy = None, None
+        self._goal, self._sent = None, None
         self._goal_decisions = 0
         self._bumps = 0
         self.navigator.clear_goal()
