@@ -8,9 +8,10 @@
 # - 100 houses (10000-10099): Finder, both ablations, Finder+, Finder with OtO over 1.5 m, VLFM-style,
 #   L3MVN-style and the Oracle;
 # - the first 30 of them: CoW-style, the random walk and Eq. 3 as printed;
-# - the shuffled layout's first 100 houses: Finder and Finder without StO.
+# - the shuffled layout's first 100 houses: Finder and Finder without StO;
+# - all 200 test houses: Finder and L3MVN-style (the first 100 are the first step's rows, resumed).
 # Each `finder bench` resumes from its results file, so an interrupted run continues where it stopped
-# (`--retry-failed` reruns rows that failed). About 8.5 core-hours on this machine, 1,090 episodes in all: at
+# (`--retry-failed` reruns rows that failed). About 10.7 core-hours on this machine, 1,290 episodes in all: at
 # commit 1f1df3d, two at a time on 2 otherwise idle cores, a frontier method's episode took 23-36 s on
 # average (50-55 ms a decision step), the Oracle's 4 s (beside other work, 45-56 s).
 set -eu
@@ -24,6 +25,7 @@ bench --episodes 100 --out "$OUT/main" \
   --methods finder finder_no_sto finder_no_oto finder_plus finder_oto_local vlfm l3mvn oracle
 bench --episodes 30 --out "$OUT/base30" --methods cow random_walk finder_eq3_literal
 bench --episodes 100 --layout shuffled --out "$OUT/shuffled" --methods finder finder_no_sto
+bench --episodes 200 --out "$OUT/main" --methods finder l3mvn
 
 echo "== 100 test houses"
 "$PY" benchmarks/paired_table.py "$OUT/main/results_semantic.jsonl" --steps 500 750 \
@@ -31,5 +33,7 @@ echo "== 100 test houses"
 echo "== the first 30 of them"
 "$PY" benchmarks/paired_table.py "$OUT/main/results_semantic.jsonl" "$OUT/base30/results_semantic.jsonl" \
   --methods finder finder_no_sto finder_eq3_literal l3mvn vlfm cow random_walk oracle
+echo "== Finder and L3MVN-style on all 200 test houses"
+"$PY" benchmarks/paired_table.py "$OUT/main/results_semantic.jsonl" --steps 500 750 --methods finder l3mvn
 echo "== 100 shuffled test houses"
 "$PY" benchmarks/paired_table.py "$OUT/shuffled/results_shuffled.jsonl" --steps 500 750
