@@ -14,7 +14,8 @@ episodes), MSPL by the Wilcoxon signed-rank test, both Bonferroni-corrected over
 Power: the fewest discordant episodes, all one way, that reach the corrected p < 0.05, and the
 smallest SR gap detectable with 80% power at the observed discordance (normal approximation to
 McNemar). The digest covers every field of the
-counted rows but wall time, so two runs that agree print the same digest.
+counted rows but wall time, so two runs that agree print the same digest; the code versions that
+wrote them are listed, with a warning when there is more than one.
 """
 
 from __future__ import annotations
@@ -32,6 +33,17 @@ from finder.types import StopReason
 from twin.evaluation.row import EpisodeRow
 from twin.trials.results_io import latest_rows, read_results, results_digest
 from twin.trials.stats import bootstrap_ci, detectable_sr_gap, mcnemar_exact, min_discordant
+
+
+def code_versions_line(rows: list[EpisodeRow]) -> str:
+    """Which code wrote the counted rows. A resume keeps rows whose configuration hash matches, whatever
+    commit wrote them, so a table can mix code versions; that is sound only where they behave alike."""
+    versions = Counter(r.code_version or "unrecorded" for r in rows)
+    line = "code versions of the counted rows: " + ", ".join(f"{v} ({n})" for v, n in versions.most_common())
+    if len(versions) > 1:
+        line += ("\nWARNING: the rows come from more than one code version; check that no commit between them"
+                 " changes behaviour (benchmarks/check_pinned.py) before reading them as one run")  # fmt: skip
+    return line
 
 
 def main() -> int:
@@ -62,7 +74,8 @@ def main() -> int:
         raise SystemExit(f"no episode has a row of every method {methods}")
     counted = [by[m][e] for m in methods for e in common]
     print(f"{len(common)} paired episodes, {len(methods)} methods ({crashed} crashed rows left out); "
-          f"digest {results_digest(counted)}\n")  # fmt: skip
+          f"digest {results_digest(counted)}")  # fmt: skip
+    print(code_versions_line(counted) + "\n")
     rng = np.random.default_rng(0)
     budget_cols = "".join(f" SR @{s} |" for s in args.steps)
     print(f"| Method | SR |{budget_cols} MSPL | progress | path (m) | decision steps | episodes with a false claim |")

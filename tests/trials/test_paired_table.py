@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -40,6 +41,7 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
     assert load_benchmark("paired_table").main() == 0
     out = capsys.readouterr().out
     assert out.startswith("3 paired episodes, 2 methods (1 crashed rows left out)")  # e3 left out: b crashed
+    assert "code versions of the counted rows: unrecorded (6)" in out and "WARNING" not in out
     table = {line.split(" | ")[0]: line.split(" | ") for line in out.splitlines() if line.startswith("| a |")
              or line.startswith("| b |")}  # fmt: skip
     assert table["| a"][1].startswith("66.7%") and table["| b"][1].startswith("33.3%")
@@ -47,3 +49,12 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
     lines = out.splitlines()
     assert "- a: 1 no_frontier" in lines and "- b: 1 all_found (false claim), 1 budget" in lines
     assert "- b: SR 66.7% vs 33.3% (2 only a, 1 only b), p = 1;" in out
+
+
+def test_rows_of_several_code_versions_are_named_and_warned_about() -> None:
+    paired_table = load_benchmark("paired_table")
+    rows = [dataclasses.replace(row(f"e{i}", "a", True, StopReason.ALL_FOUND), code_version=v)
+            for i, v in enumerate(["0.1.0+gaaa", "0.1.0+gaaa", "0.1.0+gbbb"])]  # fmt: skip
+    line = paired_table.code_versions_line(rows)
+    assert line.startswith("code versions of the counted rows: 0.1.0+gaaa (2), 0.1.0+gbbb (1)\nWARNING:")
+    assert "WARNING" not in paired_table.code_versions_line(rows[:2])
