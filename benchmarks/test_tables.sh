@@ -11,10 +11,9 @@
 # - the shuffled layout's first 100 houses: Finder and Finder without StO;
 # - all 200 test houses: Finder and L3MVN-style (the first 100 are the first step's rows, resumed).
 # Each `finder bench` resumes from its results file, so an interrupted run continues where it stopped
-# (`--retry-failed` reruns rows that failed). About 10.7 core-hours on this machine, 1,290 episodes in all: at
-# commit 1f1df3d, two at a time on 2 otherwise idle cores, a frontier method's episode took 23-36 s on
-# average (50-55 ms a decision step), the Oracle's 4 s (beside other work, 45-56 s); the 10.7 is the sum of every
-# episode's wall time, part of it beside other work.
+# (`--retry-failed` reruns rows that failed). 1,290 episodes in all, 10.7 core-hours summed over their wall
+# times at commit 1f1df3d (part of them beside other work). Two at a time on 2 otherwise idle cores, a frontier
+# method's episode took 23-36 s on average (50-55 ms a decision step) and the Oracle's 4 s.
 set -eu
 OUT=${1:-out/test_tables}
 FINDER=${FINDER:-.venv/bin/finder}
