@@ -31,19 +31,8 @@ from scipy import stats as sps
 
 from finder.types import StopReason
 from twin.evaluation.row import EpisodeRow
-from twin.trials.results_io import latest_rows, read_results, results_digest
+from twin.trials.results_io import code_versions_line, latest_rows, read_results, results_digest
 from twin.trials.stats import bootstrap_ci, detectable_sr_gap, mcnemar_exact, min_discordant
-
-
-def code_versions_line(rows: list[EpisodeRow]) -> str:
-    """Which code wrote the counted rows. A resume keeps rows whose configuration hash matches, whatever
-    commit wrote them, so a table can mix code versions; that is sound only where they behave alike."""
-    versions = Counter(r.code_version or "unrecorded" for r in rows)
-    line = "code versions of the counted rows: " + ", ".join(f"{v} ({n})" for v, n in versions.most_common())
-    if len(versions) > 1:
-        line += ("\nWARNING: the rows come from more than one code version; check that no commit between them"
-                 " changes behaviour (benchmarks/check_pinned.py) before reading them as one run")  # fmt: skip
-    return line
 
 
 def main() -> int:

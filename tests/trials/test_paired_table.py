@@ -11,7 +11,7 @@ import pytest
 from finder.types import StopReason
 from tests.benchmark_scripts import load_benchmark
 from twin.evaluation.row import EpisodeRow
-from twin.trials.results_io import ResultsWriter
+from twin.trials.results_io import ResultsWriter, code_versions_line
 
 
 def row(episode: str, method: str, success: bool, stop: StopReason, false_claims: tuple[str, ...] = (),
@@ -52,9 +52,8 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
 
 
 def test_rows_of_several_code_versions_are_named_and_warned_about() -> None:
-    paired_table = load_benchmark("paired_table")
     rows = [dataclasses.replace(row(f"e{i}", "a", True, StopReason.ALL_FOUND), code_version=v)
             for i, v in enumerate(["0.1.0+gaaa", "0.1.0+gaaa", "0.1.0+gbbb"])]  # fmt: skip
-    line = paired_table.code_versions_line(rows)
+    line = code_versions_line(rows)
     assert line.startswith("code versions of the counted rows: 0.1.0+gaaa (2), 0.1.0+gbbb (1)\nWARNING:")
-    assert "WARNING" not in paired_table.code_versions_line(rows[:2])
+    assert "WARNING" not in code_versions_line(rows[:2])

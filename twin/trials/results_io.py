@@ -11,7 +11,8 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Iterable
+from collections import Counter
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import IO
 
@@ -136,3 +137,14 @@ def results_digest(rows: Iterable[EpisodeRow]) -> str:
     payload = sorted(json.dumps({**{k: v for k, v in r.to_json_dict().items() if k not in _NOT_DIGESTED},
                                  "wall_time_s": None}, sort_keys=True) for r in rows)  # fmt: skip
     return hashlib.sha256("\n".join(payload).encode("utf-8")).hexdigest()[:16]
+
+
+def code_versions_line(rows: Sequence[EpisodeRow]) -> str:
+    """Which code wrote the counted rows. A resume keeps rows whose configuration hash matches, whatever
+    commit wrote them, so a table can mix code versions; that is sound only where they behave alike."""
+    versions = Counter(r.code_version or "unrecorded" for r in rows)
+    line = "code versions of the counted rows: " + ", ".join(f"{v} ({n})" for v, n in versions.most_common())
+    if len(versions) > 1:
+        line += ("\nWARNING: the rows come from more than one code version; check that no commit between them"
+                 " changes behaviour (benchmarks/check_pinned.py) before reading them as one run")  # fmt: skip
+    return line
