@@ -1,14 +1,18 @@
 """Fit the calibrated detector model (twin/sim/calibrated_camera.py) to judged frames of a real detector.
 
-Run (the shipped model; test-split houses 10016-10027 stay out of the fit: tests/twin/test_calibrated_camera.py
-judges the model on them), after any change to rendering or to the detector (bench_detection.py's defaults: 40 views
-per house, detections from score 0.2 on, 320x240, EGL as episodes with a real detector render):
+Run (the shipped model: fitted on val houses 0-39, so that no test house is in the fit;
+tests/twin/test_calibrated_camera.py judges the model on test houses 10016-10027), after any change to
+rendering or to the detector (40 views per house, detections from score 0.2 on, 320x240, EGL as episodes
+with a real detector render):
 
-    .venv/bin/python benchmarks/bench_detection.py --offset 0 --houses 16 --min-score 0.2 --out /tmp/c/fit.jsonl
-    .venv/bin/python benchmarks/bench_detection.py --offset 28 --houses 24 --min-score 0.2 --out /tmp/c/fit2.jsonl
-    .venv/bin/python benchmarks/bench_detection.py --offset 16 --houses 12 --min-score 0.2 --out /tmp/c/heldout.jsonl
-    .venv/bin/python benchmarks/fit_detector_model.py --views /tmp/c/fit.jsonl /tmp/c/fit2.jsonl --score 0.5 \
-        --out twin/sim/detector_models/ssd_mobilenet_v2_coco.json --check /tmp/c/heldout.jsonl
+    .venv/bin/python benchmarks/bench_detection.py --split val --offset 0 --houses 40 --views 40 --min-score 0.2 \
+        --renderer egl --out /tmp/c/fit.jsonl
+    .venv/bin/python benchmarks/bench_detection.py --offset 16 --houses 12 --min-score 0.2 --renderer egl \
+        --out /tmp/c/heldout.jsonl
+    .venv/bin/python benchmarks/fit_detector_model.py --views /tmp/c/fit.jsonl --score 0.5 --tau-asset 1.0 \
+        --renderer egl --out twin/sim/detector_models/ssd_mobilenet_v2_coco.json --check /tmp/c/heldout.jsonl \
+        --views-command '.venv/bin/python benchmarks/bench_detection.py --split val --offset 0 --houses 40 \
+        --views 40 --min-score 0.2 --renderer egl --out /tmp/c/fit.jsonl'
 
 The views files are the JSON lines of ``benchmarks/bench_detection.py`` (``twin.episode.detection_views.
 view_record``), recorded at a score below ``--score``. At the threshold ``s0 = --score`` every visible

@@ -37,12 +37,20 @@ _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's safe loader
 
 def load_config(path: Path, cls: type[T]) -> T:
     """The ``cls`` instance a YAML file describes (see the module docstring)."""
-    raw = read_bounded(path, MAX_CONFIG_BYTES, ConfigError, "config file")
-    return config_from_yaml(raw, cls, f"config file {path}")
+    return from_mapping(cls, _file_data(path), "")
 
 
 def config_from_yaml(raw: bytes | str, cls: type[T], source: str = "the config") -> T:
     """The ``cls`` instance YAML text describes; any fault is a ConfigError naming the field (or the place)."""
+    return from_mapping(cls, _yaml_data(raw, source), "")
+
+
+def _file_data(path: Path) -> Any:
+    return _yaml_data(read_bounded(path, MAX_CONFIG_BYTES, ConfigError, "config file"), f"config file {path}")
+
+
+def _yaml_data(raw: bytes | str, source: str) -> Any:
+    """The parsed YAML ({} for an empty file), bounded in bytes and values."""
     if len(raw) > MAX_CONFIG_BYTES:
         raise ConfigError(f"{source} holds {len(raw)} bytes, more than the {MAX_CONFIG_BYTES} a config may")
     try:
@@ -56,7 +64,17 @@ def config_from_yaml(raw: bytes | str, cls: type[T], source: str = "the config")
     except Exception as error:  # the YAML constructors raise ValueError, KeyError, RecursionError, ... on odd input
         raise ConfigError(f"{source} is not valid YAML: {type(error).__name__}: {_one_line(error)}") from error
     _check_size(data, source)
-    return from_mapping(cls, {} if data is None else data, "")
+    return {} if data is None else data
+
+
+def _dotted_keys(data: Any, prefix: str = "") -> frozenset[str]:
+    """Every key a parsed file names, by dotted path (``robot``, ``robot.sim``, ``robot.sim.renderer``)."""
+    if not isinstance(data, dict):
+        return frozenset()
+    keys = {f"{prefix}{key}" for key in data}
+    for key, value in data.items():
+        keys |= _dotted_keys(value, f"{prefix}{key}.")
+    return frozenset(keys)
 
 
 def _one_line(error: Exception, limit: int = 300) -> str:
@@ -204,23 +222,33 @@ def override(config: T, changes: Mapping[str, Any]) -> T:
         raise ConfigError(str(error)) from error
 
 
-def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None) -> EpisodeConfig:
+def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None,
+                   default_detector: str | None = None) -> EpisodeConfig:  # fmt: skip
     """The ``EpisodeConfig`` of a YAML file (or the defaults), with the command line's values that were given
-    (``None`` values are left out)."""
-    from twin.episode.config import EpisodeConfig
+    (``None`` values are left out). What the detector brings (:func:`twin.episode.config.perception_settings`:
+    real furniture and EGL for a real detector) is added unless the file or ``changes`` name those fields,
+    whether the detector comes from the file or from ``changes``; ``default_detector`` is the detector when
+    neither names one. The networks the perception runs are loaded here (:func:`twin.episode.perception.
+    load_perception`), so a missing extra, unreadable weights or a real detector in primitive furniture is
+    one error before anything runs, not a crashed row per episode."""
+    from twin.episode.config import EpisodeConfig, perception_settings
+    from twin.episode.perception import load_perception
 
-    base = load_config(path, EpisodeConfig) if path is not None else EpisodeConfig()
-    config = override(base, {k: v for k, v in (changes or {}).items() if v is not None})
-    if config.perception.yolo_weights is None:
-        return config
-    weights = Path(config.perception.yolo_weights).expanduser().absolute()
-    if not weights.is_file():
-        raise ConfigError(f"perception.yolo_weights {weights}: no such file (a local COCO YOLO ONNX export; "
-                          "nothing is downloaded)")  # fmt: skip
-    config = override(config, {"perception.yolo_weights": str(weights)})  # workers may start elsewhere
-    from twin.episode.perception import yolo_detector
-
-    yolo_detector(config.perception)  # loads it: a file onnxruntime cannot read fails here, not in every episode
+    data = {} if path is None else _file_data(path)
+    base, named = from_mapping(EpisodeConfig, data, ""), _dotted_keys(data)
+    given = {k: v for k, v in (changes or {}).items() if v is not None}
+    if default_detector is not None and "perception.detector" not in given and "perception.detector" not in named:
+        given["perception.detector"] = default_detector
+    detector = given.get("perception.detector", base.perception.detector)
+    brought = {k: v for k, v in perception_settings(detector).items() if k not in given and k not in named}
+    config = override(base, {**brought, **given})
+    if config.perception.yolo_weights is not None:
+        weights = Path(config.perception.yolo_weights).expanduser().absolute()
+        if not weights.is_file():
+            raise ConfigError(f"perception.yolo_weights {weights}: no such file (a local COCO YOLO ONNX export; "
+                              "nothing is downloaded)")  # fmt: skip
+        config = override(config, {"perception.yolo_weights": str(weights)})  # workers may start elsewhere
+    load_perception(config.perception, config.world.assets)
     return config
 
 

@@ -23,7 +23,8 @@ def add_perception_arguments(parser: argparse.ArgumentParser, rehearsal: bool = 
                              "hand-set one or the one measured of SSD in the twin; ssd: SSD-MobileNet-v2 COCO on the "
                              "rendered pixels (the coco extra); yolo: a COCO YOLO ONNX export from --detector-weights "
                              "(the yolo extra)"
-                             + (" (default: ssd, or the --config file's)" if rehearsal else ""))  # fmt: skip
+                             + (" (default: the --config file's if it names one, else ssd)" if rehearsal
+                                else ""))  # fmt: skip
     add_weights_argument(parser)
     parser.add_argument("--scene-scorer", choices=("caption", "image"), default=None,
                         help="S(I, o) of the StO map: caption (object-level: a caption of the detections) or image "
@@ -56,16 +57,13 @@ def weights_change(args: argparse.Namespace) -> dict[str, str]:
 
 
 def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
-    """The config changes the options ask for, with what the detector brings
-    (:func:`twin.episode.config.perception_settings`: real furniture and EGL for a real detector) unless
-    --assets says otherwise."""
-    from twin.episode.config import perception_settings
-
+    """The config changes the options ask for; what the detector brings with it (real furniture and EGL for a
+    real detector) is added by :func:`twin.config_files.episode_config` where neither --assets nor the
+    config file names it."""
     changes: dict[str, Any] = {}
     detector = chosen_detector(args)
     if detector is not None:
         changes["perception.detector"] = detector
-        changes.update(perception_settings(detector))
     changes.update(weights_change(args))
     if getattr(args, "scene_scorer", None) is not None:
         changes["perception.scene_scorer"] = args.scene_scorer

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
-from twin.commands.perception_options import add_perception_arguments, chosen_detector, perception_changes
+from twin.commands.perception_options import add_perception_arguments, perception_changes
 from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument, episode_config, override
 
@@ -114,9 +114,8 @@ def run(args: argparse.Namespace) -> int:
     if args.trials < 1 or args.workers < 1 or (args.steps is not None and args.steps < 1) or args.latency < 0.0:
         raise ConfigError("--trials, --workers and --steps must be positive and --latency non-negative")
     runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers)
-    if chosen_detector(args) is None and args.config is None:
-        args.detector = "ssd"  # a rehearsal with a perfect detector rehearses nothing of the perception
-    base = episode_config(args.config, perception_changes(args))
+    # a rehearsal with a perfect detector rehearses nothing of the perception: ssd unless one is named
+    base = episode_config(args.config, perception_changes(args), default_detector="ssd")
     world_file = None if args.world is None else str(world_files(args.world)[0])
     counts = TARGET_COUNTS if world_file is None else feasible_counts(args.trials, args.seed, world_file, base)
     tasks = rehearsal_tasks(args.trials, args.seed, args.latency, args.steps, base, world_file, counts)
