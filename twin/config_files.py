@@ -225,30 +225,26 @@ def override(config: T, changes: Mapping[str, Any]) -> T:
 def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None,
                    default_detector: str | None = None) -> EpisodeConfig:  # fmt: skip
     """The ``EpisodeConfig`` of a YAML file (or the defaults), with the command line's values that were given
-    (``None`` values are left out). What the detector brings (:func:`twin.episode.config.perception_settings`:
-    real furniture and EGL for a real detector) is added unless the file or ``changes`` name those fields,
-    whether the detector comes from the file or from ``changes``; ``default_detector`` is the detector when
-    neither names one. The networks the perception runs are loaded here (:func:`twin.episode.perception.
-    load_perception`), so a missing extra, unreadable weights or a real detector in primitive furniture is
-    one error before anything runs, not a crashed row per episode."""
+    (``None`` values are left out). ``default_detector``: the detector where neither ``changes`` nor the file
+    names one, brought in as a command line's ``--detector`` would be (with real furniture and EGL for a
+    real detector, :func:`twin.episode.config.perception_settings`)."""
     from twin.episode.config import EpisodeConfig, perception_settings
-    from twin.episode.perception import load_perception
 
     data = {} if path is None else _file_data(path)
-    base, named = from_mapping(EpisodeConfig, data, ""), _dotted_keys(data)
     given = {k: v for k, v in (changes or {}).items() if v is not None}
-    if default_detector is not None and "perception.detector" not in given and "perception.detector" not in named:
-        given["perception.detector"] = default_detector
-    detector = given.get("perception.detector", base.perception.detector)
-    brought = {k: v for k, v in perception_settings(detector).items() if k not in given and k not in named}
-    config = override(base, {**brought, **given})
-    if config.perception.yolo_weights is not None:
-        weights = Path(config.perception.yolo_weights).expanduser().absolute()
-        if not weights.is_file():
-            raise ConfigError(f"perception.yolo_weights {weights}: no such file (a local COCO YOLO ONNX export; "
-                              "nothing is downloaded)")  # fmt: skip
-        config = override(config, {"perception.yolo_weights": str(weights)})  # workers may start elsewhere
-    load_perception(config.perception, config.world.assets)
+    if default_detector is not None and "perception.detector" not in given.keys() | _dotted_keys(data):
+        given = {**perception_settings(default_detector), "perception.detector": default_detector, **given}
+    config = override(from_mapping(EpisodeConfig, data, ""), given)
+    if config.perception.yolo_weights is None:
+        return config
+    weights = Path(config.perception.yolo_weights).expanduser().absolute()
+    if not weights.is_file():
+        raise ConfigError(f"perception.yolo_weights {weights}: no such file (a local COCO YOLO ONNX export; "
+                          "nothing is downloaded)")  # fmt: skip
+    config = override(config, {"perception.yolo_weights": str(weights)})  # workers may start elsewhere
+    from twin.episode.perception import yolo_detector
+
+    yolo_detector(config.perception)  # loads it: a file onnxruntime cannot read fails here, not in every episode
     return config
 
 

@@ -33,7 +33,7 @@ def test_each_detector_is_paired_with_the_reference_and_with_the_detectors_befor
     assert out.startswith("4 paired episodes (e0, e1, e2, e3)")
     # ssd against perfect: 3 episodes lost, none gained; two-sided exact binomial 2 * 0.5**3 = 0.25
     assert "| m | ssd | 25.0% | 0.125 | 0.62 | 0 / 0 | 0.0 | +75.0 pts (3 lost, 0 gained; p = 0.25) |" in out
-    assert "| m | calibrated | 25.0% |" in out and "+75.0 pts (3 lost, 0 gained; p = 0.25)" in out
+    assert "| m | calibrated | 25.0% | 0.125 | 0.62 | 0 / 0 | 0.0 | +75.0 pts (3 lost, 0 gained; p = 0.25) |" in out
     # ssd against calibrated: e0 lost, e3 gained
     assert "| m | 25.0% | 25.0% | +0.0 pts (1 lost, 1 gained; p = 1) | 0 / 0 | 0 / 0 |" in out
 

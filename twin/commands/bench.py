@@ -24,9 +24,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
-from twin.commands.perception_options import add_perception_arguments, perception_changes
+from twin.commands.perception_options import add_perception_arguments, twin_episode_config
 from twin.commands.world_files import add_world_argument
-from twin.config_files import add_config_argument, episode_config, override
+from twin.config_files import add_config_argument, override
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
@@ -195,7 +195,7 @@ def run(args: argparse.Namespace) -> int:
     if args.episodes < 1 or args.workers < 1 or (args.steps is not None and args.steps < 1):
         raise ConfigError("--episodes, --workers and --steps must be positive")
     kinect_px = None if args.kinect is None else parse_resolution(args.kinect)
-    base = episode_config(args.config, perception_changes(args))
+    base = twin_episode_config(args)
     methods = tuple(args.methods) if args.methods else suite_methods(args.suite)
     layouts = LAYOUTS if args.layout == "both" else (args.layout,)
     backend: Backend = args.backend or ("process" if args.workers > 1 else "serial")

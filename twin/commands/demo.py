@@ -17,7 +17,7 @@ import numpy as np
 
 from finder.errors import ConfigError
 from finder.mapping.fusion import minmax_normalise
-from twin.commands.perception_options import add_perception_arguments, perception_changes
+from twin.commands.perception_options import add_perception_arguments, twin_episode_config
 from twin.commands.recording_options import add_recording_arguments, open_recording
 from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument
@@ -48,7 +48,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def run(args: argparse.Namespace) -> int:
     from twin.commands.world_files import world_files
-    from twin.config_files import episode_config, override
+    from twin.config_files import override
     from twin.episode.run import run_episode_traced
 
     if args.world is not None and args.world_seed is not None:
@@ -56,9 +56,8 @@ def run(args: argparse.Namespace) -> int:
     world_file = None if args.world is None else str(world_files(args.world)[0])
     default_house = args.world_seed is None and args.config is None and world_file is None
     world_seed = 4 if default_house else args.world_seed  # the demo's house
-    config = episode_config(args.config, {"world.seed": world_seed, "task.seed": args.seed,
-                                          "task.n_targets": args.targets, "task.max_decision_steps": args.steps,
-                                          **perception_changes(args)})  # fmt: skip
+    config = twin_episode_config(args, {"world.seed": world_seed, "task.seed": args.seed,
+                                        "task.n_targets": args.targets, "task.max_decision_steps": args.steps})
     if world_file is not None:  # instead of the config's world, whatever it was
         config = override(config, {"world.file": world_file, "world.preset": None, "world.digest": None})
     watcher = _Watcher(keep_frames=args.gif)

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from twin.episode.config import EpisodeConfig
 
 DETECTORS = ("perfect", "moderate", "calibrated", "ssd", "yolo")  # twin.episode.config.DETECTOR_NAMES (a test checks)
 ASSETS = ("primitive", "auto", "sh3d")
@@ -57,16 +60,32 @@ def weights_change(args: argparse.Namespace) -> dict[str, str]:
 
 
 def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
-    """The config changes the options ask for; what the detector brings with it (real furniture and EGL for a
-    real detector) is added by :func:`twin.config_files.episode_config` where neither --assets nor the
-    config file names it."""
+    """The config changes the options ask for, with what the detector brings
+    (:func:`twin.episode.config.perception_settings`: real furniture and EGL for a real detector) unless
+    --assets says otherwise."""
+    from twin.episode.config import perception_settings
+
     changes: dict[str, Any] = {}
     detector = chosen_detector(args)
     if detector is not None:
         changes["perception.detector"] = detector
+        changes.update(perception_settings(detector))
     changes.update(weights_change(args))
     if getattr(args, "scene_scorer", None) is not None:
         changes["perception.scene_scorer"] = args.scene_scorer
     if args.assets is not None:
         changes["world.assets"] = args.assets
     return changes
+
+
+def twin_episode_config(args: argparse.Namespace, changes: dict[str, Any] | None = None,
+                        default_detector: str | None = None) -> EpisodeConfig:  # fmt: skip
+    """The episode configuration of a command that runs the twin (demo, bench, rehearse): ``--config`` with
+    the command's ``changes`` and its perception options, checked and its networks loaded before any
+    episode (:func:`twin.episode.perception.prepare_perception`)."""
+    from twin.config_files import episode_config
+    from twin.episode.perception import prepare_perception
+
+    config = episode_config(args.config, {**(changes or {}), **perception_changes(args)}, default_detector)
+    prepare_perception(config)
+    return config

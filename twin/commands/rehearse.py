@@ -19,9 +19,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from finder.errors import ConfigError
-from twin.commands.perception_options import add_perception_arguments, perception_changes
+from twin.commands.perception_options import add_perception_arguments, twin_episode_config
 from twin.commands.world_files import add_world_argument
-from twin.config_files import add_config_argument, episode_config, override
+from twin.config_files import add_config_argument, override
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
@@ -115,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--trials, --workers and --steps must be positive and --latency non-negative")
     runner = RunnerConfig(backend="process" if args.workers > 1 else "serial", workers=args.workers)
     # a rehearsal with a perfect detector rehearses nothing of the perception: ssd unless one is named
-    base = episode_config(args.config, perception_changes(args), default_detector="ssd")
+    base = twin_episode_config(args, default_detector="ssd")
     world_file = None if args.world is None else str(world_files(args.world)[0])
     counts = TARGET_COUNTS if world_file is None else feasible_counts(args.trials, args.seed, world_file, base)
     tasks = rehearsal_tasks(args.trials, args.seed, args.latency, args.steps, base, world_file, counts)

@@ -32,6 +32,7 @@ Scene scorers (``PerceptionConfig.scene_scorer``), S(I, o) of the StO map:
 from __future__ import annotations
 
 import functools
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -48,7 +49,7 @@ from finder.perception.image_scorer import (
 )
 from finder.perception.open_vocab import YoloOnnxDetector
 from finder.perception.scene_scorer import CaptionSceneScorer, CaptionScorerConfig, SceneScorer
-from twin.episode.config import REAL_DETECTORS, PerceptionConfig
+from twin.episode.config import REAL_DETECTORS, EpisodeConfig, PerceptionConfig
 from twin.episode.evaluated_robot import DeliveredFrames, GroundTruthDetector, SegmentationCamera
 from twin.sim.calibrated_camera import CalibratedCamera, CalibratedDetectorModel, load_detector_model
 from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig
@@ -110,12 +111,20 @@ def check_real_furniture(perception: PerceptionConfig, spawned: SpawnedWorld, wo
         raise _no_real_furniture(perception.detector, f"world {world_name} was built from primitive boxes")
 
 
-def load_perception(perception: PerceptionConfig, assets: str) -> None:
-    """Load, once per process, the networks ``perception`` runs, and refuse a real detector in primitive
-    furniture (``assets``: ``world.assets``): the command line calls it before any episode, so each of these
-    is one error up front. ``auto`` assets that find no furniture installed are refused when the world spawns."""
-    if perception.detector in REAL_DETECTORS and assets == "primitive":
-        raise _no_real_furniture(perception.detector, "world.assets is 'primitive'")
+def prepare_perception(config: EpisodeConfig) -> None:
+    """What the twin's commands check before any episode, so that each is one error up front rather than a
+    crashed row per episode: a real detector in primitive furniture is refused (``auto`` furniture that
+    finds nothing installed is refused when the world spawns), and the networks the perception runs are
+    loaded, once per process (a missing extra names what to install). A real detector on TinyRenderer (a
+    config file's choice) is warned about: on its frames SSD finds about half of what it finds on EGL's."""
+    perception = config.perception
+    if perception.detector in REAL_DETECTORS:
+        if config.world.assets == "primitive":
+            raise _no_real_furniture(perception.detector, "world.assets is 'primitive'")
+        if config.robot.sim.renderer == "tiny":
+            warnings.warn(f"detector {perception.detector!r} on TinyRenderer's frames (robot.sim.renderer: tiny): "
+                          "SSD finds about half of what it finds on EGL's (README, Perception from pixels); set "
+                          "robot.sim.renderer: egl, as finder bench --detector sets it", stacklevel=2)  # fmt: skip
     if perception.detector == "ssd":
         ssd_detector(perception)
     elif perception.detector == "yolo":
