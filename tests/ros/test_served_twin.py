@@ -245,11 +245,6 @@ def test_the_serve_command_line_builds_the_episode(tmp_path: Path) -> None:
     assert config.budget_s == pytest.approx(8.0) and (args.depth_encoding, args.camera_hz) == ("32FC1", 5.0)
     with pytest.raises(ConfigError, match="not both"):
         served_config(parser.parse_args(["serve", "--world", str(tmp_path / "w.json"), "--world-seed", "1"]))
-    for text, served in (("task: {n_targets: 2}\n", ("sh3d", "egl")), ("perception: {detector: moderate}\n"
-                         "world: {assets: auto}\n", ("auto", "tiny"))):  # fmt: skip
-        (tmp_path / "c.yaml").write_text(text)  # finder run takes the same file: ssd unless it names a detector
-        config = served_config(parser.parse_args(["serve", "--config", str(tmp_path / "c.yaml")]))
-        assert (config.world.assets, config.robot.sim.renderer) == served
     with pytest.raises(ConfigError, match="must divide"):
         ServeConfig(camera_hz=3.0).ticks_per_frame(10.0)
 

@@ -64,11 +64,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 def episode_changes(args: argparse.Namespace) -> dict[str, Any]:
     """The config changes the options ask for (``None``: not given)."""
+    from twin.episode.config import perception_settings
+
     if args.world is not None and args.world_seed is not None:
         raise ConfigError("--world serves a world file: give it or --world-seed, not both")
     if args.steps is not None and args.steps < 1:
         raise ConfigError("--steps must be at least 1")
-    changes: dict[str, Any] = {}
+    changes: dict[str, Any] = {} if args.config is not None else dict(perception_settings("ssd"))
     default_house = args.world_seed is None and args.config is None and args.world is None
     changes.update({"world.seed": DEFAULT_HOUSE_SEED if default_house else args.world_seed,
                     "task.seed": args.seed, "task.max_decision_steps": args.steps})  # fmt: skip
@@ -86,8 +88,7 @@ def served_config(args: argparse.Namespace) -> EpisodeConfig:
     from twin.commands.world_files import world_files
     from twin.config_files import episode_config, override
 
-    # served for the client's detector: finder run's default, ssd, brings real furniture and EGL as it does there
-    config = episode_config(args.config, episode_changes(args), default_detector="ssd")
+    config = episode_config(args.config, episode_changes(args))
     if args.world is not None:  # instead of the config's world, whatever it was
         world_file = str(world_files(args.world)[0])
         config = override(config, {"world.file": world_file, "world.preset": None, "world.digest": None})
