@@ -226,8 +226,8 @@ def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None,
                    default_detector: str | None = None) -> EpisodeConfig:  # fmt: skip
     """The ``EpisodeConfig`` of a YAML file (or the defaults), with the command line's values that were given
     (``None`` values are left out). ``default_detector``: the detector where neither ``changes`` nor the file
-    names one, brought in as a command line's ``--detector`` would be (with real furniture and EGL for a
-    real detector, :func:`twin.episode.config.perception_settings`)."""
+    names one, brought in as a command line's ``--detector`` would be: with real furniture and EGL for a
+    real detector (:func:`twin.episode.config.perception_settings`), over the file's values of those fields."""
     from twin.episode.config import EpisodeConfig, perception_settings
 
     data = {} if path is None else _file_data(path)

@@ -63,8 +63,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--lockstep", action="store_true",
                         help="the robot steps one control period per command (`finder serve --lockstep`)")
     parser.add_argument("--detector", choices=DETECTORS, default=None,
-                        help="ssd (the default where the --config file names no detector): SSD-MobileNet-v2 COCO "
-                             "on the robot's RGB; yolo: a COCO YOLO ONNX export from --detector-weights")
+                        help="ssd (the default without --config): SSD-MobileNet-v2 COCO on the robot's RGB; "
+                             "yolo: a COCO YOLO ONNX export from --detector-weights")
     add_weights_argument(parser)
     parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
                         help="seconds to wait for the robot's rosbridge to answer")
@@ -107,12 +107,12 @@ def run_config(args: argparse.Namespace) -> EpisodeConfig:
     from twin.config_files import episode_config, override
     from twin.episode.perception import GROUND_TRUTH_DETECTORS
 
+    detector = chosen_detector(args) or (None if args.config is not None else "ssd")
     targets = None if args.targets is None else tuple(_targets(args.targets))
     config = episode_config(args.config, {"world.seed": args.world_seed, "task.seed": args.seed,
                                           "task.max_decision_steps": args.steps,
                                           "task.targets": targets, "method.name": args.method,
-                                          "perception.detector": chosen_detector(args), **weights_change(args)},
-                            default_detector="ssd")  # fmt: skip
+                                          "perception.detector": detector, **weights_change(args)})  # fmt: skip
     if config.perception.detector in GROUND_TRUTH_DETECTORS:
         raise ConfigError(f"detector {config.perception.detector!r} is the twin's ground-truth camera, which reads "
                           "the simulator's segmentation: it does not reach a robot over rosbridge; use --detector ssd "
