@@ -67,16 +67,6 @@ def _yaml_data(raw: bytes | str, source: str) -> Any:
     return {} if data is None else data
 
 
-def _dotted_keys(data: Any, prefix: str = "") -> frozenset[str]:
-    """Every key a parsed file names, by dotted path (``robot``, ``robot.sim``, ``robot.sim.renderer``)."""
-    if not isinstance(data, dict):
-        return frozenset()
-    keys = {f"{prefix}{key}" for key in data}
-    for key, value in data.items():
-        keys |= _dotted_keys(value, f"{prefix}{key}.")
-    return frozenset(keys)
-
-
 def _one_line(error: Exception, limit: int = 300) -> str:
     return " ".join(str(error).split())[:limit]
 
@@ -232,7 +222,8 @@ def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None,
 
     data = {} if path is None else _file_data(path)
     given = {k: v for k, v in (changes or {}).items() if v is not None}
-    if default_detector is not None and "perception.detector" not in given.keys() | _dotted_keys(data):
+    file_names_one = isinstance(data.get("perception"), dict) and "detector" in data["perception"]
+    if default_detector is not None and "perception.detector" not in given and not file_names_one:
         given = {**perception_settings(default_detector), "perception.detector": default_detector, **given}
     config = override(from_mapping(EpisodeConfig, data, ""), given)
     if config.perception.yolo_weights is None:
