@@ -123,12 +123,9 @@ def prepare_perception(config: EpisodeConfig) -> None:
             raise _no_real_furniture(perception.detector, "world.assets is 'primitive'")
         if config.robot.sim.renderer == "tiny":
             warnings.warn(f"detector {perception.detector!r} on TinyRenderer's frames (robot.sim.renderer: tiny): "
-                          "SSD finds about half of what it finds on EGL's (README, Perception from pixels); set "
-                          "robot.sim.renderer: egl, as finder bench --detector sets it", stacklevel=2)  # fmt: skip
-    if perception.detector == "ssd":
-        ssd_detector(perception)
-    elif perception.detector == "yolo":
-        yolo_detector(perception)
+                          "in the detection benchmark SSD found half and YOLO11n three quarters of what they found "
+                          "on EGL's; set robot.sim.renderer: egl, as --detector does", stacklevel=2)  # fmt: skip
+        real_detector(perception)
     if perception.scene_scorer == "image":
         imagenet_classifier()
 
@@ -157,6 +154,11 @@ def episode_detector(perception: PerceptionConfig, frames: DeliveredFrames, came
     """The Detector the method gets (see the module docstring)."""
     if perception.detector in GROUND_TRUTH_DETECTORS:
         return GroundTruthDetector(frames, camera)
+    return real_detector(perception)
+
+
+def real_detector(perception: PerceptionConfig) -> Detector:
+    """The network of a real detector (``ssd`` or ``yolo``), loaded once per process."""
     if perception.detector == "ssd":
         return ssd_detector(perception)
     if perception.detector == "yolo":
