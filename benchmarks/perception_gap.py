@@ -32,6 +32,10 @@ def paired(runs: dict[str, list[EpisodeRow]], methods: Sequence[str]) -> tuple[l
     return [e for e in episodes if all((d, m, e) in rows for d in runs for m in methods)], rows
 
 
+def sr_text(rows: Sequence[EpisodeRow]) -> str:
+    return f"{100.0 * sum(r.success for r in rows) / len(rows):.1f}%"
+
+
 def sr_gap(base: Sequence[bool], other: Sequence[bool]) -> str:
     """The SR ``other`` loses against ``base`` on the same episodes, with the exact McNemar test."""
     lost, won, p = mcnemar_exact(base, other)
@@ -64,7 +68,7 @@ def main() -> int:
             n = len(rs)
             found, false = sum(len(r.found) for r in rs), sum(len(r.false_claims) for r in rs)
             gap = "" if detector == reference else sr_gap(base, [r.success for r in rs])
-            print(f"| {method} | {detector} | {100.0 * sum(r.success for r in rs) / n:.1f}% | "
+            print(f"| {method} | {detector} | {sr_text(rs)} | "
                   f"{sum(r.mspl for r in rs) / n:.3f} | {sum(r.progress for r in rs) / n:.2f} | {found} / {false} | "
                   f"{sum(r.contacts for r in rs) / n:.1f} | {gap} |")
     others = [d for d in runs if d != reference]
@@ -75,8 +79,7 @@ def main() -> int:
             print("| --- | --- | --- | --- | --- | --- |")
             for method in methods:
                 a, b = ([rows[(d, method, e)] for e in episodes] for d in (earlier, later))
-                print(f"| {method} | {100.0 * sum(r.success for r in a) / len(a):.1f}% | "
-                      f"{100.0 * sum(r.success for r in b) / len(b):.1f}% | "
+                print(f"| {method} | {sr_text(a)} | {sr_text(b)} | "
                       f"{sr_gap([r.success for r in a], [r.success for r in b])} | "
                       f"{sum(len(r.found) for r in a)} / {sum(len(r.found) for r in b)} | "
                       f"{sum(len(r.false_claims) for r in a)} / {sum(len(r.false_claims) for r in b)} |")
