@@ -1,4 +1,4 @@
-"""DESIGN.md rules 1 and 8: the method never imports the simulator or the twin; worlds are data, built without
+"""docs/design.md rules 1 and 8: the method never imports the simulator or the twin; worlds are data, built without
 pybullet; the evaluator and the batch runner import no simulator either."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """YAML configuration files that mirror the frozen config dataclasses, field for field.
 
-Only the command line reads them (DESIGN.md rule 6). A file holds a mapping whose keys are the
+Only the command line reads them (docs/design.md rule 6). A file holds a mapping whose keys are the
 dataclass's field names; nested dataclasses are nested mappings; omitted fields keep their
 defaults; enums are written as their values. Unknown keys and wrong kinds of value are errors
 naming the full key path (``method.agent.decision_hz``), and the dataclasses' own checks run as

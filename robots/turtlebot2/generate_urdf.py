@@ -2,7 +2,7 @@
 
 The URDF is committed; this script is its source of truth, so that every mass comes with the
 inertia of its own primitive (solid cylinder, sphere or box) instead of hand-typed numbers.
-Dimensions: kobuki_description / turtlebot_description public specifications (DESIGN.md).
+Dimensions: kobuki_description / turtlebot_description public specifications (docs/design.md).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 A fixed small house per method family, each with a pinned expectation: Finder finds its target
 within a step bound; the Oracle succeeds on a path within a tolerance of the optimal route ``l``;
-every registered method gives the same row twice from the same seeds (DESIGN.md rule 5).
+every registered method gives the same row twice from the same seeds (docs/design.md rule 5).
 """
 
 from __future__ import annotations

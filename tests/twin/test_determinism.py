@@ -1,4 +1,4 @@
-"""Same seed and commands -> identical poses and frames, step for step (DESIGN.md rule 5)."""
+"""Same seed and commands -> identical poses and frames, step for step (docs/design.md rule 5)."""
 
 from __future__ import annotations
 
