@@ -1,4 +1,4 @@
-"""Fit the calibrated detector model (twin/sim/calibrated_camera.py) to judged frames of a real detector.
+"""Fit the calibrated detector model (twin/sim/calibrated_model.py) to judged frames of a real detector.
 
 Run (the shipped model: fitted on val houses 0-39, so that no test house is in the fit;
 tests/twin/test_calibrated_camera.py judges the model on test houses 10016-10027), after any change to
@@ -70,13 +70,8 @@ from finder.errors import ConfigError
 from finder.vocabulary import VOCABULARY, canonical_name
 from twin.episode.detection_views import judgement_from_record
 from twin.evaluation.detection import LARGE_COCO_CATEGORIES, FrameJudgement
-from twin.sim.calibrated_camera import (
-    MODEL_FORMAT,
-    MODEL_VERSION,
-    CalibratedDetectorModel,
-    detector_model_from_dict,
-    touches_border,
-)
+from twin.sim.calibrated_model import CalibratedDetectorModel, touches_border
+from twin.sim.calibrated_model_loader import MODEL_FORMAT, MODEL_VERSION, detector_model_from_dict
 from worlds.assets.catalog import AssetCatalog, AssetSource, load_catalog
 from worlds.assets.convert import CONVERTER_VERSION
 from worlds.generator import GeneratorConfig, generate_world
@@ -84,7 +79,7 @@ from worlds.generator import GeneratorConfig, generate_world
 QUANTILE_LEVELS = tuple(round(0.1 * i, 1) for i in range(11))
 SHARED_PRIOR_STD = (10.0, 5.0, 5.0, 5.0, 3.0, 3.0)  # intercept, z, z^2, dd, m, t: weak, only to keep the fit finite
 IN_VIEW_AREA = 0.02  # the detection benchmark's "in view"
-MODEL_FORM = {  # the equations, written into the model file (twin/sim/calibrated_camera.py's docstring has them too)
+MODEL_FORM = {  # the equations, written into the model file (twin/sim/calibrated_model.py's docstring has them too)
     "features": (
         "z = ln(max(a, exp(log_area_min))) - log_area_center (a: visible pixels / image pixels); dd = clip(d, "
         "distance_min_m, distance_max_m) - distance_center_m and m = 0 (d: median valid depth, m), or dd = 0 and m = 1 "

@@ -18,14 +18,13 @@ from finder.errors import ConfigError
 from finder.geometry import make_transform
 from finder.types import CameraIntrinsics, RgbdFrame
 from finder.vocabulary import canonical_name
-from twin.sim.calibrated_camera import (
+from twin.sim.calibrated_camera import CalibratedCamera
+from twin.sim.calibrated_model import CalibratedDetectorModel, touches_border
+from twin.sim.calibrated_model_loader import (
     DEFAULT_DETECTOR_MODEL,
-    CalibratedCamera,
-    CalibratedDetectorModel,
     detector_model_from_dict,
     detector_model_from_json,
     load_detector_model,
-    touches_border,
 )
 
 H, W = 20, 40

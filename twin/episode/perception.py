@@ -5,7 +5,7 @@ Detectors (``PerceptionConfig.detector``):
 - ``perfect``: the ground-truth semantic camera with no error: every visible instance, score 1.
 - ``moderate``: the same camera with its hand-set error model (``SemanticCameraConfig.moderate``).
 - ``calibrated``: the same segmentation through a model fitted to SSD-MobileNet-v2 as measured in the
-  twin (:mod:`twin.sim.calibrated_camera`, ``twin/sim/detector_models/``): its recall by category, area
+  twin (:mod:`twin.sim.calibrated_model`, ``twin/sim/detector_models/``): its recall by category, area
   and distance, its confusions and false positives, without paying for the network.
 - ``ssd``: SSD-MobileNet-v2 COCO (:class:`finder.perception.coco_ssd.CocoSsdDetector`, the ``coco``
   extra) on the rendered RGB of every frame the method takes, masks from depth, at score >=
@@ -51,7 +51,9 @@ from finder.perception.open_vocab import YoloOnnxDetector
 from finder.perception.scene_scorer import CaptionSceneScorer, CaptionScorerConfig, SceneScorer
 from twin.episode.config import REAL_DETECTORS, EpisodeConfig, PerceptionConfig
 from twin.episode.evaluated_robot import DeliveredFrames, GroundTruthDetector, SegmentationCamera
-from twin.sim.calibrated_camera import CalibratedCamera, CalibratedDetectorModel, load_detector_model
+from twin.sim.calibrated_camera import CalibratedCamera
+from twin.sim.calibrated_model import CalibratedDetectorModel
+from twin.sim.calibrated_model_loader import load_detector_model
 from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig
 from twin.sim.world_builder import SpawnedWorld
 
