@@ -10,7 +10,8 @@ import pytest
 
 from finder.errors import ConfigError
 from finder.types import CameraIntrinsics
-from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig, instance_masks
+from twin.sim.segmentation import instance_masks
+from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig
 
 from .frames import make_frame
 

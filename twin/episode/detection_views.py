@@ -31,7 +31,7 @@ from twin.evaluation.detection import (
     visible_instances,
 )
 from twin.evaluation.views import ViewSamplerConfig, draw_views
-from twin.sim.semantic_camera import instance_masks
+from twin.sim.segmentation import instance_masks
 from twin.sim.simulation import Simulation
 
 

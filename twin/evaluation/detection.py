@@ -79,7 +79,7 @@ class FrameJudgement:
 def visible_instances(
     masks: Mapping[str, tuple[str, NDArray[np.bool_]]], depth_m: NDArray[np.float32]
 ) -> tuple[VisibleInstance, ...]:
-    """The instances of a frame from their visible masks (``twin.sim.semantic_camera.instance_masks``)."""
+    """The instances of a frame from their visible masks (``twin.sim.segmentation.instance_masks``)."""
     total = depth_m.size
     out = []
     for instance_id, (category, mask) in masks.items():

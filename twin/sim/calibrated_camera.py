@@ -1,7 +1,7 @@
 """The calibrated semantic camera: detections from the segmentation, drawn from a model fitted to a real detector.
 
 Like :class:`~twin.sim.semantic_camera.SemanticCamera` it reads the per-pixel body ids of a capture
-and a body id -> (instance, category) map,
+and a body id -> (instance, category) map (walked by :func:`twin.sim.segmentation.detect_instances`),
 but its error model is measured: a :class:`~twin.sim.calibrated_model.CalibratedDetectorModel`, whose
 docstring gives the equations, read from ``twin/sim/detector_models/`` by
 :mod:`twin.sim.calibrated_model_loader`.
@@ -26,12 +26,11 @@ from collections.abc import Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from finder.errors import ConfigError
 from finder.perception.detector import mask_box
 from finder.types import Detection, RgbdFrame
 from twin.sim.calibrated_model import CalibratedDetectorModel, pick_label, touches_border
 from twin.sim.calibrated_model_loader import load_detector_model
-from twin.sim.semantic_camera import InstanceKey, SegmentedCapture, instance_masks
+from twin.sim.segmentation import InstanceKey, SegmentedCapture, detect_instances
 
 
 def _normal_cdf(x: float) -> float:
@@ -52,27 +51,32 @@ class CalibratedCamera:
         for the model's per-asset terms; None, or an instance it does not name: its category's curves."""
         self.model = model if model is not None else load_detector_model()
         self._body_to_object = dict(body_to_object)
-        self._instance_assets = dict(instance_assets) if instance_assets is not None else {}
-        self._rng = rng
+        self._errors = CalibratedErrors(self.model, rng, instance_assets)
 
     def detect_capture(self, capture: SegmentedCapture) -> list[Detection]:
         return self.detect(capture.frame, capture.body_ids)
 
     def detect(self, frame: RgbdFrame, body_ids: NDArray[np.int32]) -> list[Detection]:
         """Detections of one frame: reported instances in body-id order, then the false positives."""
-        if body_ids.shape != frame.depth_m.shape:
-            raise ConfigError(f"body_ids shape {body_ids.shape} != depth shape {frame.depth_m.shape}")
-        found: list[Detection] = []
-        for instance, (category, mask) in instance_masks(body_ids, self._body_to_object).items():
-            det = self._report(frame, category, mask, self._instance_assets.get(str(instance)))
-            if det is not None:
-                found.append(det)
-        found.extend(self._false_positives(body_ids.shape))
-        return found
+        return detect_instances(frame, body_ids, self._body_to_object, self._errors)
 
-    def _report(self, frame: RgbdFrame, category: str, mask: NDArray[np.bool_], asset: str | None
-                ) -> Detection | None:
+
+class CalibratedErrors:
+    """The draws of the module docstring from a model: the calibrated camera's
+    :class:`~twin.sim.segmentation.InstanceErrors`."""
+
+    def __init__(
+        self, model: CalibratedDetectorModel, rng: np.random.Generator, instance_assets: Mapping[str, str] | None
+    ) -> None:
+        self.model = model
+        self._instance_assets = dict(instance_assets) if instance_assets is not None else {}
+        self._rng = rng
+
+    def report(
+        self, frame: RgbdFrame, instance: InstanceKey, category: str, mask: NDArray[np.bool_]
+    ) -> Detection | None:
         model = self.model
+        asset = self._instance_assets.get(str(instance))
         u_detect, u_confuse, u_label, u_score = (float(u) for u in self._rng.random(4))
         area = float(np.count_nonzero(mask)) / mask.size
         depths = frame.depth_m[mask]
@@ -89,7 +93,7 @@ class CalibratedCamera:
             return Detection(label, model.quantile_at(model.confused_scores, u_score), box, mask)
         return None
 
-    def _false_positives(self, shape: tuple[int, ...]) -> list[Detection]:
+    def false_positives(self, shape: tuple[int, ...]) -> list[Detection]:
         model = self.model
         fp = model.false_positives
         if fp.mean_per_frame <= 0.0:
@@ -111,4 +115,3 @@ class CalibratedCamera:
             score = model.quantile_at(model.false_positive_scores, u_score)
             out.append(Detection(label, score, (u0, v0, u0 + bw, v0 + bh), mask))
         return out
-

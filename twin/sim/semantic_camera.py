@@ -1,8 +1,8 @@
 """The ground-truth semantic camera: detections from the segmentation buffer, with a seeded error model.
 
 It is the fast default detector for sweeps and CI. Visible masks per object instance come from
-the per-pixel body ids of a Kinect capture and a body id -> (instance id, category) map. Each
-visible instance is then detected with probability
+the per-pixel body ids of a Kinect capture and a body id -> (instance id, category) map, walked by
+:func:`twin.sim.segmentation.detect_instances`. Each visible instance is then detected with probability
 
     p = p_distance(d) * p_pixels(n)
 
@@ -20,13 +20,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from finder.errors import ConfigError
 from finder.types import Detection, RgbdFrame
+from twin.sim.segmentation import InstanceKey, SegmentedCapture, detect_instances
 
 # A few plausible confusions of a real detector among household categories: (true, seen as, probability).
 DEFAULT_CONFUSION: tuple[tuple[str, str, float], ...] = (
@@ -41,18 +41,7 @@ DEFAULT_CONFUSION: tuple[tuple[str, str, float], ...] = (
     ("backpack", "handbag", 0.08),
     ("garbage bin", "vase", 0.05),
 )
-InstanceKey = int | str  # any instance name; the world builder uses its string instance ids
 DEFAULT_FALSE_POSITIVE_LABELS: tuple[str, ...] = ("chair", "tv", "plant", "bottle", "cup", "book", "lamp")
-
-
-class SegmentedCapture(Protocol):
-    """What the camera needs of a Kinect capture (``twin.sim.kinect.KinectCapture`` fits)."""
-
-    @property
-    def frame(self) -> RgbdFrame: ...
-
-    @property
-    def body_ids(self) -> NDArray[np.int32]: ...
 
 
 @dataclass(frozen=True)
@@ -115,24 +104,6 @@ class SemanticCameraConfig:
         return float(p_dist * p_pix) if pixels > 0 else 0.0
 
 
-def instance_masks(
-    body_ids: NDArray[np.int32], body_to_object: Mapping[int, tuple[InstanceKey, str]]
-) -> dict[InstanceKey, tuple[str, NDArray[np.bool_]]]:
-    """instance -> (category, visible mask), in order of first body id; bodies of one instance merged."""
-    out: dict[InstanceKey, tuple[str, NDArray[np.bool_]]] = {}
-    hit = body_ids[body_ids >= 0]
-    for body in np.flatnonzero(np.bincount(hit.ravel())) if hit.size else ():  # the ids seen, ascending
-        if int(body) not in body_to_object:
-            continue
-        instance, category = body_to_object[int(body)]
-        mask = body_ids == body
-        if instance in out:
-            out[instance] = (category, out[instance][1] | mask)
-        else:
-            out[instance] = (category, mask)
-    return out
-
-
 def _box_of(mask: NDArray[np.bool_]) -> tuple[int, int, int, int]:
     rows = np.flatnonzero(mask.any(axis=1))
     cols = np.flatnonzero(mask.any(axis=0))
@@ -150,24 +121,48 @@ class SemanticCamera:
     ) -> None:
         self.config = config or SemanticCameraConfig()
         self._body_to_object = dict(body_to_object)
-        self._rng = rng
+        self._errors = SemanticErrors(self.config, rng)
 
     def detect_capture(self, capture: SegmentedCapture) -> list[Detection]:
         return self.detect(capture.frame, capture.body_ids)
 
     def detect(self, frame: RgbdFrame, body_ids: NDArray[np.int32]) -> list[Detection]:
         """Detections of one frame: true positives in body-id order, then any false positive."""
-        if body_ids.shape != frame.depth_m.shape:
-            raise ConfigError(f"body_ids shape {body_ids.shape} != depth shape {frame.depth_m.shape}")
-        found: list[Detection] = []
-        for category, mask in instance_masks(body_ids, self._body_to_object).values():
-            det = self._maybe_detect(frame, category, mask)
-            if det is not None:
-                found.append(det)
-        fp = self._maybe_false_positive(body_ids.shape)
-        if fp is not None:
-            found.append(fp)
-        return found
+        return detect_instances(frame, body_ids, self._body_to_object, self._errors)
+
+
+class SemanticErrors:
+    """The error model of the module docstring, drawn from ``rng``: the semantic camera's
+    :class:`~twin.sim.segmentation.InstanceErrors`."""
+
+    def __init__(self, config: SemanticCameraConfig, rng: np.random.Generator) -> None:
+        self.config = config
+        self._rng = rng
+
+    def report(
+        self, frame: RgbdFrame, instance: InstanceKey, category: str, mask: NDArray[np.bool_]
+    ) -> Detection | None:
+        pixels = int(mask.sum())
+        p = self.config.detection_probability(self._distance_m(frame, mask), pixels)
+        draw = self._rng.random()  # always drawn: the stream does not depend on earlier outcomes' branches
+        if draw >= p:
+            return None
+        return Detection(self._confuse(category), self._score(self.config.score_mean), _box_of(mask), mask)
+
+    def false_positives(self, shape: tuple[int, ...]) -> list[Detection]:
+        """At most one: with probability ``false_positive_rate``, a random box with a random label."""
+        cfg = self.config
+        if cfg.false_positive_rate <= 0.0 or self._rng.random() >= cfg.false_positive_rate:
+            return []
+        h, w = int(shape[0]), int(shape[1])
+        bw = int(self._rng.integers(max(w // 16, 1), max(w // 4, 2)))
+        bh = int(self._rng.integers(max(h // 16, 1), max(h // 4, 2)))
+        u0 = int(self._rng.integers(0, w - bw + 1))
+        v0 = int(self._rng.integers(0, h - bh + 1))
+        mask = np.zeros((h, w), dtype=bool)
+        mask[v0 : v0 + bh, u0 : u0 + bw] = True
+        label = cfg.false_positive_labels[int(self._rng.integers(len(cfg.false_positive_labels)))]
+        return [Detection(label, self._score(cfg.false_positive_score_mean), (u0, v0, u0 + bw, v0 + bh), mask)]
 
     def _distance_m(self, frame: RgbdFrame, mask: NDArray[np.bool_]) -> float:
         d = frame.depth_m[mask]
@@ -177,14 +172,6 @@ class SemanticCamera:
     def _score(self, mean: float) -> float:
         cfg = self.config
         return float(np.clip(mean + cfg.score_std * self._rng.standard_normal(), cfg.score_min, 1.0))
-
-    def _maybe_detect(self, frame: RgbdFrame, category: str, mask: NDArray[np.bool_]) -> Detection | None:
-        pixels = int(mask.sum())
-        p = self.config.detection_probability(self._distance_m(frame, mask), pixels)
-        draw = self._rng.random()  # always drawn: the stream does not depend on earlier outcomes' branches
-        if draw >= p:
-            return None
-        return Detection(self._confuse(category), self._score(self.config.score_mean), _box_of(mask), mask)
 
     def _confuse(self, category: str) -> str:
         options = [(seen, p) for true, seen, p in self.config.confusion if true == category]
@@ -197,17 +184,3 @@ class SemanticCamera:
             if u < acc:
                 return seen
         return category
-
-    def _maybe_false_positive(self, shape: tuple[int, ...]) -> Detection | None:
-        cfg = self.config
-        if cfg.false_positive_rate <= 0.0 or self._rng.random() >= cfg.false_positive_rate:
-            return None
-        h, w = int(shape[0]), int(shape[1])
-        bw = int(self._rng.integers(max(w // 16, 1), max(w // 4, 2)))
-        bh = int(self._rng.integers(max(h // 16, 1), max(h // 4, 2)))
-        u0 = int(self._rng.integers(0, w - bw + 1))
-        v0 = int(self._rng.integers(0, h - bh + 1))
-        mask = np.zeros((h, w), dtype=bool)
-        mask[v0 : v0 + bh, u0 : u0 + bw] = True
-        label = cfg.false_positive_labels[int(self._rng.integers(len(cfg.false_positive_labels)))]
-        return Detection(label, self._score(cfg.false_positive_score_mean), (u0, v0, u0 + bw, v0 + bh), mask)
