@@ -32,9 +32,9 @@ from finder.perception.open_vocab import YoloOnnxDetector
 from twin.episode.config import EpisodeConfig, RobotConfig, WorldConfig
 from twin.episode.detection_views import JudgedView, judge_views, judgement_from_record, view_record
 from twin.evaluation.detection import LARGE_COCO_CATEGORIES, DetectionTally, FrameJudgement
-from twin.sim.kinect import KinectConfig, RenderLighting
-from twin.sim.robot import TurtleBot2Config
-from twin.sim.simulation import SimConfig
+from twin.sim.kinect_config import KinectConfig, RenderLighting
+from twin.sim.robot_config import TurtleBot2Config
+from twin.sim.sim_config import SimConfig
 from twin.trials.splits import split_seeds
 
 

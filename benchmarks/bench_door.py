@@ -35,7 +35,7 @@ from twin.episode.config import EpisodeConfig, perception_settings
 from twin.episode.scene import build_scene, spawn_scene
 from twin.ros.rosbridge_server import RosbridgeServer
 from twin.ros.served_twin import ServeConfig, ServedTwin
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 from twin.sim.simulation import Simulation
 
 COMMAND = VelocityCommand(0.15, 0.3)  # a slow arc: the view changes every frame

@@ -34,7 +34,7 @@ from finder.perception.scene_scorer import CaptionSceneScorer
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig, perception_settings
 from twin.episode.run import run_episode
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 from twin.sim.robot import TurtleBot2
 from twin.sim.semantic_camera import SemanticCamera
 

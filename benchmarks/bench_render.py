@@ -18,10 +18,13 @@ import time
 
 import numpy as np
 
-from twin.sim.kinect import KinectCapture, KinectConfig
+from twin.sim.kinect import KinectCapture
+from twin.sim.kinect_config import KinectConfig
 from twin.sim.occlusion import OcclusionCuller, attach_culler
-from twin.sim.robot import TurtleBot2, TurtleBot2Config
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.robot import TurtleBot2
+from twin.sim.robot_config import TurtleBot2Config
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 from twin.sim.world_builder import BuilderConfig, spawn_world
 from worlds.assets.catalog import AssetSource, load_catalog
 from worlds.generator import generate_world

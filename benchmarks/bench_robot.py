@@ -11,10 +11,12 @@ import time
 import numpy as np
 
 from finder.types import Pose2D, VelocityCommand
-from twin.sim.kinect import KinectConfig
-from twin.sim.robot import TurtleBot2, TurtleBot2Config
+from twin.sim.kinect_config import KinectConfig
+from twin.sim.robot import TurtleBot2
+from twin.sim.robot_config import TurtleBot2Config
 from twin.sim.scenery import add_box, add_empty_room
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 
 RESOLUTIONS = ((640, 480), (320, 240), (160, 120))
 

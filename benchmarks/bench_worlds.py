@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from finder.geometry import look_at_camera_pose
-from twin.sim.kinect import Kinect, KinectConfig
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.kinect import Kinect
+from twin.sim.kinect_config import KinectConfig
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 from twin.sim.world_builder import BuilderConfig, spawn_world
 from worlds.assets.cache import DEFAULT_CACHE_DIR, AssetCacheConfig
 from worlds.assets.catalog import AssetCatalog, load_catalog, primitive_catalog

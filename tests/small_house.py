@@ -6,7 +6,7 @@ from typing import Any
 
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 from worlds.floorplan import FloorPlanConfig
 from worlds.generator import GeneratorConfig
 

@@ -52,7 +52,7 @@ LOCKSTEP_STAMP_TOLERANCE_S = 1e-4  # a lockstep frame is stamped at the clock (n
 @dataclass(frozen=True)
 class RosRobotConfig:
     """How to reach and drive the robot. Times in seconds; ``watchdog_s`` None disables the watchdog
-    (it is always off in lockstep). Ranges: the Kinect v1's valid depth (``twin.sim.kinect.KinectConfig``)."""
+    (it is always off in lockstep). Ranges: the Kinect v1's valid depth (``twin.sim.kinect_config.KinectConfig``)."""
 
     url: str = "ws://localhost:9090"
     topics: RosTopics = field(default_factory=RosTopics)

@@ -9,9 +9,11 @@ import numpy as np
 import pybullet as pb
 
 from finder.geometry import R_BODY_OPTICAL, make_transform, rot_y
-from twin.sim.kinect import Kinect, KinectCapture, KinectConfig
+from twin.sim.kinect import Kinect, KinectCapture
+from twin.sim.kinect_config import KinectConfig
 from twin.sim.scenery import add_empty_room
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 from twin.sim.world_builder import static_parts_body
 from worlds.assets.cache import AssetCache
 from worlds.assets.spec import AssetSpec

@@ -12,7 +12,7 @@ from twin.config_files import override
 from twin.episode.config import EpisodeConfig
 from twin.episode.run import run_episode
 from twin.recording.mcap_reader import channel_summaries, read_messages
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 
 STEPS = 12
 

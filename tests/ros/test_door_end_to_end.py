@@ -29,7 +29,7 @@ from twin.cli import main
 from twin.config_files import dump_config
 from twin.episode.config import perception_settings
 from twin.episode.run import run_episode_traced
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 from worlds.assets.catalog import load_catalog
 
 pytestmark = pytest.mark.sim

@@ -27,7 +27,8 @@ from twin.episode.config import EpisodeConfig
 from twin.evaluation.row import EpisodeRow
 from twin.ros.rosbridge_server import RosbridgeServer
 from twin.ros.served_twin import ServeConfig, ServedTwin
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 from twin.trials.results_io import read_results
 
 pytestmark = pytest.mark.sim

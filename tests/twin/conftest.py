@@ -6,7 +6,8 @@ from collections.abc import Iterator
 
 import pytest
 
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 
 
 @pytest.fixture

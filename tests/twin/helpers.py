@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from finder.types import Pose2D
-from twin.sim.robot import TurtleBot2, TurtleBot2Config
+from twin.sim.robot import TurtleBot2
+from twin.sim.robot_config import TurtleBot2Config
 from twin.sim.scenery import add_empty_room
 from twin.sim.simulation import Simulation
 

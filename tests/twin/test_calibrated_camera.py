@@ -325,10 +325,9 @@ def test_the_model_predicts_the_real_detectors_recall_on_held_out_houses() -> No
     from twin.episode.detection_views import judge_views
     from twin.episode.scene import episode_world
     from twin.evaluation.detection import LARGE_COCO_CATEGORIES
-    from twin.sim.kinect import KinectConfig
-    from twin.sim.rendering import RendererChoice
-    from twin.sim.robot import TurtleBot2Config
-    from twin.sim.simulation import SimConfig
+    from twin.sim.kinect_config import KinectConfig
+    from twin.sim.robot_config import TurtleBot2Config
+    from twin.sim.sim_config import RendererChoice, SimConfig
     from twin.trials.splits import split_seeds
     from worlds.assets.convert import CONVERTER_VERSION
 

@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from finder.types import Pose2D, VelocityCommand
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 from twin.sim.odometry import OdometryNoiseConfig
-from twin.sim.robot import TurtleBot2Config
+from twin.sim.robot_config import TurtleBot2Config
 from twin.sim.scenery import add_box
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 
 from .helpers import make_robot
 

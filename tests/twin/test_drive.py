@@ -12,7 +12,8 @@ from finder.robot import DriveLimits
 from finder.types import Pose2D, VelocityCommand
 from twin.sim.odometry import WheelGeometry
 from twin.sim.robot import TurtleBot2, clip_command, ramp_toward, wheel_speeds_radps
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 
 from .helpers import make_robot
 

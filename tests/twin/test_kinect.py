@@ -18,7 +18,8 @@ from twin.sim.kinect import (
     quantize_disparity,
 )
 from twin.sim.scenery import add_box
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 
 CAMERA_Z_M = 0.3
 # Optical frame of a camera at (0, 0, 0.3) looking along world +x.

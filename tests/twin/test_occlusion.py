@@ -9,9 +9,10 @@ import pybullet as pb
 import pytest
 
 from finder.types import Pose2D
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 from twin.sim.occlusion import OcclusionCuller, attach_culler
-from twin.sim.robot import TurtleBot2, TurtleBot2Config
+from twin.sim.robot import TurtleBot2
+from twin.sim.robot_config import TurtleBot2Config
 from twin.sim.simulation import Simulation
 from twin.sim.world_builder import spawn_world
 from worlds.assets.catalog import load_catalog

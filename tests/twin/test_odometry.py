@@ -9,8 +9,10 @@ import pytest
 
 from finder.types import Pose2D, VelocityCommand
 from twin.sim.odometry import OdometryNoiseConfig, WheelGeometry, WheelOdometry, arc_displacement
-from twin.sim.robot import TurtleBot2, TurtleBot2Config
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.robot import TurtleBot2
+from twin.sim.robot_config import TurtleBot2Config
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 
 from .helpers import make_robot
 from .test_drive import run

@@ -119,8 +119,8 @@ def test_the_kinect_sees_none_of_the_robot() -> None:
     the camera, underside at 0.3936 m) lies 26 deg above the optical axis, outside the 21.5 deg half field of
     view, and the middle plate's 24 deg below it."""
     from tests.twin.helpers import make_robot
-    from twin.sim.kinect import KinectConfig
-    from twin.sim.robot import TurtleBot2Config
+    from twin.sim.kinect_config import KinectConfig
+    from twin.sim.robot_config import TurtleBot2Config
 
     with Simulation() as sim:
         robot = make_robot(sim, config=TurtleBot2Config(kinect=KinectConfig(width_px=640, height_px=480)))

@@ -11,8 +11,10 @@ import pybullet as pb
 import pytest
 
 from finder.geometry import look_at_camera_pose
-from twin.sim.kinect import Kinect, KinectConfig
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.kinect import Kinect
+from twin.sim.kinect_config import KinectConfig
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 from twin.sim.world_builder import BuilderConfig, spawn_world
 from worlds.assets.cache import AssetCacheConfig, read_attribution
 from worlds.assets.catalog import DEFAULT_FURNITURE_DIR, load_catalog

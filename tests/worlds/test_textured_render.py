@@ -11,7 +11,8 @@ from numpy.typing import NDArray
 
 from finder.errors import ConfigError
 from tests.worlds.test_convert_textures import SPEC, write_catalogue
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 from twin.sim.world_builder import BuilderConfig, spawn_world
 from worlds.assets.cache import AssetCacheConfig
 from worlds.assets.catalog import AssetCatalog

@@ -23,9 +23,9 @@ from finder.methods import MethodConfig
 from finder.types import Pose2D
 from finder.vocabulary import HM3D_TARGETS
 from twin.episode.resources import EmbedderName
-from twin.sim.kinect import KinectConfig
-from twin.sim.robot import TurtleBot2Config
-from twin.sim.simulation import SimConfig
+from twin.sim.kinect_config import KinectConfig
+from twin.sim.robot_config import TurtleBot2Config
+from twin.sim.sim_config import SimConfig
 from worlds.assets.catalog import AssetSource
 from worlds.generator import GeneratorConfig
 from worlds.presets import PRESETS

@@ -28,10 +28,12 @@ from finder.planning.costmap import CostmapConfig, build_costmap
 from finder.planning.navigator import NavState
 from finder.types import OdometryReading, Pose2D
 from twin.evaluation.sampler import draw_point_goal
-from twin.sim.kinect import KinectConfig
+from twin.sim.kinect_config import KinectConfig
 from twin.sim.occlusion import attach_culler
-from twin.sim.robot import TurtleBot2, TurtleBot2Config
-from twin.sim.simulation import SimConfig, Simulation
+from twin.sim.robot import TurtleBot2
+from twin.sim.robot_config import TurtleBot2Config
+from twin.sim.sim_config import SimConfig
+from twin.sim.simulation import Simulation
 from twin.sim.world_builder import spawn_world
 from worlds.assets.catalog import load_catalog
 from worlds.generator import generate_world

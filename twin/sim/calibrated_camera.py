@@ -56,7 +56,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,6 +66,7 @@ from finder.perception.detector import mask_box
 from finder.types import Detection, RgbdFrame
 from finder.vocabulary import canonical_name
 from twin.sim.semantic_camera import InstanceKey, SegmentedCapture, instance_masks
+from twin.sim.sim_config import RendererChoice
 
 MODEL_FORMAT = "calibrated-detector"
 MODEL_VERSION = 1
@@ -73,7 +74,7 @@ DETECTOR_MODELS_DIR = Path(__file__).resolve().parent / "detector_models"
 DEFAULT_DETECTOR_MODEL = DETECTOR_MODELS_DIR / "ssd_mobilenet_v2_coco.json"
 MAX_MODEL_BYTES = 1024 * 1024  # a model is a few hundred lines
 MAX_INT_DIGITS = 12
-RENDERERS = ("auto", "egl", "tiny")  # twin.sim.rendering.RendererChoice
+RENDERERS: tuple[str, ...] = get_args(RendererChoice)
 PROBABILITY_SUM_TOLERANCE = 1e-3  # a label distribution's probabilities (rounded in the file) sum to 1 within this
 
 

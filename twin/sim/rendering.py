@@ -13,8 +13,7 @@ from typing import Literal
 import pybullet as pb
 
 from finder.errors import ConfigError
-
-RendererChoice = Literal["auto", "egl", "tiny"]
+from twin.sim.sim_config import RendererChoice
 
 
 @dataclass(frozen=True)
