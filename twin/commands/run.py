@@ -245,10 +245,11 @@ def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception,
 
 def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, log: RunLog,
               recorder: Recorder | None = None, method: str | None = None) -> None:  # fmt: skip
-    """Step the agent to the budget (the loop of an episode in the twin, :func:`twin.episode.run.step_agent`),
+    """Step the agent to the budget (the loop of an episode in the twin, :func:`finder.agent.loop.step_agent`),
     reporting every target it declares found and, at the end, its status; ``log`` keeps what happened."""
+    from finder.agent.loop import step_agent
     from finder.ros.bridge import RobotConnectionError
-    from twin.episode.run import record_agent_step, step_agent
+    from twin.recording.agent_step import record_agent_step
 
     def after_step() -> None:
         pose, command = robot.odometry().pose, robot.last_command

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from finder.agent.navigation import PlannedNavigator
+from finder.agent.loop import step_agent
 from finder.agent.state import FoundTarget
 from finder.errors import FinderError
 from finder.mapping.grid import GridSpec
@@ -35,6 +35,7 @@ from twin.evaluation.found import FoundJudge
 from twin.evaluation.metrics import path_length_m, ppl, progress, spl
 from twin.evaluation.route import optimal_route
 from twin.evaluation.row import EpisodeRow
+from twin.recording.agent_step import record_agent_step
 from twin.sim.simulation import Simulation
 from worlds.model import World
 
@@ -166,28 +167,6 @@ def _run_agent(
     return EpisodeOutcome(tuple(found), tuple(false_claims), tuple(found_at), stop_reason, steps)
 
 
-def step_agent(
-    agent: AgentLike, max_decision_steps: int, after_step: Callable[[], None],
-    on_claim: Callable[[FoundTarget], None],
-) -> tuple[StopReason, int]:  # fmt: skip
-    """The episode loop of every method, in the twin or on a robot: decision steps to the budget or the
-    agent's own stop, ``after_step`` after each, ``on_claim`` for each target it declares found.
-    Returns the stop reason and the decision steps taken."""
-    steps = 0
-    while steps < max_decision_steps:
-        status = agent.step()
-        steps += 1
-        after_step()
-        declared = {f.label: f for f in agent.found}
-        for label in status.found_now:
-            on_claim(declared[label])
-        if status.done:
-            if status.stop_reason is None:
-                raise FinderError(f"{type(agent).__name__} stopped without a stop reason")
-            return status.stop_reason, steps
-    return StopReason.BUDGET, steps
-
-
 def episode_row(
     config: EpisodeConfig, scene: EpisodeScene, outcome: EpisodeOutcome, path: Sequence[Pose2D], sim_time_s: float,
     wall_time_s: float, body: TurtleBot2 | None = None,
@@ -228,19 +207,3 @@ def _recording_hook(
                           truth.true_path[-1])  # fmt: skip
 
     return after_step
-
-
-def record_agent_step(
-    recorder: Recorder, agent: AgentLike, frame: RgbdFrame | None, stamp_s: float, odom_pose: Pose2D,
-    ground_truth_pose: Pose2D | None = None,
-) -> None:  # fmt: skip
-    """One decision step to a recording: the frame the agent last saw, its detections, maps, frontiers
-    and planned path (nothing when it never looked: the oracle on the ground-truth grid)."""
-    if frame is None:
-        return
-    nav = agent.navigator
-    path_xy_m = nav.path_xy_m if isinstance(nav, PlannedNavigator) else None
-    recorder.record_step(
-        stamp_s, frame, odom_pose, detections=getattr(agent, "last_detections", ()), maps=agent.maps,
-        frontiers=agent.frontiers, path_xy_m=path_xy_m, ground_truth_pose=ground_truth_pose,
-    )  # fmt: skip
