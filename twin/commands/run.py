@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from finder.perception.embedding import TextEmbedder
     from finder.perception.scene_scorer import SceneScorer
     from finder.ros.robot import RosbridgeRobot, RosRobotConfig
-    from finder.types import Detection, Pose2D, RgbdFrame
+    from finder.types import Pose2D
     from twin.episode.config import EpisodeConfig
     from twin.recording.recorder import Recorder
 
@@ -214,23 +214,16 @@ class Perception:
 
 
 def _perception(config: EpisodeConfig) -> Perception:
-    """The detector, scene scorer and text embedder as an in-process episode builds them."""
+    """The detector, scene scorer and text embedder as an in-process episode builds them (a real detector: the
+    robot's frames carry no segmentation for the ground-truth camera to label)."""
     from finder.methods import resolved
-    from twin.episode.evaluated_robot import DeliveredFrames
-    from twin.episode.perception import episode_detector, episode_scene_scorer
+    from twin.episode.perception import episode_scene_scorer, real_detector
     from twin.episode.resources import text_embedder
 
     embedder = text_embedder(config.perception.text_embedder)
-    detector = episode_detector(config.perception, DeliveredFrames(), _NoSegmentation())
+    detector = real_detector(config.perception)  # run_config refused the ground-truth camera's detectors
     scorer = episode_scene_scorer(config.perception.scene_scorer, embedder, resolved(config.method).scene_prompt)
     return Perception(detector, scorer, embedder)
-
-
-class _NoSegmentation:
-    """The ground-truth camera's place in a run on a robot: there is no segmentation to label."""
-
-    def detect(self, frame: RgbdFrame, body_ids: object) -> list[Detection]:
-        raise FinderError("a robot publishes no segmentation: use a real detector (--detector ssd or yolo)")
 
 
 def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception, spec: GridSpec) -> AgentLike:

@@ -13,7 +13,7 @@ least that long ago (a remote GPU's answer arrives late), posed where the robot 
 from __future__ import annotations
 
 from collections import deque
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,8 +21,10 @@ from numpy.typing import NDArray
 from finder.errors import ConfigError
 from finder.robot import DriveLimits
 from finder.types import CameraIntrinsics, Detection, OdometryReading, Pose2D, RgbdFrame, VelocityCommand
-from twin.sim.kinect import KinectCapture
-from twin.sim.robot import TurtleBot2
+
+if TYPE_CHECKING:  # the simulator only as types: the ground-truth detector loads without it
+    from twin.sim.kinect import KinectCapture
+    from twin.sim.robot import TurtleBot2
 
 
 class EpisodeTruth:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import functools
 import warnings
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -53,7 +54,9 @@ from twin.episode.config import REAL_DETECTORS, EpisodeConfig, PerceptionConfig
 from twin.episode.evaluated_robot import DeliveredFrames, GroundTruthDetector, SegmentationCamera
 from twin.sim.calibrated_camera import CalibratedCamera, CalibratedDetectorModel, load_detector_model
 from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig
-from twin.sim.world_builder import SpawnedWorld
+
+if TYPE_CHECKING:  # a type only: finder run loads this module's networks without the simulator
+    from twin.sim.world_builder import SpawnedWorld
 
 GROUND_TRUTH_DETECTORS = ("perfect", "moderate", "calibrated")
 
