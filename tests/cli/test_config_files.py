@@ -92,13 +92,6 @@ def test_a_methods_own_switches_are_refused_in_a_config(tmp_path: Path) -> None:
         load_config(write(tmp_path, "method: {maps: {fusion: {use_object_to_object: false}}}\n"), EpisodeConfig)
 
 
-def test_the_command_lines_detectors_are_the_configs() -> None:
-    from twin.commands.perception_options import DETECTORS
-    from twin.episode.config import DETECTOR_NAMES
-
-    assert DETECTORS == DETECTOR_NAMES
-
-
 def test_yolo_weights_are_checked_before_anything_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
     weights = tmp_path / "yolo.onnx"

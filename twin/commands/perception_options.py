@@ -6,10 +6,11 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from twin.episode.detector_names import DETECTOR_NAMES
+
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
 
-DETECTORS = ("perfect", "moderate", "calibrated", "ssd", "yolo")  # twin.episode.config.DETECTOR_NAMES (a test checks)
 ASSETS = ("primitive", "auto", "sh3d")
 
 
@@ -21,7 +22,7 @@ def add_assets_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def add_perception_arguments(parser: argparse.ArgumentParser, rehearsal: bool = False) -> None:
-    parser.add_argument("--detector", choices=DETECTORS, default=None,
+    parser.add_argument("--detector", choices=DETECTOR_NAMES, default=None,
                         help="perfect / moderate / calibrated: the ground-truth camera (segmentation) with no error, a "
                              "hand-set one or the one measured of SSD in the twin; ssd: SSD-MobileNet-v2 COCO on the "
                              "rendered pixels (the coco extra); yolo: a COCO YOLO ONNX export from --detector-weights "

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal, NamedTuple, get_args
+from typing import Literal, NamedTuple
 
 import numpy as np
 
@@ -22,6 +22,7 @@ from finder.footprint import TURTLEBOT2
 from finder.methods import MethodConfig
 from finder.types import Pose2D
 from finder.vocabulary import HM3D_TARGETS
+from twin.episode.detector_names import DETECTOR_NAMES, REAL_DETECTORS, DetectorName
 from twin.episode.resources import EmbedderName
 from twin.sim.kinect_config import KinectConfig
 from twin.sim.robot_config import TurtleBot2Config
@@ -91,9 +92,6 @@ class RobotConfig:
             raise ConfigError(f"RobotConfig.perception_latency_s must be in [0, 10) s: {self.perception_latency_s}")
 
 
-DetectorName = Literal["perfect", "moderate", "calibrated", "ssd", "yolo"]
-DETECTOR_NAMES: tuple[str, ...] = get_args(DetectorName)
-REAL_DETECTORS = ("ssd", "yolo")  # read the rendered pixels
 SCENE_SCORERS = ("caption", "image")
 
 

@@ -50,16 +50,14 @@ from finder.perception.image_scorer import (
 )
 from finder.perception.open_vocab import YoloOnnxDetector
 from finder.perception.scene_scorer import CaptionSceneScorer, CaptionScorerConfig, SceneScorer
-from twin.episode.config import REAL_DETECTORS, EpisodeConfig, PerceptionConfig
+from twin.episode.config import EpisodeConfig, PerceptionConfig
+from twin.episode.detector_names import GROUND_TRUTH_DETECTORS, REAL_DETECTORS
 from twin.episode.evaluated_robot import DeliveredFrames, GroundTruthDetector, SegmentationCamera
 from twin.sim.calibrated_camera import CalibratedCamera, CalibratedDetectorModel, load_detector_model
 from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig
 
 if TYPE_CHECKING:  # a type only: finder run loads this module's networks without the simulator
     from twin.sim.world_builder import SpawnedWorld
-
-GROUND_TRUTH_DETECTORS = ("perfect", "moderate", "calibrated")
-
 
 def ground_truth_camera(
     detector: str, body_to_object: Mapping[int, tuple[str, str]], rng: np.random.Generator,

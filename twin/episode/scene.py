@@ -23,7 +23,8 @@ import numpy as np
 from finder.errors import ConfigError
 from finder.planning.costmap import Costmap, CostmapConfig, build_costmap
 from finder.types import Pose2D
-from twin.episode.config import REAL_DETECTORS, episode_seeds
+from twin.episode.config import episode_seeds
+from twin.episode.detector_names import REAL_DETECTORS
 from twin.episode.evaluated_robot import SegmentationCamera
 from twin.episode.perception import check_real_furniture, ground_truth_camera
 from twin.evaluation.found import FoundJudge
