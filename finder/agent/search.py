@@ -13,7 +13,7 @@ then leaves the maps and the search list.
 Detections closer than ``min_waypoint_range_m`` do not update waypoints (VLFM). The agent sees
 only frames, odometry and detections, never simulator truth.
 
-Baseline hooks (see :mod:`finder.methods`): ``AgentConfig.sequential`` searches one target at a
+Baseline hooks (see :mod:`finder.method_config`): ``AgentConfig.sequential`` searches one target at a
 time in list order (perception, maps and the found rule see only the current one; the next one
 becomes the prompt after a find, and ``on_target_switch`` is called with it); an injected
 :class:`MotionPolicy` replaces goal planning after the look-around (the random walk).

@@ -19,8 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -32,9 +31,6 @@ from finder.mapping.visibility import Window
 from finder.planning.astar import distance_field_cells
 from finder.planning.costmap import CostmapConfig
 from finder.types import Pose2D
-
-if TYPE_CHECKING:
-    from finder.methods import MethodConfig
 
 
 @dataclass(frozen=True)
@@ -113,11 +109,3 @@ class TravelAwareScorer:
             return np.asarray(pooled)
         free_distance = cv2.distanceTransform(np.asarray(~pooled, dtype=np.uint8), cv2.DIST_L2, 5)
         return np.asarray(free_distance <= radius)
-
-def finder_plus_profile(config: MethodConfig) -> MethodConfig:
-    """Finder+'s selector: its scores are shares of the unified map's full scale (Finder's are sums of
-    up to 2K channels), so the hysteresis margin shrinks by the same factor for K = 3. (Following far
-    sightings, :mod:`finder.agent.sightings`, is not part of it: on val houses 0-19 it shortened paths
-    but lost more episodes than it won; see the README.)"""
-    selector = replace(config.selector, hysteresis_margin=config.selector.hysteresis_margin / 6.0)
-    return replace(config, selector=selector)

@@ -1,4 +1,5 @@
-"""The VLFM-style baseline's profile: VLFM's published code wherever the offline models allow.
+"""The VLFM-style baseline's settings: VLFM's published code wherever the offline models allow (its
+profile in :mod:`finder.method_config` sets them).
 
 What follows VLFM's code (``vlfm/mapping/value_map.py``, ``vlfm/policy/itm_policy.py``):
 - the value map's update is the confidence-weighted average of the raw score,
@@ -26,38 +27,8 @@ file says for them.
 
 from __future__ import annotations
 
-from dataclasses import replace
-from typing import TYPE_CHECKING
-
-from finder.mapping.scene_map import SceneToObjectConfig
-
-if TYPE_CHECKING:
-    from finder.methods import MethodConfig
-
 VLFM_PROMPT = "Seems like there is a {x} ahead."
 VLFM_MIN_CONFIDENCE = 0.25
 VLFM_DECISION_THRESHOLD = 0.35
 VLFM_FRONTIER_RADIUS_M = 0.5
 VLFM_STOP_DISTANCE_M = 0.9
-
-
-def vlfm_profile(config: MethodConfig) -> MethodConfig:
-    """``config`` with VLFM's value-map update, frontier read-out, prompt and stop distance."""
-    maps = replace(
-        config.maps,
-        scene_to_object=SceneToObjectConfig("vlfm", VLFM_MIN_CONFIDENCE, VLFM_DECISION_THRESHOLD),
-        frontier=replace(config.maps.frontier, value_radius_m=VLFM_FRONTIER_RADIUS_M, value_reduction="median"),
-    )
-    agent = replace(config.agent, found_distance_m=VLFM_STOP_DISTANCE_M)
-    return replace(config, maps=maps, agent=agent, scene_prompt=VLFM_PROMPT)
-
-
-def eq3_literal_profile(config: MethodConfig) -> MethodConfig:
-    """Finder with Eq. 3 read as printed: (C^t)^2 S in the numerator (see :mod:`finder.mapping.scene_map`)."""
-    sto = replace(config.maps.scene_to_object, numerator="literal")
-    return replace(config, maps=replace(config.maps, scene_to_object=sto))
-
-
-def oto_local_profile(config: MethodConfig) -> MethodConfig:
-    """Finder with the OtO channel read over a neighbourhood (see :mod:`finder.mapping.cooccurrence`)."""
-    return replace(config, maps=replace(config.maps, oto=replace(config.maps.oto, readout="neighbourhood")))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from finder.methods import METHODS
+from finder.method_config import METHODS
 from twin.cli import main
 from twin.trials.results_io import latest_rows, read_results
 

@@ -11,7 +11,7 @@ import dataclasses
 
 import pytest
 
-from finder.methods import METHODS
+from finder.method_config import METHODS
 from finder.types import StopReason
 from tests.small_house import small_episode
 from twin.config_files import override

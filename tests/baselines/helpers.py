@@ -9,7 +9,8 @@ import numpy as np
 
 from finder.agent.state import AgentConfig
 from finder.mapping.grid import GridSpec, OccupancyGrid
-from finder.methods import AgentLike, MethodConfig, OracleInputs, build_method
+from finder.method_config import MethodConfig
+from finder.methods import AgentLike, OracleInputs, build_method
 from finder.perception.embedding import TextEmbedder
 from finder.perception.text_embedders import HashingEmbedder
 from finder.types import Detection, OdometryReading, RgbdFrame, VelocityCommand

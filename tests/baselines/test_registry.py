@@ -12,7 +12,7 @@ from finder.baselines.oracle import OracleAgent
 from finder.baselines.random_walk import RandomWalkPolicy
 from finder.baselines.scorers import NullSceneScorer, SceneMapReset
 from finder.errors import FinderError
-from finder.methods import METHODS, method_spec, methods_in
+from finder.method_config import METHODS, method_spec, methods_in
 from finder.perception.text_embedders import HashingEmbedder
 from tests.baselines.helpers import make
 
@@ -30,7 +30,7 @@ def test_registry_lists_exactly_the_methods() -> None:
 
 
 def test_oto_local_reads_the_channel_over_a_neighbourhood_and_finder_does_not() -> None:
-    from finder.methods import MethodConfig, resolved
+    from finder.method_config import MethodConfig, resolved
 
     assert resolved(MethodConfig("finder_oto_local")).maps.oto.readout == "neighbourhood"
     assert resolved(MethodConfig("finder")).maps.oto.readout == "cell"
@@ -77,7 +77,7 @@ def test_oracle_is_its_own_agent() -> None:
 
 def test_method_profiles_set_the_parts_their_published_code_fixes() -> None:
     from finder.baselines.vlfm import VLFM_PROMPT
-    from finder.methods import MethodConfig, resolved
+    from finder.method_config import MethodConfig, resolved
 
     vlfm = resolved(MethodConfig("vlfm"))
     sto = vlfm.maps.scene_to_object

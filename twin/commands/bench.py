@@ -76,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def suite_methods(suite: str) -> tuple[str, ...]:
-    from finder.methods import METHODS, methods_in
+    from finder.method_config import METHODS, methods_in
 
     if suite == "table1":
         return methods_in("table1")

@@ -52,7 +52,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--robot", required=True, metavar="ws://HOST:9090", help="the robot's rosbridge address")
     parser.add_argument("--targets", nargs="+", default=None, metavar="CATEGORY",
                         help="what to find (default: the config's task.targets)")  # fmt: skip
-    parser.add_argument("--method", default=None, help="a method of finder.methods (default: the config's, finder)")
+    parser.add_argument("--method", default=None,
+                        help="a method of finder.method_config.METHODS (default: the config's, finder)")
     add_config_argument(parser)
     parser.add_argument("--steps", type=int, default=None, help="decision-step budget (default: the config's)")
     parser.add_argument("--map-bounds", type=float, nargs=4, default=None, metavar=("X0", "Y0", "X1", "Y1"),
@@ -173,7 +174,7 @@ def robot_config(config: EpisodeConfig, args: argparse.Namespace) -> RosRobotCon
 
 
 def run(args: argparse.Namespace) -> int:
-    from finder.methods import method_spec
+    from finder.method_config import method_spec
     from finder.ros.robot import RosbridgeRobot
 
     config = run_config(args)
@@ -217,7 +218,7 @@ class Perception:
 def _perception(config: EpisodeConfig) -> Perception:
     """The detector, scene scorer and text embedder as an in-process episode builds them (a real detector: the
     robot's frames carry no segmentation for the ground-truth camera to label)."""
-    from finder.methods import resolved
+    from finder.method_config import resolved
     from twin.episode.perception import episode_scene_scorer, real_detector
     from twin.episode.resources import text_embedder
 

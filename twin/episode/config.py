@@ -2,7 +2,7 @@
 
 ``EpisodeConfig`` = ``world`` (which house) + ``task`` (what to find, from where, the budget) +
 ``robot`` (simulation rates, the TurtleBot2's drive, Kinect and odometry noise, perception latency)
-+ ``method`` (:class:`finder.methods.MethodConfig`: agent, maps, navigator, planner, frontier
++ ``method`` (:class:`finder.method_config.MethodConfig`: agent, maps, navigator, planner, frontier
 selector, tracker) + ``perception`` (detector, text embedder, scene scorer) + ``evaluation``
 (success distance, whether to compute ``l``). YAML files
 mirror it field for field (:mod:`twin.config_files`); ``override(config, {"task.seed": 3})`` changes
@@ -19,7 +19,7 @@ import numpy as np
 
 from finder.errors import ConfigError
 from finder.footprint import TURTLEBOT2
-from finder.methods import MethodConfig
+from finder.method_config import MethodConfig
 from finder.types import Pose2D
 from finder.vocabulary import HM3D_TARGETS
 from twin.episode.detector_names import DETECTOR_NAMES, REAL_DETECTORS, DetectorName

@@ -24,7 +24,8 @@ from finder.agent.state import FoundTarget
 from finder.errors import FinderError
 from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps
-from finder.methods import AgentLike, OracleInputs, build_method, method_spec, resolved
+from finder.method_config import method_spec, resolved
+from finder.methods import AgentLike, OracleInputs, build_method
 from finder.types import Pose2D, RgbdFrame, StopReason
 from twin.episode.config import EpisodeConfig
 from twin.episode.evaluated_robot import DeliveredFrames, EpisodeTruth, EvaluatedRobot
