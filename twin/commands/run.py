@@ -26,9 +26,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from finder.errors import ConfigError, FinderError
-from twin.commands.perception_options import DETECTORS, add_weights_argument, chosen_detector, weights_change
+from twin.commands.perception_options import add_weights_argument, chosen_detector, weights_change
 from twin.commands.recording_options import add_recording_arguments, open_recorder
 from twin.config_files import add_config_argument
+from twin.episode.detector_names import DETECTOR_NAMES
 
 if TYPE_CHECKING:
     from finder.agent.state import FoundTarget
@@ -38,7 +39,7 @@ if TYPE_CHECKING:
     from finder.perception.embedding import TextEmbedder
     from finder.perception.scene_scorer import SceneScorer
     from finder.ros.robot import RosbridgeRobot, RosRobotConfig
-    from finder.types import Detection, Pose2D, RgbdFrame
+    from finder.types import Pose2D
     from twin.episode.config import EpisodeConfig
     from twin.recording.recorder import Recorder
 
@@ -51,7 +52,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--robot", required=True, metavar="ws://HOST:9090", help="the robot's rosbridge address")
     parser.add_argument("--targets", nargs="+", default=None, metavar="CATEGORY",
                         help="what to find (default: the config's task.targets)")  # fmt: skip
-    parser.add_argument("--method", default=None, help="a method of finder.methods (default: the config's, finder)")
+    parser.add_argument("--method", default=None,
+                        help="a method of finder.method_config.METHODS (default: the config's, finder)")
     add_config_argument(parser)
     parser.add_argument("--steps", type=int, default=None, help="decision-step budget (default: the config's)")
     parser.add_argument("--map-bounds", type=float, nargs=4, default=None, metavar=("X0", "Y0", "X1", "Y1"),
@@ -62,7 +64,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="world.seed, the other half of the method's streams' seed (as the served episode's)")
     parser.add_argument("--lockstep", action="store_true",
                         help="the robot steps one control period per command (`finder serve --lockstep`)")
-    parser.add_argument("--detector", choices=DETECTORS, default=None,
+    parser.add_argument("--detector", choices=DETECTOR_NAMES, default=None,
                         help="ssd (the default without --config): SSD-MobileNet-v2 COCO on the robot's RGB; "
                              "yolo: a COCO YOLO ONNX export from --detector-weights")
     add_weights_argument(parser)
@@ -105,7 +107,7 @@ class RunLog:
 def run_config(args: argparse.Namespace) -> EpisodeConfig:
     """The episode configuration the method is built from, with the command line's values."""
     from twin.config_files import episode_config, override
-    from twin.episode.perception import GROUND_TRUTH_DETECTORS
+    from twin.episode.detector_names import GROUND_TRUTH_DETECTORS
 
     detector = chosen_detector(args) or (None if args.config is not None else "ssd")
     targets = None if args.targets is None else tuple(_targets(args.targets))
@@ -172,7 +174,7 @@ def robot_config(config: EpisodeConfig, args: argparse.Namespace) -> RosRobotCon
 
 
 def run(args: argparse.Namespace) -> int:
-    from finder.methods import method_spec
+    from finder.method_config import method_spec
     from finder.ros.robot import RosbridgeRobot
 
     config = run_config(args)
@@ -214,23 +216,16 @@ class Perception:
 
 
 def _perception(config: EpisodeConfig) -> Perception:
-    """The detector, scene scorer and text embedder as an in-process episode builds them."""
-    from finder.methods import resolved
-    from twin.episode.evaluated_robot import DeliveredFrames
-    from twin.episode.perception import episode_detector, episode_scene_scorer
+    """The detector, scene scorer and text embedder as an in-process episode builds them (a real detector: the
+    robot's frames carry no segmentation for the ground-truth camera to label)."""
+    from finder.method_config import resolved
+    from twin.episode.perception import episode_scene_scorer, real_detector
     from twin.episode.resources import text_embedder
 
     embedder = text_embedder(config.perception.text_embedder)
-    detector = episode_detector(config.perception, DeliveredFrames(), _NoSegmentation())
+    detector = real_detector(config.perception)  # run_config refused the ground-truth camera's detectors
     scorer = episode_scene_scorer(config.perception.scene_scorer, embedder, resolved(config.method).scene_prompt)
     return Perception(detector, scorer, embedder)
-
-
-class _NoSegmentation:
-    """The ground-truth camera's place in a run on a robot: there is no segmentation to label."""
-
-    def detect(self, frame: RgbdFrame, body_ids: object) -> list[Detection]:
-        raise FinderError("a robot publishes no segmentation: use a real detector (--detector ssd or yolo)")
 
 
 def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception, spec: GridSpec) -> AgentLike:
@@ -245,10 +240,11 @@ def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception,
 
 def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, log: RunLog,
               recorder: Recorder | None = None, method: str | None = None) -> None:  # fmt: skip
-    """Step the agent to the budget (the loop of an episode in the twin, :func:`twin.episode.run.step_agent`),
+    """Step the agent to the budget (the loop of an episode in the twin, :func:`finder.agent.loop.step_agent`),
     reporting every target it declares found and, at the end, its status; ``log`` keeps what happened."""
+    from finder.agent.loop import step_agent
     from finder.ros.bridge import RobotConnectionError
-    from twin.episode.run import record_agent_step, step_agent
+    from twin.recording.agent_step import record_agent_step
 
     def after_step() -> None:
         pose, command = robot.odometry().pose, robot.last_command

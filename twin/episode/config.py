@@ -2,7 +2,7 @@
 
 ``EpisodeConfig`` = ``world`` (which house) + ``task`` (what to find, from where, the budget) +
 ``robot`` (simulation rates, the TurtleBot2's drive, Kinect and odometry noise, perception latency)
-+ ``method`` (:class:`finder.methods.MethodConfig`: agent, maps, navigator, planner, frontier
++ ``method`` (:class:`finder.method_config.MethodConfig`: agent, maps, navigator, planner, frontier
 selector, tracker) + ``perception`` (detector, text embedder, scene scorer) + ``evaluation``
 (success distance, whether to compute ``l``). YAML files
 mirror it field for field (:mod:`twin.config_files`); ``override(config, {"task.seed": 3})`` changes
@@ -13,19 +13,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal, NamedTuple, get_args
+from typing import Literal, NamedTuple
 
 import numpy as np
 
 from finder.errors import ConfigError
 from finder.footprint import TURTLEBOT2
-from finder.methods import MethodConfig
+from finder.method_config import MethodConfig
 from finder.types import Pose2D
 from finder.vocabulary import HM3D_TARGETS
+from twin.episode.detector_names import DETECTOR_NAMES, REAL_DETECTORS, DetectorName
 from twin.episode.resources import EmbedderName
-from twin.sim.kinect import KinectConfig
-from twin.sim.robot import TurtleBot2Config
-from twin.sim.simulation import SimConfig
+from twin.sim.kinect_config import KinectConfig
+from twin.sim.robot_config import TurtleBot2Config
+from twin.sim.sim_config import SimConfig
 from worlds.assets.catalog import AssetSource
 from worlds.generator import GeneratorConfig
 from worlds.presets import PRESETS
@@ -91,9 +92,6 @@ class RobotConfig:
             raise ConfigError(f"RobotConfig.perception_latency_s must be in [0, 10) s: {self.perception_latency_s}")
 
 
-DetectorName = Literal["perfect", "moderate", "calibrated", "ssd", "yolo"]
-DETECTOR_NAMES: tuple[str, ...] = get_args(DetectorName)
-REAL_DETECTORS = ("ssd", "yolo")  # read the rendered pixels
 SCENE_SCORERS = ("caption", "image")
 
 

@@ -11,7 +11,7 @@ import itertools
 import math
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, get_args
 
 from finder.errors import ConfigError, parse_strict_json, read_bounded, short_repr
 from finder.numbers import finite_number, span_text
@@ -25,6 +25,7 @@ from twin.sim.calibrated_model import (
     Rendering,
     SharedTerms,
 )
+from twin.sim.sim_config import RendererChoice
 
 MODEL_FORMAT = "calibrated-detector"
 MODEL_VERSION = 1
@@ -32,7 +33,7 @@ DETECTOR_MODELS_DIR = Path(__file__).resolve().parent / "detector_models"
 DEFAULT_DETECTOR_MODEL = DETECTOR_MODELS_DIR / "ssd_mobilenet_v2_coco.json"
 MAX_MODEL_BYTES = 1024 * 1024  # a model is a few hundred lines
 MAX_INT_DIGITS = 12
-RENDERERS = ("auto", "egl", "tiny")  # twin.sim.rendering.RendererChoice
+RENDERERS: tuple[str, ...] = get_args(RendererChoice)
 PROBABILITY_SUM_TOLERANCE = 1e-3  # a label distribution's probabilities (rounded in the file) sum to 1 within this
 
 
