@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 
 from finder.errors import FinderError
 from finder.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec, OccupancyGrid
+from finder.numbers import finite_number
 from worlds.model import Room, World
 from worlds.occupancy import structure_mask
 
@@ -84,10 +85,10 @@ class RosMap:
 
 
 def _number(data: dict[str, Any], key: str, where: Path) -> float:
-    value = data[key]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise RosMapError(f"{where}: '{key}' must be a finite number, got {quote(value)}")
-    return float(value)
+    value = finite_number(data[key])
+    if value is None:
+        raise RosMapError(f"{where}: '{key}' must be a finite number, got {quote(data[key])}")
+    return value
 
 
 def read_map_yaml(path: Path) -> MapMeta:
@@ -116,7 +117,7 @@ def read_map_yaml(path: Path) -> MapMeta:
         raise RosMapError(f"{path}: 'resolution' must be positive (metres per cell), got {resolution}")
     origin = data["origin"]
     if (not isinstance(origin, list) or len(origin) != 3
-            or not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in origin)):
+            or any(finite_number(v) is None for v in origin)):
         raise RosMapError(f"{path}: 'origin' must be three finite numbers [x, y, yaw], got {quote(origin)}")
     negate = data["negate"]
     if not isinstance(negate, bool | int) or negate not in (0, 1):

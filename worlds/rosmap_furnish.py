@@ -16,7 +16,6 @@ the floor; furniture placed by ``--furnish`` that overlaps one of them is left o
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 from reprlib import repr as quote  # bounded: a message quotes what it refuses
@@ -25,6 +24,7 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 
+from finder.numbers import finite_number
 from finder.vocabulary import canonical_name
 from worlds.assets.catalog import AssetCatalog, primitive_catalog
 from worlds.furnish import FurnishConfig, RoomFurnisher
@@ -73,9 +73,10 @@ def _keys(entry: dict[str, Any], where: str, required: tuple[str, ...], optional
 
 
 def _finite(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    number = finite_number(value)
+    if number is None:
         raise RosMapError(f"{where} must be a finite number, got {quote(value)}")
-    return float(value)
+    return number
 
 
 def read_rooms_file(path: Path) -> list[RoomLabel]:

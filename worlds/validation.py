@@ -19,10 +19,10 @@ The checks never change a World; a valid world's digest is the same before and a
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 from finder.errors import short_repr
+from finder.numbers import finite_number, span_text
 from finder.vocabulary import canonical_name
 from worlds.limits import (
     MAX_ABS_YAW_RAD,
@@ -56,13 +56,8 @@ __all__ = ["WorldFileError", "validate_world"]
 
 def _number(value: Any, field: str, lo: float, hi: float, lo_open: bool = False) -> None:
     """A finite int or float within [lo, hi] (or (lo, hi] with ``lo_open``)."""
-    ok = isinstance(value, int | float) and not isinstance(value, bool)
-    try:
-        ok = ok and math.isfinite(value) and (lo < value if lo_open else lo <= value) and value <= hi
-    except OverflowError:  # an integer beyond a float
-        ok = False
-    if not ok:
-        span = f"({lo:g}, {hi:g}]" if lo_open else f"[{lo:g}, {hi:g}]"
+    if finite_number(value, lo, hi, lo_open) is None:
+        span = span_text(lo, hi, lo_open)
         raise WorldFileError(f"{field}: expected a finite number in {span}, got {short_repr(value)}")
 
 

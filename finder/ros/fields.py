@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from finder.errors import FinderError
+from finder.numbers import finite_number
 
 NS_PER_S = 1_000_000_000
 
@@ -46,9 +47,10 @@ def field(msg: Any, path: str, topic: str = "") -> Any:
 def number(msg: Any, path: str, topic: str = "") -> float:
     """A finite number at ``path`` (ints and floats; booleans are refused)."""
     value = field(msg, path, topic)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(float(value)):
+    read = finite_number(value)
+    if read is None:
         raise RosMessageError(f"malformed message on {where(topic, path)}: expected a finite number, got {value!r}")
-    return float(value)
+    return read
 
 
 def integer(msg: Any, path: str, topic: str = "", minimum: int | None = None) -> int:

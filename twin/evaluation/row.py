@@ -18,6 +18,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from finder.errors import short_repr
+from finder.numbers import finite_number
 from finder.types import StopReason
 
 ROW_SCHEMA = 2
@@ -105,14 +106,10 @@ def _bad(name: str, what: str, value: Any) -> ValueError:
 def _float(name: str, value: Any) -> float:
     if value is None:
         return math.nan
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _bad(name, "a number or null", value)
-    try:
-        number = float(value)
-    except OverflowError:
-        raise _bad(name, "a finite number or null", value) from None
-    if not math.isfinite(number):
-        raise _bad(name, "a finite number or null", value)
+    number = finite_number(value)
+    if number is None:
+        is_number = isinstance(value, int | float) and not isinstance(value, bool)
+        raise _bad(name, "a finite number or null" if is_number else "a number or null", value)
     return number
 
 

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -31,6 +30,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from finder.errors import ConfigError, parse_strict_json, read_bounded, short_repr
+from finder.numbers import finite_number
 from finder.types import Pose2D
 from finder.vocabulary import canonical_name
 from twin.config_files import override
@@ -266,8 +266,9 @@ def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
     if not isinstance(task_seed, int) or isinstance(task_seed, bool) or not 0 <= task_seed < 2**32:
         raise fail(f"{field}.task_seed", f"expected an integer in [0, 2^32), got {short_repr(task_seed)}")
     start = raw.get("start")
-    if not (isinstance(start, list) and len(start) == 3 and all(_is_finite(v, MAX_COORD_M) for v in start[:2])
-            and _is_finite(start[2], MAX_ABS_YAW_RAD)):  # fmt: skip
+    if not (isinstance(start, list) and len(start) == 3
+            and all(finite_number(v, -MAX_COORD_M, MAX_COORD_M) is not None for v in start[:2])
+            and finite_number(start[2], -MAX_ABS_YAW_RAD, MAX_ABS_YAW_RAD) is not None):  # fmt: skip
         raise fail(f"{field}.start", f"expected [x_m, y_m, yaw_rad] of finite numbers (x, y within "
                                      f"+-{MAX_COORD_M:g} m), got {short_repr(start)}")  # fmt: skip
     targets = raw.get("targets")
@@ -280,13 +281,3 @@ def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
     if not (isinstance(digest, str) and len(digest) == 16 and all(c in "0123456789abcdef" for c in digest)):
         raise fail(f"{field}.world_digest", f"expected 16 lowercase hex digits, got {short_repr(digest)}")
     return DatasetEpisode(seed, task_seed, Pose2D(*(float(v) for v in start)), tuple(targets), digest, world_file)
-
-
-def _is_finite(value: Any, bound: float) -> bool:
-    """An int or float (not a bool) within [-bound, bound]."""
-    if not isinstance(value, int | float) or isinstance(value, bool):
-        return False
-    try:
-        return math.isfinite(value) and -bound <= value <= bound
-    except OverflowError:  # an integer beyond a float
-        return False
