@@ -78,6 +78,23 @@ def describe_error(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}{where}"
 
 
+def _stamped(row: EpisodeRow, task: TrialTask) -> EpisodeRow:
+    """``row`` with the task's configuration hash and the version of the code that ran it."""
+    return dataclasses.replace(row, config_hash=task.config_hash, code_version=code_version())
+
+
+def failed_row(task: TrialTask, error: str, wall_time_s: float = 0.0) -> EpisodeRow:
+    """The row of a task that produced none of its own (it raised, timed out, returned something else, its
+    result was lost or its worker died or hung): an unsuccessful episode, stamped like every other row."""
+    row = EpisodeRow.crashed(task.episode_id, task.method, error, wall_time_s=wall_time_s, num_targets=task.num_targets)
+    return _stamped(row, task)
+
+
+def hard_timeout_row(task: TrialTask, elapsed_s: float) -> EpisodeRow:
+    """The row of a task whose worker the runner killed: silent past the per-episode timeout and its grace."""
+    return failed_row(task, f"EpisodeTimeoutError: worker unresponsive {elapsed_s:.1f} s (hard timeout)", elapsed_s)
+
+
 def execute(run_fn: RunFn, task: TrialTask, timeout_s: float | None = None) -> EpisodeRow:
     """``run_fn(task)``, or a failed row when it raises, times out or returns a row for another task; either
     stamped with the task's configuration hash and the code version."""
@@ -86,13 +103,8 @@ def execute(run_fn: RunFn, task: TrialTask, timeout_s: float | None = None) -> E
         with _deadline(timeout_s):
             row = run_fn(task)
     except Exception as exc:  # an episode's failure must not stop the batch
-        row = EpisodeRow.crashed(
-            task.episode_id, task.method, describe_error(exc), time.perf_counter() - start, task.num_targets
-        )
+        return failed_row(task, describe_error(exc), time.perf_counter() - start)
     if not isinstance(row, EpisodeRow) or row.key != task.key:
         got = row.key if isinstance(row, EpisodeRow) else type(row).__name__
-        row = EpisodeRow.crashed(
-            task.episode_id, task.method, f"run_fn returned {got} for task {task.key}",
-            time.perf_counter() - start, task.num_targets,
-        )
-    return dataclasses.replace(row, config_hash=task.config_hash, code_version=code_version())
+        return failed_row(task, f"run_fn returned {got} for task {task.key}", time.perf_counter() - start)
+    return _stamped(row, task)

@@ -13,7 +13,6 @@ function or a ``functools.partial`` of one).
 
 from __future__ import annotations
 
-import dataclasses
 import multiprocessing
 import socket
 import sys
@@ -28,9 +27,8 @@ from typing import Any, Literal, TextIO
 from finder.errors import ConfigError
 from twin.evaluation.row import ROW_SCHEMA, EpisodeRow
 from twin.trials.errors import BackendUnavailableError
-from twin.trials.execution import RunFn, TrialTask, execute
+from twin.trials.execution import RunFn, TrialTask, execute, failed_row, hard_timeout_row
 from twin.trials.progress import ProgressBar
-from twin.trials.provenance import code_version
 from twin.trials.results_io import ResultsWriter, latest_rows, read_results
 
 Backend = Literal["serial", "process", "ray"]
@@ -117,14 +115,8 @@ def run_trials(
             print(f"{results_path}: its last line was half-written ({len(writer.torn_tail)} bytes, a run killed "
                   "mid-write): cut off, and that episode runs again", file=stream or sys.stderr)
 
-        by_key = {t.key: t for t in todo}
-
         def sink(row: EpisodeRow) -> None:
             nonlocal failed
-            if row.code_version is None:  # a failed row made here (a hard timeout, a dead worker), not by execute
-                task = by_key.get(row.key)
-                row = dataclasses.replace(row, config_hash=task.config_hash if task else None,
-                                          code_version=code_version())
             writer.write(row)
             failed += int(row.failed)
             bar.update(failed=int(row.failed))
@@ -177,16 +169,12 @@ def _run_pool(todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, si
                     except BrokenProcessPool:
                         broken = _requeue(task, attempts, queue, sink, "worker process died")
                     except Exception as exc:  # e.g. an unpicklable result
-                        sink(EpisodeRow.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}"))
+                        sink(failed_row(task, f"{type(exc).__name__}: {exc}"))
                 now = time.monotonic()
                 for future, (task, started) in list(running.items()):
                     if hard_limit is not None and now - started > hard_limit:
                         running.pop(future)
-                        sink(EpisodeRow.crashed(
-                            task.episode_id, task.method,
-                            f"EpisodeTimeoutError: worker unresponsive {now - started:.1f} s (hard timeout)",
-                            now - started, task.num_targets,
-                        ))
+                        sink(hard_timeout_row(task, now - started))
                         broken = True
             clean = True
         finally:
@@ -203,7 +191,7 @@ def _requeue(
     """A task whose worker died runs once more in a fresh pool; a second death records a failed row."""
     attempts[task.key] = attempts.get(task.key, 0) + 1
     if attempts[task.key] >= 2:
-        sink(EpisodeRow.crashed(task.episode_id, task.method, f"WorkerDied: {reason}", 0.0, task.num_targets))
+        sink(failed_row(task, f"WorkerDied: {reason}"))
     else:
         queue.append(task)
     return True
@@ -314,18 +302,13 @@ def _drain_actors(ray: Any, run_fn: RunFn, config: RunnerConfig, sink: Sink, que
                 if queue:
                     idle.extend(start(1))
             except Exception as exc:  # e.g. a result that did not deserialise
-                sink(EpisodeRow.crashed(task.episode_id, task.method, f"{type(exc).__name__}: {exc}",
-                                        0.0, task.num_targets))  # fmt: skip
+                sink(failed_row(task, f"{type(exc).__name__}: {exc}"))
                 idle.append(worker)
         now = time.monotonic()
         for ref, (task, worker, started) in list(running.items()):
             if hard_limit is not None and now - started > hard_limit:
                 running.pop(ref)
                 ray.kill(worker)
-                sink(EpisodeRow.crashed(
-                    task.episode_id, task.method,
-                    f"EpisodeTimeoutError: worker unresponsive {now - started:.1f} s (hard timeout)",
-                    now - started, task.num_targets,
-                ))
+                sink(hard_timeout_row(task, now - started))
                 if queue:
                     idle.extend(start(1))
