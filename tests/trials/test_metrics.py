@@ -12,8 +12,11 @@ from twin.evaluation.row import EpisodeRow
 
 
 def row(episode: str, method: str, success: bool, mspl: float = 0.5, steps: int = 10) -> EpisodeRow:
-    return EpisodeRow(episode, method, success, 1.0 if success else 0.0, mspl if success else 0.0,
-                          0.0, 12.0, 6.0, steps, 30.0, 1.0, None, 3)
+    return EpisodeRow(
+        episode_id=episode, method=method, success=success, progress=1.0 if success else 0.0,
+        mspl=mspl if success else 0.0, ppl=0.0, path_length_m=12.0, optimal_length_m=6.0, decision_steps=steps,
+        sim_time_s=30.0, wall_time_s=1.0, error=None, num_targets=3,
+    )
 
 
 def test_spl_hand_values() -> None:
@@ -35,7 +38,7 @@ def test_progress_and_ppl() -> None:
 
 
 def test_row_json_round_trip_with_non_finite_values() -> None:
-    crashed = EpisodeRow.crashed("e1", "finder", "RuntimeError: boom", 2.5, 3)
+    crashed = EpisodeRow.crashed("e1", "finder", "RuntimeError: boom", wall_time_s=2.5, num_targets=3)
     text = json.dumps(crashed.to_json_dict(), allow_nan=False)
     back = EpisodeRow.from_json_dict(json.loads(text))
     assert back.error == "RuntimeError: boom" and back.failed and not back.success

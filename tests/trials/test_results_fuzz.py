@@ -34,7 +34,7 @@ def base() -> tuple[list[dict[str, Any]], list[Path], bytes]:
     rows[0] = EpisodeRow(**{**rows[0].__dict__, "targets": ("tv", "sofa", "bed"), "found": ("tv",),
                             "false_claims": ("bed",), "stop_reason": StopReason.BUDGET, "world_seed": 0, "seed": 0,
                             "contacts": 2, "contact_s": 0.4, "config_hash": "ab12", "code_version": "0.1.0"})
-    rows.append(EpisodeRow.crashed("w2-e000-k3", "finder", "RuntimeError: boom", 1.0, 3))
+    rows.append(EpisodeRow.crashed("w2-e000-k3", "finder", "RuntimeError: boom", wall_time_s=1.0, num_targets=3))
     docs = [r.to_json_dict() for r in rows]
     return docs, all_paths(docs), b"".join(json.dumps(d).encode() + b"\n" for d in docs)
 

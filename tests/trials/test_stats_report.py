@@ -24,8 +24,11 @@ from twin.trials.stats import bootstrap_ci, friedman, method_intervals, paired_m
 
 
 def r(episode: int, method: str, success: bool, mspl: float, k: int = 3, steps: int = 100) -> EpisodeRow:
-    return EpisodeRow(f"e{episode}", method, success, 1.0 if success else 0.0, mspl if success else 0.0,
-                          0.0, 10.0, 5.0, steps, 50.0, 0.1, None, k)
+    return EpisodeRow(
+        episode_id=f"e{episode}", method=method, success=success, progress=1.0 if success else 0.0,
+        mspl=mspl if success else 0.0, ppl=0.0, path_length_m=10.0, optimal_length_m=5.0, decision_steps=steps,
+        sim_time_s=50.0, wall_time_s=0.1, error=None, num_targets=k,
+    )
 
 
 def ranked_rows(n: int = 40) -> list[EpisodeRow]:

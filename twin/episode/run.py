@@ -201,11 +201,13 @@ def episode_row(
     found_optimal = optimal if success else scene.route_length_m(outcome.found)
     ppl_value = ppl(n_found, k, found_optimal, length) if math.isfinite(found_optimal) or n_found == 0 else math.nan
     return EpisodeRow(
-        config.episode_id, config.method.name, success, progress(n_found, k), mspl, ppl_value, length, optimal,
-        outcome.decision_steps, sim_time_s, wall_time_s, None, k, scene.targets, outcome.found, outcome.false_claims,
-        outcome.stop_reason, config.world.seed, config.task.seed,
+        episode_id=config.episode_id, method=config.method.name, success=success, progress=progress(n_found, k),
+        mspl=mspl, ppl=ppl_value, path_length_m=length, optimal_length_m=optimal,
+        decision_steps=outcome.decision_steps, sim_time_s=sim_time_s, wall_time_s=wall_time_s, error=None,
+        num_targets=k, targets=scene.targets, found=outcome.found, false_claims=outcome.false_claims,
+        stop_reason=outcome.stop_reason, world_seed=config.world.seed, seed=config.task.seed,
         contacts=body.contacts if body else 0, contact_s=body.contact_ticks * body.control_period_s if body else 0.0,
-    )  # fmt: skip
+    )
 
 
 def _open_recorder(stack: ExitStack, recording: Path | Recorder | None) -> Recorder | None:

@@ -24,8 +24,10 @@ from finder.types import StopReason
 ROW_SCHEMA = 2
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class EpisodeRow:
+    """Fields are passed by keyword only: its many numbers side by side are too easy to pass out of order."""
+
     episode_id: str
     method: str
     success: bool
@@ -61,11 +63,13 @@ class EpisodeRow:
 
     @classmethod
     def crashed(
-        cls, episode_id: str, method: str, error: str, wall_time_s: float = 0.0, num_targets: int = 0
+        cls, episode_id: str, method: str, error: str, *, wall_time_s: float = 0.0, num_targets: int = 0
     ) -> EpisodeRow:
         """The row of an episode that raised or timed out: counts as an unsuccessful episode."""
         return cls(
-            episode_id, method, False, 0.0, 0.0, 0.0, math.nan, math.nan, 0, 0.0, wall_time_s, error, num_targets
+            episode_id=episode_id, method=method, success=False, progress=0.0, mspl=0.0, ppl=0.0,
+            path_length_m=math.nan, optimal_length_m=math.nan, decision_steps=0, sim_time_s=0.0,
+            wall_time_s=wall_time_s, error=error, num_targets=num_targets,
         )
 
     def to_json_dict(self) -> dict[str, Any]:
