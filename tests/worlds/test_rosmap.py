@@ -19,11 +19,11 @@ from worlds.generator import generate_world
 from worlds.io import load_world
 from worlds.model import World
 from worlds.occupancy import ground_truth_grid, inflate, room_mask, structure_mask
-from worlds.rosmap import RosMapError, read_ros_map, save_ros_map, world_to_ros_map
-from worlds.rosmap_cells import cover_rectangles, trace_outline
-from worlds.rosmap_furnish import ObjectLabel, import_ros_map, place_user_objects, read_objects_file, read_rooms_file
-from worlds.rosmap_rooms import largest_component
-from worlds.rosmap_world import RoomLabel, auto_room_types, map_to_world, usable_floor
+from worlds.rosmap.cells import cover_rectangles, trace_outline
+from worlds.rosmap.furnish import ObjectLabel, import_ros_map, place_user_objects, read_objects_file, read_rooms_file
+from worlds.rosmap.map_file import RosMapError, read_ros_map, save_ros_map, world_to_ros_map
+from worlds.rosmap.rooms import largest_component
+from worlds.rosmap.world import RoomLabel, auto_room_types, map_to_world, usable_floor
 from worlds.validation import validate_world
 from worlds.walls import wall_boxes
 

@@ -14,7 +14,7 @@ Examples::
 ``--from-ros-map`` reads a map_server map (YAML + PGM/PNG): walls from its occupied and unknown
 cells, rooms split at its doorways (or the polygons of ``--rooms-file``), furnished by the rules
 with ``--seed`` (default 0) unless ``--furnish none``; ``--objects`` adds your own objects. The
-formats are described in ``worlds/rosmap_furnish.py``.
+formats are described in ``worlds/rosmap/furnish.py``.
 """
 
 from __future__ import annotations
@@ -86,9 +86,9 @@ def _check_flags(args: argparse.Namespace) -> None:
 
 
 def _from_ros_map(args: argparse.Namespace, catalog: AssetCatalog) -> World:
-    from worlds.rosmap_furnish import import_ros_map
-    from worlds.rosmap_rooms import SegmentConfig
-    from worlds.rosmap_world import ImportConfig
+    from worlds.rosmap.furnish import import_ros_map
+    from worlds.rosmap.rooms import SegmentConfig
+    from worlds.rosmap.world import ImportConfig
 
     config = ImportConfig(segment=SegmentConfig(max_door_width_m=args.max_door_width))
     return import_ros_map(args.from_ros_map, args.rooms_file, args.objects, args.furnish or args.layout or "semantic",

@@ -1,5 +1,5 @@
 """ROS ``map_server`` maps (a YAML file beside a PGM/PNG image): read into an occupancy grid, write
-from a World. Pure numpy/cv2/yaml; the World import lives in :mod:`worlds.rosmap_world`.
+from a World. Pure numpy/cv2/yaml; the World import lives in :mod:`worlds.rosmap.world`.
 
 Reading follows ROS 1 ``map_server`` (``image_loader.cpp``) and ROS 2 ``nav2_map_server``
 (``map_io.cpp``); where the two differ, ROS 2 is followed:

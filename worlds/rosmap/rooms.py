@@ -33,8 +33,8 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from finder.errors import ConfigError
-from worlds.rosmap import RosMapError
-from worlds.rosmap_cells import BoolGrid, Corner, _run, find_passages, pinches, trace_outline
+from worlds.rosmap.cells import BoolGrid, Corner, _run, find_passages, pinches, trace_outline
+from worlds.rosmap.map_file import RosMapError
 
 Labels = NDArray[np.int32]  # -1 outside, else 0..n-1
 

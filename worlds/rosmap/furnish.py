@@ -31,8 +31,8 @@ from worlds.furnish import FurnishConfig, RoomFurnisher
 from worlds.geometry2d import point_in_polygon
 from worlds.model import ROOM_TYPES, ObjectPose, PlacedObject, World
 from worlds.placement import collides
-from worlds.rosmap import RosMapError, read_ros_map
-from worlds.rosmap_world import ImportConfig, RoomLabel, map_to_world
+from worlds.rosmap.map_file import RosMapError, read_ros_map
+from worlds.rosmap.world import ImportConfig, RoomLabel, map_to_world
 from worlds.shuffle import shuffle_layout
 from worlds.validation import validate_world
 

@@ -5,7 +5,7 @@
   are solid, so the robot never wanders into unknown space. Only the largest 4-connected piece of
   floor is kept when the rooms are segmented automatically.
 * Rooms: the user's labelled polygons (``RoomLabel``: a cell belongs to the polygon holding its
-  centre, so the polygons snap to the map's cells), or ``worlds.rosmap_rooms``'s segmentation with
+  centre, so the polygons snap to the map's cells), or ``worlds.rosmap.rooms``'s segmentation with
   room types by size (``auto_room_types``). Either way each room is a set of cells, and its
   polygon is that set's outline along cell edges: simple, counter-clockwise, rectilinear.
 * Walls: the solid cells within ``wall_band_m`` (chessboard distance) of a room, or enclosed by
@@ -17,7 +17,7 @@
   lintel at ``door_height_m`` when solid cells close both ends and it is at most
   ``max_door_width_m`` wide, else an open boundary (door as high as the wall, so no lintel).
 
-The map frame is the world frame (after a quarter-turn origin yaw, see ``worlds.rosmap``). Walls
+The map frame is the world frame (after a quarter-turn origin yaw, see ``worlds.rosmap.map_file``). Walls
 and outlines follow the cells: a diagonal or curved wall becomes a staircase of small rectangles.
 """
 
@@ -36,9 +36,9 @@ from finder.errors import ConfigError
 from finder.mapping.grid import GridSpec
 from worlds.model import ROOM_TYPES, WALL_HEIGHT_M, Door, Point, Room, Wall, World, WorldMetadata
 from worlds.occupancy import room_mask
-from worlds.rosmap import RosMap, RosMapError
-from worlds.rosmap_cells import Corner, Passage, cover_rectangles, find_passages
-from worlds.rosmap_rooms import SegmentConfig, largest_component, segment_free_space, settle_region, smooth_regions
+from worlds.rosmap.cells import Corner, Passage, cover_rectangles, find_passages
+from worlds.rosmap.map_file import RosMap, RosMapError
+from worlds.rosmap.rooms import SegmentConfig, largest_component, segment_free_space, settle_region, smooth_regions
 
 GENERATOR_VERSION = "ros-map-1"
 # Types of the rooms after the living room, hallways and bathrooms, by decreasing area; then bedrooms.
