@@ -10,8 +10,9 @@ place. A target is found when the robot is within ``found_distance_m`` of a targ
 (its tracked waypoint, or a current detection: its waypoint, or, for one standing nearer than the
 depth camera measures, the bound :func:`finder.perception.waypoints.nearer_than_depth` gives); it
 then leaves the maps and the search list.
-Detections closer than ``min_waypoint_range_m`` do not update waypoints (VLFM). The agent sees
-only frames, odometry and detections, never simulator truth.
+Detections closer than ``min_waypoint_range_m`` do not update waypoints (VLFM); what the frames
+tell of the targets, and the found rule, are :mod:`finder.agent.evidence`'s. The agent sees only
+frames, odometry and detections, never simulator truth.
 
 Baseline hooks (see :mod:`finder.methods`): ``AgentConfig.sequential`` searches one target at a
 time in list order (perception, maps and the found rule see only the current one; the next one
@@ -25,32 +26,25 @@ import math
 from collections.abc import Sequence
 
 from finder.agent.drive import DriveLoop
+from finder.agent.evidence import TargetEvidence, distance_m
 from finder.agent.frontier_selection import FrontierSelector
 from finder.agent.navigation import BumperLayer, GoalNavigator, NavPhase, NavStep
-from finder.agent.sightings import SightingMemory, far_sighting
+from finder.agent.sightings import SightingMemory
 from finder.agent.state import AgentConfig, AgentPhase, AgentStatus, FoundTarget, Goal, MotionPolicy, TargetSwitchHook
-from finder.geometry import FloatArray
 from finder.mapping.frontiers import Frontier
 from finder.mapping.grid import OccupancyGrid
 from finder.mapping.maps import FinderMaps
 from finder.perception.detector import Detector
 from finder.perception.scene_scorer import SceneScorer
 from finder.perception.tracking import TargetTracker, TrackedTarget
-from finder.perception.waypoints import TargetWaypoint, closest_point_waypoint, nearer_than_depth
 from finder.robot import Robot
 from finder.types import STOP, Detection, OdometryReading, Pose2D, StopReason, VelocityCommand
-
-XY = tuple[float, float]
 
 
 def choose_target(tracks: Sequence[TrackedTarget], robot: Pose2D) -> TrackedTarget | None:
     """The confirmed track nearest the robot (ties: lower track id)."""
     confirmed = [t for t in tracks if t.confirmed]
-    return min(confirmed, key=lambda t: (_dist(t.goal_world, robot), t.track_id), default=None)
-
-
-def _dist(p: Sequence[float] | FloatArray, robot: Pose2D) -> float:
-    return math.hypot(float(p[0]) - robot.x_m, float(p[1]) - robot.y_m)
+    return min(confirmed, key=lambda t: (distance_m(t.goal_world, robot), t.track_id), default=None)
 
 
 class FinderAgent:
@@ -77,7 +71,7 @@ class FinderAgent:
         self.navigator = navigator
         self.selector = selector
         self.config = config or AgentConfig()
-        self.tracker = tracker or TargetTracker()
+        self.evidence = TargetEvidence(self.config, tracker or TargetTracker())
         self.motion = motion
         self.on_target_switch = on_target_switch
         self.remaining: list[str] = list(dict.fromkeys(targets))
@@ -90,9 +84,6 @@ class FinderAgent:
         self._goal: Goal | None = None
         self._sent: Goal | None = None  # what the navigator was last sent: for a kept target, its latest estimate
         self._goal_decisions = 0
-        self._rejected: list[tuple[str, XY]] = []
-        self._near_hits: dict[str, int] = {}
-        self.sightings = SightingMemory(self.config.sightings)
         self._grid: OccupancyGrid | None = None
         self._decisions = 0
         self._stop: StopReason | None = None
@@ -109,6 +100,14 @@ class FinderAgent:
         return self._goal
 
     @property
+    def tracker(self) -> TargetTracker:
+        return self.evidence.tracker
+
+    @property
+    def sightings(self) -> SightingMemory:
+        return self.evidence.sightings
+
+    @property
     def bumper_layer(self) -> BumperLayer:
         return self.driver.bumper_layer
 
@@ -122,8 +121,8 @@ class FinderAgent:
         if self._phase is AgentPhase.DONE:
             return self._status(())
         pose = self.robot.odometry().pose
-        self.last_detections, close = self._perceive(pose)
-        found_now = self._mark_found(pose, close)
+        self.last_detections = self._perceive(pose)
+        found_now = self._mark_found(pose)
         if not self.remaining:
             return self._finish(StopReason.ALL_FOUND, found_now)
         self._grid = self.bumper_layer.overlay(self.maps.occupancy_grid(), self.robot.now_s())
@@ -145,63 +144,22 @@ class FinderAgent:
         self._drive()
         return self._status(found_now)
 
-    def _perceive(self, pose: Pose2D) -> tuple[list[Detection], set[str]]:
-        """Capture, detect, score and map one frame, track the waypoints; returns the detections and the
-        targets seen within ``found_distance_m`` now."""
+    def _perceive(self, pose: Pose2D) -> list[Detection]:
+        """Capture, detect, score and map one frame, and gather its evidence of the targets; returns the
+        detections."""
         frame = self.robot.capture()
         detections = self.detector.detect(frame)
         active = self.active_targets
         scores = self.scene_scorer.score(frame, detections, active)
         self.maps.update(frame, detections, scores, footprint=pose)
-        waypoints: list[TargetWaypoint] = []
-        unlocated = []
-        eps = self.config.found_distance_m
-        close: set[str] = set()
-        for det in detections:
-            if det.label not in active or det.score < self.config.min_target_score:
-                continue
-            wp = closest_point_waypoint(frame, det, self.config.waypoint)
-            if wp is not None:
-                waypoints.append(wp)
-            point = wp.point_world if wp is not None else nearer_than_depth(frame, det, self.config.waypoint)
-            if point is None:
-                if self.config.sightings.follow:
-                    unlocated.append(det)  # beyond the depth range, or too little depth
-            elif _dist(point, pose) <= eps:
-                close.add(det.label)
-        if unlocated:
-            located = {w.label for w in waypoints}
-            grid = self.maps.occupancy_grid()
-            for det in unlocated:
-                sighting = None if det.label in located else far_sighting(frame, det, grid, self.config.sightings)
-                if sighting is not None:
-                    self.sightings.observe(sighting)
-        min_range = self.config.min_waypoint_range_m
-        far = [w for w in waypoints if w.range_m >= min_range and not self._rejected_near(w.label, w.point_world)]
-        self.tracker.update(far)
-        return detections, close
+        self.evidence.observe(frame, detections, active, pose, self.maps.occupancy_grid)
+        return detections
 
-    def _rejected_near(self, label: str, point: Sequence[float] | FloatArray) -> bool:
-        """Whether ``point`` lies within the reject radius of a waypoint of ``label`` given up earlier."""
-        radius = self.config.target_reject_radius_m
-        x, y = float(point[0]), float(point[1])
-        return any(lab == label and math.hypot(rx - x, ry - y) <= radius for lab, (rx, ry) in self._rejected)
-
-    def _mark_found(self, pose: Pose2D, close_now: set[str]) -> tuple[str, ...]:
-        """Declare the targets found whose confirmed track is within epsilon, or that were seen within it
-        in ``near_confirmations`` consecutive decisions (``close_now``: this decision's)."""
-        eps = self.config.found_distance_m
-        for label in list(self._near_hits):
-            if label not in close_now:
-                self._near_hits.pop(label)
-        for label in close_now:
-            self._near_hits[label] = self._near_hits.get(label, 0) + 1
+    def _mark_found(self, pose: Pose2D) -> tuple[str, ...]:
+        """Declare the targets found that the evidence says are (:meth:`TargetEvidence.is_found`)."""
         found: list[str] = []
         for label in self.active_targets:
-            track = self.tracker.nearest(label, pose.x_m, pose.y_m, confirmed_only=True)
-            by_track = track is not None and _dist(track.goal_world, pose) <= eps
-            by_sight = self._near_hits.get(label, 0) >= self.config.near_confirmations
-            if by_track or by_sight:
+            if self.evidence.is_found(label, pose):
                 found.append(label)
                 self._declare_found(label, pose)
         return tuple(found)
@@ -209,9 +167,7 @@ class FinderAgent:
     def _declare_found(self, label: str, pose: Pose2D) -> None:
         self.remaining.remove(label)
         self.maps.drop_target(label)
-        self.tracker.forget(label)
-        self.sightings.forget(label)
-        self._near_hits.pop(label, None)
+        self.evidence.forget(label)
         self.found.append(FoundTarget(label, self.robot.now_s(), pose))
         if self._goal is not None and self._goal.label == label:
             self._clear_goal()
@@ -234,9 +190,7 @@ class FinderAgent:
             self._phase = AgentPhase.TO_FRONTIER
 
     def _decide(self, pose: Pose2D) -> None:
-        tracks = [t for r in self.active_targets for t in self.tracker.tracks(r)
-                  if not self._rejected_near(t.label, t.goal_world)]  # fmt: skip
-        track = choose_target(tracks, pose)
+        track = choose_target(self.evidence.followable_tracks(self.active_targets), pose)
         self.frontiers = self.maps.frontiers(pose)
         if track is not None:
             self.selector.reset_current()
@@ -363,7 +317,7 @@ class FinderAgent:
             self.sightings.reject(goal.xy_m)
             self.selector.blacklist_point(goal.xy_m)  # its frontier, as a frontier reached or failed is
         else:
-            self._rejected.append((goal.label, goal.xy_m))
+            self.evidence.reject_waypoint(goal.label, goal.xy_m)
 
     def _clear_goal(self) -> None:
         self._goal, self._sent = None, None
