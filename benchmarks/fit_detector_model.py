@@ -78,7 +78,7 @@ from twin.sim.calibrated_camera import (
     touches_border,
 )
 from worlds.assets.catalog import AssetCatalog, AssetSource, load_catalog
-from worlds.assets.convert import CONVERTER_VERSION
+from worlds.assets.manifest import CONVERTER_VERSION
 from worlds.generator import GeneratorConfig, generate_world
 
 QUANTILE_LEVELS = tuple(round(0.1 * i, 1) for i in range(11))

@@ -330,7 +330,7 @@ def test_the_model_predicts_the_real_detectors_recall_on_held_out_houses() -> No
     from twin.sim.robot import TurtleBot2Config
     from twin.sim.simulation import SimConfig
     from twin.trials.splits import split_seeds
-    from worlds.assets.convert import CONVERTER_VERSION
+    from worlds.assets.manifest import CONVERTER_VERSION
 
     model = load_detector_model()
     seeds = split_seeds("test", HELD_OUT_HOUSES, HELD_OUT_OFFSET)

@@ -14,7 +14,7 @@ from finder.errors import ConfigError
 from finder.vocabulary import CATEGORY_NAMES
 from worlds.assets.cache import AssetCache, AssetCacheConfig, read_attribution
 from worlds.assets.catalog import DEFAULT_FURNITURE_DIR, load_catalog
-from worlds.assets.convert import read_manifest
+from worlds.assets.manifest import read_manifest
 from worlds.assets.primitives import primitive_specs
 from worlds.assets.sh3d import read_catalogue, read_furniture_dir, read_properties
 

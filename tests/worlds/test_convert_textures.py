@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from worlds.assets.convert import ConvertConfig, convert_asset, read_manifest, texture_image
+from worlds.assets.convert import ConvertConfig, convert_asset, texture_image
+from worlds.assets.manifest import read_manifest
 from worlds.assets.spec import AssetSpec
 
 RED, BLUE, GREEN = (255, 0, 0), (0, 0, 255), (0, 160, 0)

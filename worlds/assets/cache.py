@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from worlds.assets.catalog import DEFAULT_FURNITURE_DIR
-from worlds.assets.convert import CONVERTER_VERSION, ConvertConfig, ConvertedAsset, convert_asset, read_manifest
+from worlds.assets.convert import ConvertConfig, convert_asset
+from worlds.assets.manifest import CONVERTER_VERSION, ConvertedAsset, read_manifest
 from worlds.assets.spec import AssetSpec
 
 DEFAULT_CACHE_DIR = Path.home() / ".cache" / "finder-twin" / "assets"

@@ -16,7 +16,6 @@ makes it from ``size_m``).
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 import tempfile
 import zipfile
@@ -30,11 +29,10 @@ from PIL import Image
 from scipy.spatial import cKDTree
 
 from finder.errors import FinderError
+from worlds.assets.manifest import ConvertedAsset, ConvertedPart, Rgba, write_manifest
 from worlds.assets.spec import AssetSpec
 
-CONVERTER_VERSION = "4"
 Y_UP_TO_Z_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-Rgba = tuple[float, float, float, float]
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
@@ -52,22 +50,6 @@ class ConvertConfig:
     # at 0.5 m (640 x 480). TinyRenderer samples without mipmaps, so a finer texture (a wood grain
     # tiled 35 times over a bedside table) renders as noise; it is prefiltered down instead.
     texture_max_px_per_m: float = 1024.0
-
-
-@dataclass(frozen=True)
-class ConvertedPart:
-    """One mesh of an asset; ``texture_path`` (the image its MTL names) is None for a plain colour."""
-
-    mesh_path: Path
-    rgba: Rgba
-    texture_path: Path | None = None
-
-
-@dataclass(frozen=True)
-class ConvertedAsset:
-    asset_id: str
-    size_m: tuple[float, float, float]
-    parts: tuple[ConvertedPart, ...]
 
 
 @dataclass(frozen=True)
@@ -315,46 +297,3 @@ def convert_asset(spec: AssetSpec, catalogue_path: Path, out_dir: Path, config: 
     converted = ConvertedAsset(spec.asset_id, spec.size_m, tuple(written))
     write_manifest(converted, out_dir / "asset.json")
     return converted
-
-
-def _part_entry(part: ConvertedPart) -> dict[str, object]:
-    entry: dict[str, object] = {"file": part.mesh_path.name, "rgba": list(part.rgba)}
-    if part.texture_path is not None:
-        entry["texture"] = part.texture_path.name
-    return entry
-
-
-def write_manifest(asset: ConvertedAsset, path: Path) -> None:
-    doc = {"converter_version": CONVERTER_VERSION, "asset_id": asset.asset_id, "size_m": list(asset.size_m),
-           "parts": [_part_entry(p) for p in asset.parts]}
-    path.write_text(json.dumps(doc, indent=1), encoding="utf-8")
-
-
-def _read_part(folder: Path, entry: dict[str, object]) -> ConvertedPart:
-    rgba = entry["rgba"]
-    texture = entry.get("texture")
-    if not isinstance(rgba, list) or not isinstance(entry["file"], str) or not isinstance(texture, str | None):
-        raise TypeError("a part entry of the wrong shape")
-    return ConvertedPart(folder / entry["file"], (rgba[0], rgba[1], rgba[2], rgba[3]),
-                         None if texture is None else folder / texture)  # fmt: skip
-
-
-def _part_files(part: ConvertedPart) -> list[Path]:
-    if part.texture_path is None:
-        return [part.mesh_path]
-    return [part.mesh_path, part.mesh_path.with_suffix(".mtl"), part.texture_path]
-
-
-def read_manifest(path: Path) -> ConvertedAsset | None:
-    """The converted asset described by ``path``, or None if missing, stale or broken."""
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-        if doc.get("converter_version") != CONVERTER_VERSION:
-            return None
-        parts = tuple(_read_part(path.parent, p) for p in doc["parts"])
-        size = doc["size_m"]
-    except (OSError, ValueError, KeyError, TypeError, IndexError):
-        return None
-    if not all(f.is_file() for p in parts for f in _part_files(p)):
-        return None
-    return ConvertedAsset(doc["asset_id"], (size[0], size[1], size[2]), parts)
