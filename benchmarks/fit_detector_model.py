@@ -73,7 +73,7 @@ from twin.evaluation.detection import LARGE_COCO_CATEGORIES, FrameJudgement
 from twin.sim.calibrated_model import CalibratedDetectorModel, touches_border
 from twin.sim.calibrated_model_loader import MODEL_FORMAT, MODEL_VERSION, detector_model_from_dict
 from worlds.assets.catalog import AssetCatalog, AssetSource, load_catalog
-from worlds.assets.convert import CONVERTER_VERSION
+from worlds.assets.manifest import CONVERTER_VERSION
 from worlds.generator import GeneratorConfig, generate_world
 
 QUANTILE_LEVELS = tuple(round(0.1 * i, 1) for i in range(11))

@@ -18,13 +18,16 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from finder.errors import short_repr
+from finder.numbers import finite_number
 from finder.types import StopReason
 
 ROW_SCHEMA = 2
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class EpisodeRow:
+    """Fields are passed by keyword only: its many numbers side by side are too easy to pass out of order."""
+
     episode_id: str
     method: str
     success: bool
@@ -60,11 +63,13 @@ class EpisodeRow:
 
     @classmethod
     def crashed(
-        cls, episode_id: str, method: str, error: str, wall_time_s: float = 0.0, num_targets: int = 0
+        cls, episode_id: str, method: str, error: str, *, wall_time_s: float = 0.0, num_targets: int = 0
     ) -> EpisodeRow:
         """The row of an episode that raised or timed out: counts as an unsuccessful episode."""
         return cls(
-            episode_id, method, False, 0.0, 0.0, 0.0, math.nan, math.nan, 0, 0.0, wall_time_s, error, num_targets
+            episode_id=episode_id, method=method, success=False, progress=0.0, mspl=0.0, ppl=0.0,
+            path_length_m=math.nan, optimal_length_m=math.nan, decision_steps=0, sim_time_s=0.0,
+            wall_time_s=wall_time_s, error=error, num_targets=num_targets,
         )
 
     def to_json_dict(self) -> dict[str, Any]:
@@ -105,14 +110,10 @@ def _bad(name: str, what: str, value: Any) -> ValueError:
 def _float(name: str, value: Any) -> float:
     if value is None:
         return math.nan
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _bad(name, "a number or null", value)
-    try:
-        number = float(value)
-    except OverflowError:
-        raise _bad(name, "a finite number or null", value) from None
-    if not math.isfinite(number):
-        raise _bad(name, "a finite number or null", value)
+    number = finite_number(value)
+    if number is None:
+        is_number = isinstance(value, int | float) and not isinstance(value, bool)
+        raise _bad(name, "a finite number or null" if is_number else "a number or null", value)
     return number
 
 

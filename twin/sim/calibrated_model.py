@@ -126,7 +126,7 @@ class Rendering:
     height_px: int
     renderer: str
     lighting: str  # as the fit recorded it ("default": PyBullet's light)
-    asset_converter: str  # worlds.assets.convert.CONVERTER_VERSION of the furniture's meshes and textures
+    asset_converter: str  # worlds.assets.manifest.CONVERTER_VERSION of the furniture's meshes and textures
 
 
 @dataclass(frozen=True)
