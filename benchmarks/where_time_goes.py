@@ -3,7 +3,7 @@
 Run: .venv/bin/python benchmarks/where_time_goes.py [--method finder] [--episodes 10] [--steps 1000]
 
 Episodes are the first N of the ``val`` split of the shipped dataset (houses-v1-semantic), at the
-README benchmark's settings (160x120 Kinect, perfect detector). A decision step (0.4 s at the agent's
+benchmark tables' settings (160x120 Kinect, perfect detector). A decision step (0.4 s at the agent's
 default 2.5 Hz) counts as
 - ``look-around``: the agent's spin in place (at the start); ``backing off``: a bumper recovery;
 - ``driving``: the base moved >= 4 cm (0.1 m/s at 2.5 Hz), ``turning``: it turned >= 0.1 rad and moved

@@ -102,9 +102,8 @@ def oto_local_profile(config: MethodConfig) -> MethodConfig:
 
 def finder_plus_profile(config: MethodConfig) -> MethodConfig:
     """Finder+'s selector: its scores are shares of the unified map's full scale (Finder's are sums of
-    up to 2K channels), so the hysteresis margin shrinks by the same factor for K = 3. (Following far
-    sightings, :mod:`finder.agent.sightings`, is not part of it: on val houses 0-19 it shortened paths
-    but lost more episodes than it won; see the README.)"""
+    up to 2K channels), so the hysteresis margin shrinks by the same factor for K = 3. Following far
+    sightings (:mod:`finder.agent.sightings`) is a separate switch, off here."""
     selector = replace(config.selector, hysteresis_margin=config.selector.hysteresis_margin / 6.0)
     return replace(config, selector=selector)
 

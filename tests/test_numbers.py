@@ -1,4 +1,4 @@
-"""The one check of input numbers: the cases each reader used to write by hand."""
+"""The one check of input numbers: the cases every reader of input fields relies on."""
 
 from __future__ import annotations
 

@@ -23,12 +23,8 @@ BASE = small_episode({"task.seed": 0, "task.n_targets": 1, "task.max_decision_st
 
 
 def test_finder_finds_the_toilet_of_small_house_0() -> None:
-    # Measured at 75 decision steps since the casters' contact is compliant (59 before; the path differs
-    # from the opening turn on, not traced further), 76 since targets are approached to within reach:
-    # a bound of 100. (House 3's sofa, this test's
-    # case until the TurtleBot2's plates were corrected in de1110f, is no longer found in 200 steps: with
-    # the top plate out of the Kinect's view the sofa is seen 3.8-4.2 m away in the first turn, and the
-    # search goes to the bedroom.)
+    # The toilet is found in well under 100 decision steps (the bound leaves room for small changes
+    # of path that are not regressions).
     row = run_episode(override(BASE, {"world.seed": 0}))
     assert row.targets == ("toilet",)
     assert row.success and row.found == ("toilet",) and row.false_claims == ()

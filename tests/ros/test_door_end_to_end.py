@@ -34,7 +34,7 @@ from worlds.assets.catalog import load_catalog
 
 pytestmark = pytest.mark.sim
 
-STEPS = 40  # 16 s: the first look-around and the first drive toward a frontier (30 drove 0.27 m since bf53d11)
+STEPS = 40  # 16 s: the first look-around and the first drive toward a frontier
 CONFIG = small_episode({
     "world.seed": 1, "task.seed": 1, "task.n_targets": 2, "task.max_decision_steps": STEPS,
     "perception.detector": "ssd", **perception_settings("ssd"),

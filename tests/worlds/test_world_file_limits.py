@@ -1,4 +1,4 @@
-"""Regressions for world files that used to crash the loader or its consumers, and for the bounds that
+"""World files that could crash a loader or its consumers, and the bounds that
 stop them (worlds.limits): each one is now a WorldFileError naming the field."""
 
 from __future__ import annotations

@@ -71,7 +71,7 @@ class TaskConfig:
     start: Pose2D | None = None  # None: drawn from the free space of the world (seeded)
     start_clearance_m: float = TURTLEBOT2.start_clearance_m  # 0.35 m: room to turn at the start
     # 1000 steps of 0.4 s = 400 s at <= 0.3 m/s: at most 120 m, the travel of Habitat's 500 actions of
-    # 0.25 m (125 m), the paper's budget. See ``budget_s`` and the README's SR-by-budget table.
+    # 0.25 m (125 m), the paper's budget. See ``budget_s``; paired_table.py reports SR at smaller budgets too.
     max_decision_steps: int = 1000
 
     def __post_init__(self) -> None:

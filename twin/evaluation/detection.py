@@ -26,8 +26,8 @@ from numpy.typing import NDArray
 from finder.perception.detector import BoxXyxy, box_iou, mask_box
 from finder.types import Detection
 
-# The large COCO categories of issue 16's target (bed, sofa, chair, toilet, tv, refrigerator, oven, sink,
-# dining table, plant, laptop): the household objects a COCO detector has a class for and a house holds.
+# The large COCO categories the detection benchmark's target counts: the household objects a COCO
+# detector has a class for and a house holds.
 LARGE_COCO_CATEGORIES: tuple[str, ...] = (
     "bed", "sofa", "chair", "toilet", "tv", "refrigerator", "oven", "sink", "dining table", "plant", "laptop",
 )  # fmt: skip

@@ -126,8 +126,8 @@ class ResultsWriter:
         self.close()
 
 
-# Left out of the digest: provenance (it differs by machine and commit) and the contact fields, added
-# after the README's digests were taken, so that those still reproduce; wall time is blanked.
+# Left out of the digest: provenance (it differs by machine and commit) and the contact fields, so that
+# digests of results files written without them still reproduce; wall time is blanked.
 _NOT_DIGESTED = ("config_hash", "code_version", "contacts", "contact_s")
 
 

@@ -1,6 +1,6 @@
 """Fixed splits of the generated houses, so that a method is tuned on one set and reported on another.
 
-``val`` holds world seeds 0-9999: every figure this project tuned against (the README's houses 0-29,
+``val`` holds world seeds 0-9999: every figure this project tuned against (the baselines' houses 0-29,
 the episode benchmark's 0-3, the pinned episodes, the point-goal trials) lies there. ``test``
 holds seeds 10000-19999: run it to report, never to choose a parameter. A split's episodes are
 its first N seeds, one episode (task seed 0) per house, so results compare across versions and
