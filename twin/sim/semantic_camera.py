@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from finder.errors import ConfigError
+from finder.perception.detector import mask_box
 from finder.types import Detection, RgbdFrame
 from twin.sim.segmentation import InstanceKey, SegmentedCapture, detect_instances
 
@@ -104,12 +105,6 @@ class SemanticCameraConfig:
         return float(p_dist * p_pix) if pixels > 0 else 0.0
 
 
-def _box_of(mask: NDArray[np.bool_]) -> tuple[int, int, int, int]:
-    rows = np.flatnonzero(mask.any(axis=1))
-    cols = np.flatnonzero(mask.any(axis=0))
-    return (int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1)
-
-
 class SemanticCamera:
     """Ground-truth detections with the configured error model (see the module docstring)."""
 
@@ -145,9 +140,10 @@ class SemanticErrors:
         pixels = int(mask.sum())
         p = self.config.detection_probability(self._distance_m(frame, mask), pixels)
         draw = self._rng.random()  # always drawn: the stream does not depend on earlier outcomes' branches
-        if draw >= p:
+        box = mask_box(mask)
+        if draw >= p or box is None:  # instance_masks gives no empty mask
             return None
-        return Detection(self._confuse(category), self._score(self.config.score_mean), _box_of(mask), mask)
+        return Detection(self._confuse(category), self._score(self.config.score_mean), box, mask)
 
     def false_positives(self, shape: tuple[int, ...]) -> list[Detection]:
         """At most one: with probability ``false_positive_rate``, a random box with a random label."""
