@@ -28,6 +28,10 @@ MAX_OBJECTS = 5_000
 MAX_POLYGON_VERTICES = 2_000  # per room
 MAX_TOTAL_VERTICES = 20_000  # over all rooms
 MIN_SIZE_M = 1e-3  # object extents, wall thickness and length, door width (at most its wall's length): >= 1 mm ...
+# A wall's length is the difference of its end coordinates, so a wall whose ends are written 1 mm apart (x 4.376
+# to 4.377, as the generator's millimetre-rounded rooms make them) measures 1e-16 m short of MIN_SIZE_M: a length
+# short of a bound by less than this is that rounding and meets the bound.
+LENGTH_ROUNDING_M = 1e-9
 MAX_SIZE_M = 50.0  # ... and an object extent at most 50 m
 MAX_WALL_THICKNESS_M = 50.0  # ROS-map imports turn solid blocks into walls as thick as their short side
 MAX_HEIGHT_M = 20.0  # wall and door heights, and an object's base z in [0, 20] m

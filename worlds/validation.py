@@ -40,6 +40,7 @@ from worlds.limits import (
     MAX_WALL_ROOMS,
     MAX_WALL_THICKNESS_M,
     MAX_WALLS,
+    LENGTH_ROUNDING_M,
     MIN_SIZE_M,
     WorldFileError,
 )
@@ -151,7 +152,7 @@ def _validate_walls(world: World, room_ids: set[str]) -> None:
         _number(wall.height_m, f"{where}.height_m", 0.0, MAX_HEIGHT_M, lo_open=True)
         if not isinstance(wall.exterior, bool):
             raise WorldFileError(f"{where}.exterior: expected true/false, got {short_repr(wall.exterior)}")
-        if wall.length_m < MIN_SIZE_M:
+        if wall.length_m < MIN_SIZE_M - LENGTH_ROUNDING_M:  # the generator writes walls of 1 mm and more
             raise WorldFileError(f"{where}: start and end must be at least {MIN_SIZE_M} m apart "
                                  f"(thickness, height and length must be positive)")
         if len(wall.rooms) > MAX_WALL_ROOMS or len(set(wall.rooms)) != len(wall.rooms):
