@@ -289,7 +289,9 @@ def _place_doors(
     for i, (pair, wall) in enumerate(chosen):
         width = min(round(float(rng.uniform(lo_w, hi_w)) / 0.05) * 0.05, wall.length_m - 2 * cfg.door_end_margin_m)
         width = max(width, lo_w)
-        half_free = (wall.length_m - width) / 2 - cfg.door_end_margin_m
+        # The walls offered are at least a door and its two margins long, but a wall of exactly that length
+        # (1.4 m) leaves a free play of -6e-17 m in floats: the door then sits at the middle.
+        half_free = max((wall.length_m - width) / 2 - cfg.door_end_margin_m, 0.0)
         along = wall.length_m / 2 + float(rng.uniform(-half_free, half_free))
         a, b = sorted(pair)
         doors.append(door_in_wall(wall, f"door_{i}", along, round(width, 3), (a, b)))
