@@ -25,6 +25,7 @@ from typing import Any
 from finder.errors import short_repr
 from finder.vocabulary import canonical_name
 from worlds.limits import (
+    LENGTH_ROUNDING_M,
     MAX_ABS_YAW_RAD,
     MAX_COORD_M,
     MAX_DOORS,
@@ -40,7 +41,6 @@ from worlds.limits import (
     MAX_WALL_ROOMS,
     MAX_WALL_THICKNESS_M,
     MAX_WALLS,
-    LENGTH_ROUNDING_M,
     MIN_SIZE_M,
     WorldFileError,
 )
