@@ -14,7 +14,7 @@ import pytest
 
 from finder.errors import ConfigError
 from worlds.io import load_world, world_from_dict, world_from_json, world_to_dict
-from worlds.limits import MAX_FILE_BYTES, MAX_GRID_CELLS, MAX_ROOMS, MAX_WALLS
+from worlds.limits import MAX_FILE_BYTES, MAX_GRID_CELLS, MAX_ROOMS, MAX_WALLS, MIN_SIZE_M
 from worlds.model import ObjectPose, Room, World
 from worlds.occupancy import ground_truth_grid, world_grid_spec
 from worlds.validation import WorldFileError, validate_world
@@ -33,6 +33,18 @@ def fails(doc: dict[str, Any], match: str) -> None:
 def test_generated_worlds_stay_valid(shuffled_worlds: dict[int, World]) -> None:
     for world in shuffled_worlds.values():
         validate_world(world)  # the semantic ones: tests/worlds/test_generator.py
+
+
+def test_a_wall_written_1_mm_long_is_legal(doc: dict[str, Any]) -> None:
+    """Was: refused, since 4.377 - 4.376 is 1e-16 m short of 1 mm as a float; the generator writes such walls."""
+    assert MIN_SIZE_M > 4.377 - 4.376
+    wall = {"id": "sliver", "start": [4.376, -0.1], "end": [4.377, -0.1], "thickness_m": 0.2, "height_m": 2.5,
+            "exterior": True, "rooms": [doc["rooms"][0]["id"]]}  # on top of the outer wall below the first room
+    good = copy.deepcopy(doc)
+    good["walls"].append(wall)
+    assert world_from_dict(good).walls[-1].wall_id == "sliver"
+    good["walls"][-1] = {**wall, "start": [4.3761, -0.1]}
+    fails(good, rf"walls\[{len(good['walls']) - 1}\]: start and end must be at least 0.001 m apart")
 
 
 def test_a_far_away_coordinate_is_refused_not_allocated(doc: dict[str, Any]) -> None:

@@ -1,0 +1,97 @@
+"""Every generated house can be saved and loaded: the world file of a generated house of either layout loads
+back (the validator accepts whatever the generator makes) as the same world, with the same digest.
+
+Seeds are drawn by Hypothesis with a fixed seed, so that CI sees the same houses on every run. Furnishing
+makes a house far dearer to generate than to save and load, so the sweep of a few thousand houses is marked
+slow and a few houses run unmarked; floor plans alone (rooms, walls and doors, where the wall and door rules
+apply) are cheap, a few hundred of them run unmarked.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from finder.errors import ConfigError
+from worlds.floorplan import generate_floor_plan
+from worlds.generator import GENERATOR_VERSION, GeneratorConfig, Layout, generate_world
+from worlds.io import world_digest, world_from_json, world_to_dict
+from worlds.model import World, WorldMetadata
+
+SEEDS = st.integers(min_value=0, max_value=2**32 - 1)
+FAST_HOUSES = 4  # per layout, unmarked
+SLOW_HOUSES = 1000  # per layout, in the slow sweep
+FAST_PLANS = 300
+SLOW_PLANS = 5000
+
+
+def fixed(examples: int) -> settings:
+    """``examples`` cases from a fixed seed, no example database and no deadline."""
+    return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow], print_blob=False)
+
+
+def house(seed: int, layout: Layout) -> World | None:
+    """The generated house of ``seed``, or None where the generator says it has none (a ConfigError)."""
+    try:
+        return generate_world(seed, GeneratorConfig(layout=layout))
+    except ConfigError:
+        return None
+
+
+def assert_round_trip(world: World | None) -> None:
+    if world is None:
+        return
+    loaded = world_from_json(json.dumps(world_to_dict(world), indent=1))
+    assert loaded == world
+    assert world_digest(loaded) == world_digest(world)
+
+
+def floor_plan_world(seed: int) -> World:
+    plan = generate_floor_plan(np.random.default_rng(seed))
+    return World(plan.rooms, plan.walls, plan.doors, (), WorldMetadata(seed, GENERATOR_VERSION, "semantic"))
+
+
+@pytest.mark.parametrize(
+    ("seed", "layout"),
+    [
+        (10059, "semantic"),  # a wall 1 mm long (4.376 to 4.377), 1e-16 m short of the bound as a float
+        (10059, "shuffled"),
+        (1720, "semantic"),  # a door wall exactly 1.4 m long: the door's free play came out negative
+        (7658, "shuffled"),  # the same
+    ],
+)
+def test_houses_that_once_failed_to_generate_or_load(seed: int, layout: Layout) -> None:
+    assert_round_trip(generate_world(seed, GeneratorConfig(layout=layout)))
+
+
+@pytest.mark.parametrize("layout", ["semantic", "shuffled"])
+@fixed(FAST_HOUSES)
+@given(seed=SEEDS)
+def test_drawn_houses_load_as_generated(layout: Layout, seed: int) -> None:
+    assert_round_trip(house(seed, layout))
+
+
+@fixed(FAST_PLANS)
+@given(SEEDS)
+def test_drawn_floor_plans_load_as_generated(seed: int) -> None:
+    assert_round_trip(floor_plan_world(seed))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("layout", ["semantic", "shuffled"])
+@fixed(SLOW_HOUSES)
+@given(seed=SEEDS)
+def test_thousands_of_houses_load_as_generated(layout: Layout, seed: int) -> None:
+    assert_round_trip(house(seed, layout))
+
+
+@pytest.mark.slow
+@fixed(SLOW_PLANS)
+@given(SEEDS)
+def test_thousands_of_floor_plans_load_as_generated(seed: int) -> None:
+    assert_round_trip(floor_plan_world(seed))
