@@ -26,7 +26,7 @@ from finder.mapping.maps import FinderMaps
 from finder.mapping.projection import DepthProjector
 from finder.mapping.visibility import compute_visibility
 from finder.types import Detection, Pose2D, RgbdFrame
-from tests.mapping.scenes import Box, camera_pose, detections, frame, wall_x, wall_y
+from tests.finder.mapping.scenes import Box, camera_pose, detections, frame, wall_x, wall_y
 
 N_LABELS = 30
 

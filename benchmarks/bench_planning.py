@@ -23,7 +23,7 @@ from finder.planning.geodesic import geodesic_distance_field_m
 from finder.planning.ompl_planner import OmplConfig, OmplPlanner
 from finder.planning.result import GlobalPlanner, PlanSuccess
 from finder.types import Pose2D
-from tests.planning.synthetic_houses import make_house, random_free_point
+from tests.finder.planning.synthetic_houses import make_house, random_free_point
 
 Query = tuple[Costmap, tuple[float, float], tuple[float, float], float]
 

@@ -1,7 +1,7 @@
 """Fit the calibrated detector model (twin/sim/calibrated_camera.py) to judged frames of a real detector.
 
 Run (the shipped model: fitted on val houses 0-39, so that no test house is in the fit;
-tests/twin/test_calibrated_camera.py judges the model on test houses 10016-10027), after any change to
+tests/twin/sim/test_calibrated_camera.py judges the model on test houses 10016-10027), after any change to
 rendering or to the detector (40 views per house, detections from score 0.2 on, 320x240, EGL as episodes
 with a real detector render):
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from finder.types import StopReason
-from tests.benchmark_scripts import load_benchmark
+from tests.benchmarks.benchmark_scripts import load_benchmark
 from twin.evaluation.row import EpisodeRow
 from twin.trials.results_io import ResultsWriter, code_versions_line
 

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from finder.types import StopReason
-from tests.benchmark_scripts import load_benchmark
-from tests.trials.test_paired_table import row
+from tests.benchmarks.benchmark_scripts import load_benchmark
+from tests.benchmarks.test_paired_table import row
 from twin.trials.results_io import ResultsWriter
 
 

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 from finder.planning.navigator import NavState, NavStatus
 from finder.planning.recovery import RecoveryMode
 from finder.types import STOP, VelocityCommand
-from tests.benchmark_scripts import load_benchmark
+from tests.benchmarks.benchmark_scripts import load_benchmark
 
 
 def dwa(admissible: bool = True, held: tuple[float, float] | None = None) -> SimpleNamespace:

@@ -1,6 +1,6 @@
 """The pinned episodes: a handful of episodes whose rows are stored, so that a change which moves results
 shows when it is made. ``benchmarks/check_pinned.py`` recomputes them all (and rewrites the store);
-``tests/trials/test_pinned_episodes.py`` recomputes two in CI."""
+``tests/twin/episode/test_pinned_episodes.py`` recomputes two in CI."""
 
 from __future__ import annotations
 

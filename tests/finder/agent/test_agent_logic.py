@@ -14,7 +14,14 @@ from finder.errors import ConfigError
 from finder.perception.tracking import TargetTracker
 from finder.perception.waypoints import TargetWaypoint
 from finder.types import Pose2D, StopReason
-from tests.agent.fakes import KinematicRobot, RecordingNavigator, ScriptedDetector, StubMaps, ZeroScorer, frontier
+from tests.finder.agent.fakes import (
+    KinematicRobot,
+    RecordingNavigator,
+    ScriptedDetector,
+    StubMaps,
+    ZeroScorer,
+    frontier,
+)
 
 
 def make_agent(  # type: ignore[no-untyped-def]

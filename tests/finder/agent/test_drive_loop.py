@@ -8,8 +8,8 @@ from finder.agent.drive import DriveConfig, DriveLoop, DriveTick
 from finder.agent.navigation import NavPhase, NavStep
 from finder.errors import ConfigError
 from finder.types import OdometryReading, VelocityCommand
-from tests.agent.fakes import KinematicRobot, RecordingNavigator, frontier
-from tests.agent.test_agent_logic import make_agent
+from tests.finder.agent.fakes import KinematicRobot, RecordingNavigator, frontier
+from tests.finder.agent.test_agent_logic import make_agent
 
 FORWARD = VelocityCommand(0.3, 0.0)
 N = DriveConfig().backup_ticks  # 8

@@ -12,7 +12,7 @@ from finder.agent.frontier_selection import (
 )
 from finder.errors import ConfigError
 from finder.types import Pose2D
-from tests.agent.fakes import frontier
+from tests.finder.agent.fakes import frontier
 
 ROBOT = Pose2D(0.0, 0.0, 0.0)
 

@@ -22,7 +22,15 @@ from finder.agent.state import AgentConfig, AgentPhase
 from finder.geometry import R_BODY_OPTICAL, make_transform, rot_z
 from finder.mapping.grid import OCCUPIED, GridSpec, OccupancyGrid
 from finder.types import Detection, RgbdFrame
-from tests.agent.fakes import INTR, KinematicRobot, RecordingNavigator, ScriptedDetector, StubMaps, ZeroScorer, frontier
+from tests.finder.agent.fakes import (
+    INTR,
+    KinematicRobot,
+    RecordingNavigator,
+    ScriptedDetector,
+    StubMaps,
+    ZeroScorer,
+    frontier,
+)
 
 SPEC = GridSpec(-5.0, -5.0, 0.1, 100, 100)  # 10 m x 10 m, the robot at its centre
 

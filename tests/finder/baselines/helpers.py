@@ -13,7 +13,7 @@ from finder.methods import AgentLike, MethodConfig, OracleInputs, build_method
 from finder.perception.embedding import TextEmbedder
 from finder.perception.text_embedders import HashingEmbedder
 from finder.types import Detection, OdometryReading, RgbdFrame, VelocityCommand
-from tests.agent.fakes import KinematicRobot, RecordingNavigator, ScriptedDetector, ZeroScorer
+from tests.finder.agent.fakes import KinematicRobot, RecordingNavigator, ScriptedDetector, ZeroScorer
 
 SPEC = GridSpec.centered(12.0, 12.0, 0.1)
 NO_LOOK = AgentConfig(look_around_rad=0.0)

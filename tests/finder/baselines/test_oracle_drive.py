@@ -9,8 +9,8 @@ from finder.agent.navigation import NavStep
 from finder.baselines.oracle import OracleAgent
 from finder.mapping.grid import OccupancyGrid
 from finder.types import OdometryReading
-from tests.agent.fakes import KinematicRobot, RecordingNavigator
-from tests.baselines.helpers import NO_LOOK, SPEC
+from tests.finder.agent.fakes import KinematicRobot, RecordingNavigator
+from tests.finder.baselines.helpers import NO_LOOK, SPEC
 
 
 def make_oracle() -> tuple[OracleAgent, KinematicRobot]:

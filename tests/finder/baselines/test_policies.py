@@ -15,8 +15,8 @@ from finder.baselines.oracle import OracleAgent
 from finder.baselines.random_walk import ACTIONS, RandomWalkConfig
 from finder.mapping.grid import OccupancyGrid
 from finder.types import Pose2D, StopReason, VelocityCommand
-from tests.agent.fakes import frontier
-from tests.baselines.helpers import SPEC, CommandLog, DictEmbedder, make
+from tests.finder.agent.fakes import frontier
+from tests.finder.baselines.helpers import SPEC, CommandLog, DictEmbedder, make
 
 ORIGIN = Pose2D(0.0, 0.0, 0.0)
 

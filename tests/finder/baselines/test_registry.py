@@ -14,7 +14,7 @@ from finder.baselines.scorers import NullSceneScorer, SceneMapReset
 from finder.errors import FinderError
 from finder.methods import METHODS, method_spec, methods_in
 from finder.perception.text_embedders import HashingEmbedder
-from tests.baselines.helpers import make
+from tests.finder.baselines.helpers import make
 
 NAMES = (
     "random_walk", "nearest_frontier", "cow", "vlfm", "l3mvn", "finder_no_sto", "finder_no_oto", "finder_eq3_literal",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from finder.agent.search import FinderAgent
 from finder.baselines.scorers import SceneMapReset
-from tests.baselines.helpers import RecordingScorer, make
+from tests.finder.baselines.helpers import RecordingScorer, make
 
 
 def _both_seen_first(i: int) -> tuple[str, ...]:

@@ -25,7 +25,7 @@ from finder.ros.buffers import turtlebot2_camera_mount
 from finder.ros.robot import RobotConnectionError, RobotTimeoutError, RosbridgeRobot, RosRobotConfig
 from finder.ros.topics import RosTopics
 from finder.types import CameraIntrinsics, Pose2D, VelocityCommand
-from tests.ros.fake_rosbridge import FakeRosbridge, eventually
+from tests.finder.ros.fake_rosbridge import FakeRosbridge, eventually
 
 pytestmark = pytest.mark.filterwarnings("ignore:no tf from:RuntimeWarning")  # the default mount, where untested
 TOPICS = RosTopics()

@@ -118,7 +118,7 @@ def test_the_kinect_sees_none_of_the_robot() -> None:
     """The real TurtleBot2's Kinect does not see its own plates: the top plate's front edge (0.217 m ahead of
     the camera, underside at 0.3936 m) lies 26 deg above the optical axis, outside the 21.5 deg half field of
     view, and the middle plate's 24 deg below it."""
-    from tests.twin.helpers import make_robot
+    from tests.twin.sim.helpers import make_robot
     from twin.sim.kinect import KinectConfig
     from twin.sim.robot import TurtleBot2Config
 

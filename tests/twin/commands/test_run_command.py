@@ -18,7 +18,7 @@ from finder.ros import messages as m
 from finder.ros.buffers import turtlebot2_camera_mount
 from finder.ros.topics import RosTopics
 from finder.types import CameraIntrinsics, Pose2D
-from tests.ros.fake_rosbridge import FakeRosbridge
+from tests.finder.ros.fake_rosbridge import FakeRosbridge
 from twin.cli import main
 
 TOPICS = RosTopics()
@@ -155,7 +155,7 @@ def test_the_weights_alone_choose_yolo_for_the_robot(tmp_path: Path) -> None:
     pytest.importorskip("onnxruntime")
     import numpy as np
 
-    from tests.perception.tiny_onnx import constant_head_model
+    from tests.finder.perception.tiny_onnx import constant_head_model
     from twin.cli import build_parser
     from twin.commands.run import run_config
 

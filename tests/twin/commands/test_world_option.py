@@ -139,7 +139,7 @@ def test_demo_and_rehearse_run_in_a_world_file(worlds_dir: Path, tmp_path: Path,
 
 
 def test_gym_env_resets_into_a_world_file(worlds_dir: Path) -> None:
-    from tests.gym.helpers import small_env
+    from tests.twin.gym.helpers import small_env
 
     env = small_env(budget_steps=2)
     try:
@@ -159,7 +159,7 @@ def test_finder_searches_the_flat_imported_from_its_ros_map(tmp_path: Path) -> N
     from worlds.io import load_world
 
     house = tmp_path / "flat.json"
-    ros_map = Path(__file__).resolve().parents[2] / "worlds" / "maps" / "flat.yaml"
+    ros_map = Path(__file__).resolve().parents[3] / "worlds" / "maps" / "flat.yaml"
     assert main(["world", "--from-ros-map", str(ros_map), "--furnish", "semantic", "--out", str(house)]) == 0
     assert len(load_world(house).rooms) == 5
     assert main(["bench", "--world", str(house), "--methods", "finder", "--episodes", "1", "--steps", "100",

@@ -73,7 +73,7 @@ def test_an_ssd_episode_runs_on_pixels_alone_and_repeats_itself(monkeypatch: pyt
 def test_a_yolo_episode_runs_on_local_weights_without_the_segmentation(monkeypatch: pytest.MonkeyPatch,
                                                                         tmp_path: Path) -> None:  # fmt: skip
     pytest.importorskip("onnxruntime")
-    from tests.perception.tiny_onnx import constant_head_model
+    from tests.finder.perception.tiny_onnx import constant_head_model
 
     head = np.zeros((1, 84, 1), dtype=np.float32)
     head[0, :4, 0] = [320, 320, 200, 200]

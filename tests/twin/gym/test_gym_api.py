@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from finder.errors import ConfigError  # noqa: E402
 from finder.vocabulary import VOCABULARY  # noqa: E402
-from tests.gym.helpers import EPISODE, small_env  # noqa: E402
+from tests.twin.gym.helpers import EPISODE, small_env  # noqa: E402
 from twin.config_files import override  # noqa: E402
 from twin.gym.env import ENV_ID, FinderSearchEnv, FinderSearchEnvConfig  # noqa: E402
 

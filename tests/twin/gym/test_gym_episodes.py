@@ -11,7 +11,7 @@ pytest.importorskip("gymnasium")
 
 from finder.planning.geodesic import geodesic_distance_field_m
 from finder.types import Pose2D
-from tests.gym.helpers import EPISODE, SHAPING_ONLY, expert_action, facing_case, small_env
+from tests.twin.gym.helpers import EPISODE, SHAPING_ONLY, expert_action, facing_case, small_env
 from twin.config_files import override
 from twin.episode.scene import build_scene
 from twin.gym.goals import GoalDistances

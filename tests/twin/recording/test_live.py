@@ -37,7 +37,7 @@ from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps
 from finder.perception.text_embedders import HashingEmbedder
 from finder.types import Detection, Pose2D, RgbdFrame
-from tests.mapping.scenes import KINECT_160, Box, camera_pose, observe, room_with_corridor
+from tests.finder.mapping.scenes import KINECT_160, Box, camera_pose, observe, room_with_corridor
 from twin.recording.live import LiveRecorder, LiveServerError
 from twin.recording.mcap_reader import channel_summaries
 from twin.recording.mcap_writer import McapRecorder, McapSink

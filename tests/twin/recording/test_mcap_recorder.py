@@ -19,7 +19,7 @@ from finder.mapping.grid import GridSpec, OccupancyGrid
 from finder.mapping.maps import FinderMaps
 from finder.perception.text_embedders import HashingEmbedder
 from finder.types import Pose2D, RgbdFrame
-from tests.mapping.scenes import KINECT_160, Box, camera_pose, observe, room_with_corridor
+from tests.finder.mapping.scenes import KINECT_160, Box, camera_pose, observe, room_with_corridor
 from twin.recording.mcap_reader import channel_summaries, read_messages
 from twin.recording.mcap_writer import McapRecorder, RecorderConfig, RecordingClosedError
 

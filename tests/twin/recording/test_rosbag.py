@@ -11,7 +11,7 @@ pytest.importorskip("mcap_protobuf")
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from tests.recording.test_mcap_recorder import STEPS, _record_episode
+from tests.twin.recording.test_mcap_recorder import STEPS, _record_episode
 from twin.recording.mcap_reader import read_messages
 from twin.recording.rosbag import export_rosbag2
 

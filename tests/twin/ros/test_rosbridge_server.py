@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 
 from finder.errors import FinderError
-from tests.ros.raw_client import RawClient, wait_until
+from tests.twin.ros.raw_client import RawClient, wait_until
 from twin.ros.bridge_protocol import SERVICE_REFUSAL
 from twin.ros.rosbridge_server import RosbridgeServer
 

@@ -18,9 +18,9 @@ import pytest
 from finder.errors import ConfigError
 from finder.ros import messages as m
 from finder.types import Pose2D
-from tests.ros.raw_client import RawClient, wait_until
 from tests.small_house import small_episode
-from tests.twin.helpers import make_robot
+from tests.twin.ros.raw_client import RawClient, wait_until
+from tests.twin.sim.helpers import make_robot
 from twin.commands.serve import banner
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig

@@ -10,9 +10,8 @@ import pytest
 
 from finder.errors import ConfigError
 from finder.types import CameraIntrinsics
+from tests.finder.perception.frames import make_frame
 from twin.sim.semantic_camera import SemanticCamera, SemanticCameraConfig, instance_masks
-
-from .frames import make_frame
 
 H, W = 60, 80
 BODIES = {3: (10, "sofa"), 4: (11, "tv"), 5: (11, "tv"), 7: (12, "toilet")}

@@ -10,7 +10,7 @@ import pytest
 from numpy.typing import NDArray
 
 from finder.errors import ConfigError
-from tests.worlds.test_convert_textures import SPEC, write_catalogue
+from tests.worlds.assets.test_convert_textures import SPEC, write_catalogue
 from twin.sim.simulation import SimConfig, Simulation
 from twin.sim.world_builder import BuilderConfig, spawn_world
 from worlds.assets.cache import AssetCacheConfig

@@ -11,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 BENCH = ["bench", "--suite", "smoke", "--methods", "oracle", "random_walk", "--episodes", "3", "--steps", "10",
          "--workers", "1", "--kinect", "80x60"]  # fmt: skip
 DEADLINE_S = 300.0  # generous bound so that a hang fails the test instead of CI

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.trials.tasks import demo_run_fn
+from tests.twin.trials.tasks import demo_run_fn
 from twin.evaluation.row import EpisodeRow
 from twin.trials.errors import BackendUnavailableError
 from twin.trials.execution import TrialTask
@@ -26,7 +26,7 @@ RAY = dataclasses.replace(QUIET, backend="ray", workers=2)
 
 @pytest.fixture(scope="module", autouse=True)
 def local_ray() -> Iterator[None]:
-    root = str(Path(__file__).resolve().parents[2])  # workers import tests.trials.tasks from the checkout
+    root = str(Path(__file__).resolve().parents[3])  # workers import tests.twin.trials.tasks from the checkout
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
              runtime_env={"env_vars": {"PYTHONPATH": root}})  # fmt: skip
     yield
@@ -85,6 +85,6 @@ def test_an_unreachable_cluster_is_a_clear_error(tmp_path: Path) -> None:
         with pytest.raises(BackendUnavailableError, match=r"127\.0\.0\.1:1"):
             run_trials(_tasks(1, {}), demo_run_fn, tmp_path / "r.jsonl", config)
     finally:
-        root = str(Path(__file__).resolve().parents[2])
+        root = str(Path(__file__).resolve().parents[3])
         ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
                  runtime_env={"env_vars": {"PYTHONPATH": root}})  # fmt: skip

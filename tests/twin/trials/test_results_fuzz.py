@@ -20,7 +20,7 @@ from tests.fuzzing import (
     mangle,
     mutate,
 )
-from tests.trials.tasks import demo_run_fn
+from tests.twin.trials.tasks import demo_run_fn
 from twin.evaluation.row import EpisodeRow
 from twin.trials.errors import ResultsFileError
 from twin.trials.execution import TrialTask

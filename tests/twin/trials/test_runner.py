@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from finder.errors import ConfigError
-from tests.trials.tasks import demo_run_fn
+from tests.twin.trials.tasks import demo_run_fn
 from twin.evaluation.row import EpisodeRow
 from twin.trials.errors import BackendUnavailableError, ResultsFileError
 from twin.trials.execution import TrialTask
