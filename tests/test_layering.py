@@ -9,6 +9,8 @@ import subprocess
 import sys
 from types import ModuleType
 
+import pytest
+
 import finder
 import twin.evaluation
 import twin.trials
@@ -40,6 +42,7 @@ def test_finder_imports_neither_pybullet_nor_the_twin() -> None:
     assert "pybullet" not in loaded and "twin" not in loaded
 
 
+@pytest.mark.slow
 def test_worlds_import_neither_pybullet_nor_the_twin() -> None:
     names = _modules(worlds)
     assert {"worlds.model", "worlds.generator", "worlds.io"} <= set(names)
@@ -48,6 +51,7 @@ def test_worlds_import_neither_pybullet_nor_the_twin() -> None:
     assert "pybullet" not in loaded and "twin" not in loaded
 
 
+@pytest.mark.slow
 def test_evaluation_and_trials_import_no_simulator() -> None:
     names = _modules(twin.evaluation) + _modules(twin.trials)
     assert {"twin.evaluation.route", "twin.evaluation.row", "twin.trials.runner"} <= set(names)

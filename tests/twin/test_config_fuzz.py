@@ -77,6 +77,7 @@ def with_token(text: bytes, choice: int) -> bytes:
     return b"\n".join(lines)
 
 
+@pytest.mark.slow
 @fuzz_settings(0.6)
 @given(case_codes)
 def test_mutated_configs_load_or_name_the_field(code: int) -> None:
@@ -84,6 +85,7 @@ def test_mutated_configs_load_or_name_the_field(code: int) -> None:
     load(lambda d: from_mapping(EpisodeConfig, d, ""), mutate(doc, paths, decode_case(code).mutations), code, paths)
 
 
+@pytest.mark.slow
 @fuzz_settings(0.4)
 @given(case_codes)
 def test_mangled_config_files_load_or_name_the_fault(code: int) -> None:

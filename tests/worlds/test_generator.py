@@ -79,6 +79,7 @@ def test_small_objects_stand_on_their_receptacle(semantic_worlds: dict[int, Worl
     assert n_on_top > 50
 
 
+@pytest.mark.slow
 def test_shuffled_holds_the_same_objects(
     semantic_worlds: dict[int, World], shuffled_worlds: dict[int, World]
 ) -> None:
@@ -95,6 +96,7 @@ def test_shuffled_holds_the_same_objects(
     assert moved > 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 7])
 def test_shuffled_worlds_stay_reachable(shuffled_worlds: dict[int, World], seed: int) -> None:
     assert all(reachable_rooms(shuffled_worlds[seed], 0.18).values())

@@ -8,6 +8,7 @@ import functools
 import json
 from typing import Any
 
+import pytest
 from hypothesis import given
 
 from finder.errors import ConfigError
@@ -57,6 +58,7 @@ def _one_line(message: str) -> None:
     assert message and "\n" not in message, message
 
 
+@pytest.mark.slow
 @fuzz_settings(0.6)
 @given(case_codes)
 def test_mutated_world_documents_load_or_name_the_field(code: int) -> None:
@@ -67,6 +69,7 @@ def test_mutated_world_documents_load_or_name_the_field(code: int) -> None:
         check_accepted(world, case.choice % GRID_SAMPLE == 0)
 
 
+@pytest.mark.slow
 @fuzz_settings(0.4)
 @given(case_codes)
 def test_mangled_world_files_load_or_name_the_fault(code: int) -> None:

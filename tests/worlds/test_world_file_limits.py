@@ -30,6 +30,7 @@ def fails(doc: dict[str, Any], match: str) -> None:
         world_from_dict(doc)
 
 
+@pytest.mark.slow
 def test_generated_worlds_stay_valid(shuffled_worlds: dict[int, World]) -> None:
     for world in shuffled_worlds.values():
         validate_world(world)  # the semantic ones: tests/worlds/test_generator.py

@@ -24,6 +24,7 @@ SPEC = GridSpec.centered(12.0, 12.0, 0.1)
 ROBOT = Pose2D(0.0, 0.0, 0.0)
 
 
+@pytest.mark.slow
 def test_the_distance_field_equals_an_independent_dijkstra() -> None:
     rng = np.random.default_rng(4)
     blocked = rng.random((40, 50)) < 0.3

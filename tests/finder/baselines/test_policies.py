@@ -116,6 +116,7 @@ def _explored(method: str) -> FinderAgent:
     return agent
 
 
+@pytest.mark.slow
 def test_ablations_differ_exactly_as_their_switches_say() -> None:
     full, no_sto, no_oto = (_explored(m) for m in ("finder", "finder_no_sto", "finder_no_oto"))
     win = full.maps.occupancy.explored_window()

@@ -33,6 +33,7 @@ def _step(sem: SemanticMap, yaw: float, with_detection: bool, score: float = 0.8
     sem.update(proj, dets if with_detection else [], vis)
 
 
+@pytest.mark.slow
 def test_evidence_accumulates_saturates_and_decays_only_in_view() -> None:
     sem = SemanticMap(SPEC)
     _step(sem, 0.0, True)

@@ -64,6 +64,7 @@ def ssd() -> CocoSsdDetector:
     return CocoSsdDetector()
 
 
+@pytest.mark.slow
 def test_real_network_runs_on_a_frame_and_maps_labels(ssd: CocoSsdDetector) -> None:
     assert isinstance(ssd, Detector)
     rng = np.random.default_rng(0)

@@ -149,6 +149,7 @@ class _FixedOwl:
         return SimpleNamespace(logits=logits, pred_boxes=boxes)
 
 
+@pytest.mark.slow
 def test_owlvit_decoding_with_fixed_outputs() -> None:
     pytest.importorskip("torch")
     det = OwlVitDetector(_FixedOwl(), lambda **_: {}, OpenVocabConfig(labels=("couch", "tv"), score_threshold=0.5))
@@ -157,6 +158,7 @@ def test_owlvit_decoding_with_fixed_outputs() -> None:
     assert out[0].score == pytest.approx(1.0 / (1.0 + np.exp(-2.0)), rel=1e-5)
 
 
+@pytest.mark.slow
 def test_owlvit_plumbing_on_a_tiny_random_model(tmp_path: Path) -> None:
     pytest.importorskip("transformers")
     from .tiny_models import owlvit
@@ -168,6 +170,7 @@ def test_owlvit_plumbing_on_a_tiny_random_model(tmp_path: Path) -> None:
     assert [d.score for d in out] == sorted((d.score for d in out), reverse=True)
 
 
+@pytest.mark.slow
 def test_sam_masks_replace_detector_masks_on_a_tiny_random_model() -> None:
     pytest.importorskip("transformers")
     from .tiny_models import sam

@@ -52,6 +52,7 @@ def test_bad_templates_are_config_errors() -> None:
         CaptionScorerConfig(scene_template="a kitchen")
 
 
+@pytest.mark.slow
 def test_minilm_kitchen_view_ranks_toaster_above_bed_and_bathroom_ranks_toilet_first(
     minilm: TextEmbedder,
 ) -> None:

@@ -92,10 +92,12 @@ def _reach_through_door(planner: GlobalPlanner) -> None:
     assert 25.0 < t < 80.0
 
 
+@pytest.mark.slow
 def test_kinematic_closed_loop_reaches_a_goal_through_a_door_with_astar() -> None:
     _reach_through_door(AStarPlanner())
 
 
+@pytest.mark.slow
 def test_kinematic_closed_loop_reaches_a_goal_through_a_door_with_ompl() -> None:
     _reach_through_door(OmplPlanner(rng=np.random.default_rng(4)))
 

@@ -100,6 +100,7 @@ def test_raw_astar_matches_the_independent_geodesic_in_houses() -> None:
             assert abs(result.length_m - geo) <= costmap.spec.resolution_m * math.sqrt(2.0)
 
 
+@pytest.mark.slow
 def test_200_random_pairs_are_collision_free_and_near_geodesic() -> None:
     ratios = _check_pairs(AStarPlanner(), n_pairs=200, pairs_per_house=10)
     print(f"A* length / geodesic over {len(ratios)} pairs: max {max(ratios):.3f} mean {np.mean(ratios):.3f}")

@@ -100,6 +100,7 @@ def test_other_planners_respect_walls(planner_name: str) -> None:
     _assert_free(costmap, result.path_xy_m)
 
 
+@pytest.mark.slow
 def test_200_random_pairs_are_collision_free_and_near_geodesic() -> None:
     # A wall-clock budget: 0.3 s timed out 14 of 200 plans on a machine busy with a benchmark; this test is
     # about the paths, so it gives the planner room (the planning benchmark measures its speed).

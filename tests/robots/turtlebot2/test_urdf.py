@@ -14,6 +14,8 @@ from robots import turtlebot2_urdf
 from robots.turtlebot2.generate_urdf import build
 from twin.sim.simulation import Simulation
 
+pytestmark = pytest.mark.sim
+
 EXPECTED_LINKS = {
     "base_footprint",
     "base_link",

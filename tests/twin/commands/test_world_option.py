@@ -48,6 +48,7 @@ def test_an_episode_in_a_world_file_is_named_by_the_file(worlds_dir: Path) -> No
     assert config.episode_id == "office-e002-k3" and scene.world == generate_world(3)
 
 
+@pytest.mark.slow
 def test_a_start_in_a_wall_or_an_absent_target_is_one_sentence(worlds_dir: Path) -> None:
     from finder.types import Pose2D
 
@@ -62,6 +63,7 @@ def test_a_start_in_a_wall_or_an_absent_target_is_one_sentence(worlds_dir: Path)
         build_scene(override(base, {"task.targets": (absent,)}))
 
 
+@pytest.mark.slow
 def test_bench_runs_a_folder_of_world_files_and_resumes(worlds_dir: Path, tmp_path: Path,
                                                         capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
     args = ["bench", "--world", str(worlds_dir), "--methods", "oracle", "--episodes", "2", *FAST, "--out",
@@ -125,6 +127,7 @@ def test_a_world_that_cannot_hold_three_targets_is_refused_up_front(
     assert "has only" in capsys.readouterr().err and not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_demo_and_rehearse_run_in_a_world_file(worlds_dir: Path, tmp_path: Path,
                                                capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
     office = str(worlds_dir / "office.json")
@@ -153,6 +156,7 @@ def test_gym_env_resets_into_a_world_file(worlds_dir: Path) -> None:
         env.close()
 
 
+@pytest.mark.slow
 def test_finder_searches_the_flat_imported_from_its_ros_map(tmp_path: Path) -> None:
     """The shipped hand-drawn map, imported and furnished, then a Finder episode in it: the README's path from a
     robot's map to a rehearsal in that building."""
@@ -169,6 +173,7 @@ def test_finder_searches_the_flat_imported_from_its_ros_map(tmp_path: Path) -> N
     assert row.path_length_m > 0.5  # it drove through the imported building
 
 
+@pytest.mark.slow
 def test_an_episode_dataset_naming_world_files_is_a_benchmark(worlds_dir: Path, tmp_path: Path,
                                                               capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
     from twin.trials.dataset import load_dataset

@@ -7,6 +7,8 @@ import pytest
 
 from twin.episode.pointnav import pick_start_goal, run_trial
 
+pytestmark = [pytest.mark.sim, pytest.mark.slow]
+
 
 @pytest.mark.parametrize("seed", [0, 5])
 def test_room_to_room_through_doors_without_touching_anything(seed: int) -> None:

@@ -96,6 +96,7 @@ def _brute_force_length(world: World, costmap: Costmap, start_xy: tuple[float, f
     return best
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(4))
 def test_both_searches_equal_an_independent_brute_force(seed: int) -> None:
     rng = np.random.default_rng(seed)

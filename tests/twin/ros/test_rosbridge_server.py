@@ -163,6 +163,7 @@ def test_call_service_is_answered_false(server: RosbridgeServer) -> None:
                      "result": False, "id": "c1"}  # fmt: skip
 
 
+@pytest.mark.slow
 def test_a_client_dropping_mid_send_leaves_the_others_served(server: RosbridgeServer) -> None:
     big = {"data": "x" * 2_000_000}
     with RawClient(server.port) as steady:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from finder.types import Pose2D, VelocityCommand
 from twin.sim.kinect import KinectConfig
@@ -12,6 +13,8 @@ from twin.sim.scenery import add_box
 from twin.sim.simulation import SimConfig, Simulation
 
 from .helpers import make_robot
+
+pytestmark = pytest.mark.sim
 
 COMMANDS = [VelocityCommand(0.3, 0.0)] * 8 + [VelocityCommand(0.2, 0.8)] * 8 + [VelocityCommand(0.0, -1.0)] * 4
 

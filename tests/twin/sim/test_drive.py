@@ -16,6 +16,8 @@ from twin.sim.simulation import SimConfig, Simulation
 
 from .helpers import make_robot
 
+pytestmark = pytest.mark.sim
+
 
 def run(robot: TurtleBot2, command: VelocityCommand, duration_s: float) -> None:
     robot.command_velocity(command)

@@ -20,6 +20,8 @@ from twin.sim.kinect import (
 from twin.sim.scenery import add_box
 from twin.sim.simulation import SimConfig, Simulation
 
+pytestmark = pytest.mark.sim
+
 CAMERA_Z_M = 0.3
 # Optical frame of a camera at (0, 0, 0.3) looking along world +x.
 T_WORLD_CAMERA = make_transform(R_BODY_OPTICAL, (0.0, 0.0, CAMERA_Z_M))

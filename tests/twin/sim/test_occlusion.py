@@ -18,6 +18,8 @@ from worlds.assets.catalog import load_catalog
 from worlds.generator import generate_world
 from worlds.occupancy import random_free_poses
 
+pytestmark = pytest.mark.sim
+
 
 def _poses(world_seed: int, n: int) -> list[Pose2D]:
     """Random free poses, and every door's centre at a random heading (a camera in a doorway)."""

@@ -15,6 +15,8 @@ from twin.sim.simulation import SimConfig, Simulation
 from .helpers import make_robot
 from .test_drive import run
 
+pytestmark = pytest.mark.sim
+
 
 def test_arc_displacement_hand_computed() -> None:
     # A quarter circle of radius 1 m: 1 m forward and 1 m left, heading +90 deg.

@@ -65,6 +65,7 @@ def check_accepted(dataset: EpisodeDataset, configs: bool) -> None:
                 dataset.configs(split, EpisodeConfig())
 
 
+@pytest.mark.slow
 @fuzz_settings(0.6)
 @given(case_codes)
 def test_mutated_datasets_load_or_name_the_field(code: int) -> None:
@@ -75,6 +76,7 @@ def test_mutated_datasets_load_or_name_the_field(code: int) -> None:
         check_accepted(dataset, case.choice % CONFIG_SAMPLE == 0)
 
 
+@pytest.mark.slow
 @fuzz_settings(0.4)
 @given(case_codes)
 def test_mangled_dataset_files_load_or_name_the_fault(code: int) -> None:

@@ -11,6 +11,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[3]
 BENCH = ["bench", "--suite", "smoke", "--methods", "oracle", "random_walk", "--episodes", "3", "--steps", "10",
          "--workers", "1", "--kinect", "80x60"]  # fmt: skip
@@ -27,6 +29,7 @@ def _lines(path: Path) -> list[str]:
     return path.read_text(encoding="utf-8").splitlines() if path.exists() else []
 
 
+@pytest.mark.slow
 def test_kill_minus_nine_then_rerun_resumes_without_loss_or_duplicates(tmp_path: Path) -> None:
     results = tmp_path / "results_semantic.jsonl"
     proc = _bench(tmp_path)

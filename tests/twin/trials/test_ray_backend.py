@@ -18,6 +18,8 @@ from twin.trials.errors import BackendUnavailableError
 from twin.trials.execution import TrialTask
 from twin.trials.runner import RunnerConfig, run_trials
 
+pytestmark = pytest.mark.slow
+
 ray = pytest.importorskip("ray")
 
 QUIET = RunnerConfig(show_progress=False, fsync=False)

@@ -7,6 +7,7 @@ import functools
 import json
 from typing import Any
 
+import pytest
 from hypothesis import given
 
 from finder.types import StopReason
@@ -53,6 +54,7 @@ def check_accepted(rows: list[EpisodeRow]) -> None:
         assert again.to_json_dict() == row.to_json_dict()
 
 
+@pytest.mark.slow
 @fuzz_settings(0.6)
 @given(case_codes)
 def test_mutated_rows_read_or_name_the_line(code: int) -> None:
@@ -68,6 +70,7 @@ def test_mutated_rows_read_or_name_the_line(code: int) -> None:
         check_accepted(rows)
 
 
+@pytest.mark.slow
 @fuzz_settings(0.4)
 @given(case_codes)
 def test_mangled_results_files_read_or_name_the_line(code: int) -> None:

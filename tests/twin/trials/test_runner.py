@@ -97,6 +97,7 @@ def test_two_worker_pool_gives_the_same_rows_as_serial(tmp_path: Path) -> None:
     assert _comparable(pooled.rows) == _comparable(serial.rows)
 
 
+@pytest.mark.slow
 def test_pool_watchdog_kills_a_hung_worker_and_finishes_the_rest(tmp_path: Path) -> None:
     # ep000 ignores SIGALRM: only the parent's hard timeout stops it. The limit counts from submission, so
     # it includes a spawned worker's start-up (about a second on a loaded 2-core machine): 2 s of grace.

@@ -33,6 +33,7 @@ def test_lab_matches_the_paper_building(catalog: AssetCatalog) -> None:
     assert _doorways_clear(world)
 
 
+@pytest.mark.slow
 def test_generated_doorways_stay_clear(semantic_worlds: dict[int, World]) -> None:
     assert all(_doorways_clear(w) for w in semantic_worlds.values())
 
