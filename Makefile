@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: install system-deps demo test lint unit bench clean
+.PHONY: install system-deps demo test quick lint unit bench clean
 
 # Debian packages: real furniture models and check_urdf. Best effort: skipped without root/apt;
 # the project falls back to primitive furniture and skips the check_urdf test.
@@ -15,11 +15,13 @@ system-deps:
 	  fi; \
 	else echo "system-deps: not root or no apt-get; skipping Debian packages (see README)"; fi
 
+# torch through pip, which takes the machine's CPU build; uv then installs the rest several times faster
+# than pip (it leaves the installed torch, which satisfies the constraint).
 $(STAMP): pyproject.toml constraints.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt torch==2.13.0
-	$(PY) -m pip install -q -c constraints.txt -e '.[all]'
+	$(PY) -m pip install -q -c constraints.txt torch==2.13.0 uv
+	$(VENV)/bin/uv pip install -q --python $(PY) -c constraints.txt -e '.[all]'
 	touch $@
 
 install: system-deps $(STAMP)
@@ -32,9 +34,19 @@ lint: $(STAMP)
 	$(VENV)/bin/mypy
 
 unit: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
 
-test: install lint unit
+# The fast tests, about a minute: everything but the tests marked slow or sim, which it counts at the end.
+quick: $(STAMP)
+	$(PY) -m pytest -q -m "not slow and not sim"
+
+# Every test, over all cores, with mypy checking alongside; its report is shown if it fails, so that
+# pytest's summary stays the last line of a passing run.
+test: install
+	$(VENV)/bin/ruff check .
+	@$(VENV)/bin/mypy > $(VENV)/mypy.log 2>&1 & mypy=$$!; \
+	$(PY) -m pytest -q -n auto; tests=$$?; \
+	if ! wait $$mypy; then cat $(VENV)/mypy.log; exit 1; fi; exit $$tests
 
 bench: install
 	for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
