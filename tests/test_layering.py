@@ -49,6 +49,7 @@ def test_finder_imports_neither_pybullet_nor_the_twin() -> None:
     assert "pybullet" not in loaded and "twin" not in loaded
 
 
+@pytest.mark.slow
 def test_worlds_import_neither_pybullet_nor_the_twin() -> None:
     names = _modules(worlds)
     assert {"worlds.model", "worlds.generator", "worlds.io"} <= set(names)
@@ -57,6 +58,7 @@ def test_worlds_import_neither_pybullet_nor_the_twin() -> None:
     assert "pybullet" not in loaded and "twin" not in loaded
 
 
+@pytest.mark.slow
 def test_evaluation_and_trials_import_no_simulator() -> None:
     names = _modules(twin.evaluation) + _modules(twin.trials)
     assert {"twin.evaluation.route", "twin.evaluation.row", "twin.trials.runner"} <= set(names)
