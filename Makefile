@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: install system-deps demo test quick lint unit bench clean
+.PHONY: install system-deps demo test quick sweep lint unit bench clean
 
 # Debian packages: real furniture models and check_urdf. Best effort: skipped without root/apt;
 # the project falls back to primitive furniture and skips the check_urdf test.
@@ -39,6 +39,10 @@ unit: $(STAMP)
 # The fast tests, about a minute: everything but the tests marked slow or sim, which it counts at the end.
 quick: $(STAMP)
 	$(PY) -m pytest -q -m "not slow and not sim"
+
+# The sweeps that make test only samples: a few thousand generated houses saved and loaded.
+sweep: $(STAMP)
+	$(PY) -m pytest -q -n auto --sweep -m sweep
 
 # Every test, over all cores, with mypy checking alongside; its report is shown if it fails, so that
 # pytest's summary stays the last line of a passing run.

@@ -1,4 +1,5 @@
-"""Suite-wide hooks: a run that deselects tests by marker (``make quick``) ends by saying what it left out."""
+"""Suite-wide hooks: a run that deselects tests by marker (``make quick``) ends by saying what it left out;
+the ``sweep`` tests (minutes of generated cases, ``make sweep``) run only with ``--sweep``."""
 
 from __future__ import annotations
 
@@ -8,6 +9,19 @@ import pytest
 
 DESELECTED = pytest.StashKey[Counter[str]]()
 MARKS = {"slow", "sim"}
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--sweep", action="store_true", help="also run the tests marked sweep (make sweep)")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if config.getoption("--sweep"):
+        return
+    skip = pytest.mark.skip(reason="a sweep of minutes: run with --sweep (make sweep)")
+    for item in items:
+        if "sweep" in item.keywords:
+            item.add_marker(skip)
 
 
 def pytest_configure(config: pytest.Config) -> None:

@@ -2,9 +2,10 @@
 back (the validator accepts whatever the generator makes) as the same world, with the same digest.
 
 Seeds are drawn by Hypothesis with a fixed seed, so that CI sees the same houses on every run. Furnishing
-makes a house far dearer to generate than to save and load, so the sweep of a few thousand houses is marked
-slow and a few houses run unmarked; floor plans alone (rooms, walls and doors, where the wall and door rules
-apply) are cheap, a few hundred of them run unmarked.
+makes a house far dearer to generate than to save and load (0.2-0.4 s a house), so a few houses run
+unmarked, a hundred a layout are marked slow, and the sweep of a few thousand is marked sweep (``make
+sweep``). Floor plans alone (rooms, walls and doors, where the wall and door rules apply) are cheap: a few
+hundred run unmarked, thousands in the slow sweep.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ from worlds.model import World, WorldMetadata
 
 SEEDS = st.integers(min_value=0, max_value=2**32 - 1)
 FAST_HOUSES = 4  # per layout, unmarked
-SLOW_HOUSES = 1000  # per layout, in the slow sweep
+SLOW_HOUSES = 100  # per layout, marked slow (make test)
+SWEEP_HOUSES = 1500  # per layout, marked sweep (make sweep: minutes)
 FAST_PLANS = 300
 SLOW_PLANS = 5000
 
@@ -85,6 +87,14 @@ def test_drawn_floor_plans_load_as_generated(seed: int) -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("layout", ["semantic", "shuffled"])
 @fixed(SLOW_HOUSES)
+@given(seed=SEEDS)
+def test_a_hundred_houses_load_as_generated(layout: Layout, seed: int) -> None:
+    assert_round_trip(house(seed, layout))
+
+
+@pytest.mark.sweep
+@pytest.mark.parametrize("layout", ["semantic", "shuffled"])
+@fixed(SWEEP_HOUSES)
 @given(seed=SEEDS)
 def test_thousands_of_houses_load_as_generated(layout: Layout, seed: int) -> None:
     assert_round_trip(house(seed, layout))
