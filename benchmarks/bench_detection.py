@@ -47,7 +47,7 @@ def tabulate(frames: Iterable[FrameJudgement], score: float, min_area: float) ->
 
 def print_table(tally: DetectionTally, n_views: int) -> None:
     print(f"{n_views} views; instances in view = at least {tally.min_area_fraction:.0%} of the image; "
-          f"score >= {tally.score_threshold:g}")  # fmt: skip
+          f"score >= {tally.score_threshold:g}")
     print(f"{'category':16s} {'in view':>8s} {'found':>6s} {'recall':>7s} {'false +':>8s}")
     names = sorted(tally.categories, key=lambda c: (c not in LARGE_COCO_CATEGORIES, c))
     for name in names:
@@ -59,7 +59,7 @@ def print_table(tally: DetectionTally, n_views: int) -> None:
     all_found, all_seen = tally.recall_over(list(tally.categories))
     print(f"large COCO categories (*): recall {found}/{seen} = {found / max(seen, 1):.1%}")
     print(f"all categories in view:    recall {all_found}/{all_seen} = {all_found / max(all_seen, 1):.1%}"
-          " (most have no COCO class)")  # fmt: skip
+          " (most have no COCO class)")
     n = tally.true_positives + tally.false_positives
     print(f"precision: {tally.true_positives}/{n} = {tally.precision:.1%}")
     if tally.confusions:
@@ -140,13 +140,13 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     with args.out.open("w", encoding="utf-8") as out:
         for view in judge_views(make_config(args), seeds, args.views, LARGE_COCO_CATEGORIES,
-                                lambda: make_detector(args)):  # fmt: skip
+                                lambda: make_detector(args)):
             frames.append(view.judgement)
             if args.frames is not None:
                 save_frame(args.frames, view)
             out.write(json.dumps(view_record(view)) + "\n")
     print(f"{args.split} houses {seeds.start}-{seeds.stop - 1}, {args.width}x{args.height} {args.renderer}, "
-          f"{args.detector}, {time.perf_counter() - t0:.0f} s; views in {args.out}")  # fmt: skip
+          f"{args.detector}, {time.perf_counter() - t0:.0f} s; views in {args.out}")
     print_table(tabulate(frames, args.score, args.min_area), len(frames))
     return 0
 

@@ -47,7 +47,7 @@ def episode_config(width_px: int, height_px: int, steps: int) -> EpisodeConfig:
     return override(EpisodeConfig(), {
         **perception_settings("ssd"), "world.seed": 4, "task.max_decision_steps": steps,
         "robot.turtlebot.kinect": KinectConfig(width_px=width_px, height_px=height_px),
-    })  # fmt: skip
+    })
 
 
 def tick_and_capture_ms(robot: Robot, ticks: int) -> float:
@@ -70,7 +70,7 @@ def in_process_ms(config: EpisodeConfig, ticks: int) -> float:
 
 
 def served(config: EpisodeConfig, serve: ServeConfig, out_dir: Path) -> tuple[RosbridgeServer, ServedTwin,
-                                                                                threading.Thread]:  # fmt: skip
+                                                                                threading.Thread]:
     server = RosbridgeServer(port=0).__enter__()
     twin = ServedTwin(config, server, serve, out_dir)
     thread = threading.Thread(target=twin.run, daemon=True)
@@ -84,7 +84,7 @@ def lockstep_ms(config: EpisodeConfig, ticks: int, out_dir: Path) -> float:
     try:
         door = RosRobotConfig(url=f"ws://127.0.0.1:{server.port}", lockstep=True,
                               min_range_m=config.robot.turtlebot.kinect.min_range_m,
-                              max_range_m=config.robot.turtlebot.kinect.max_range_m)  # fmt: skip
+                              max_range_m=config.robot.turtlebot.kinect.max_range_m)
         with RosbridgeRobot(door) as robot:
             robot.capture()
             return tick_and_capture_ms(robot, ticks)
@@ -127,7 +127,7 @@ class StreamProbe:
 
 
 def real_time(config: EpisodeConfig, seconds: float, out_dir: Path, camera_hz: float | None = None
-              ) -> tuple[float, float, float, float]:  # fmt: skip
+              ) -> tuple[float, float, float, float]:
     """(RGB frames/s, depth frames/s received and decoded, median and 95th-percentile round trip in ms)."""
     server, twin, thread = served(config, ServeConfig(camera_hz=camera_hz), out_dir)
     try:
@@ -171,7 +171,7 @@ def main() -> None:
             print(f"lockstep tick + capture: {door:.1f} ms through rosbridge vs {local:.1f} ms in-process "
                   f"(x{door / local:.2f}); {1e3 / door:.1f} control ticks/s with a frame each")
         rgb_hz, depth_hz, rtt_median, rtt_p95 = real_time(config, args.seconds, Path(tmp) / "real_time",
-                                                          args.camera_hz)  # fmt: skip
+                                                          args.camera_hz)
     asked = "every control tick (10 Hz)" if args.camera_hz is None else f"{args.camera_hz:g} Hz"
     print(f"real time, camera {asked}: {rgb_hz:.1f} RGB + {depth_hz:.1f} depth frames/s received and decoded; "
           f"round trip of a small message {rtt_median:.1f} ms median, {rtt_p95:.1f} ms p95")

@@ -64,18 +64,18 @@ def instrument(totals: dict[str, float]) -> None:
 
 
 def configs(episodes: int, kinect: tuple[int, int], detector: str = "perfect", weights: Path | None = None
-            ) -> list[EpisodeConfig]:  # fmt: skip
+            ) -> list[EpisodeConfig]:
     camera = KinectConfig(width_px=kinect[0], height_px=kinect[1])
     brought = perception_settings(detector)  # a real detector: real furniture and EGL, as finder bench runs it
     if weights is not None:
         brought["perception.yolo_weights"] = str(weights.absolute())
     return [override(EpisodeConfig(), {"world.seed": w, "robot.turtlebot.kinect": camera,
                                        "perception.detector": detector, **brought})
-            for w in range(episodes)]  # fmt: skip
+            for w in range(episodes)]
 
 
 def by_stage(episodes: int, kinect: tuple[int, int], repeats: int, detector: str = "perfect",
-             weights: Path | None = None) -> None:  # fmt: skip
+             weights: Path | None = None) -> None:
     totals: dict[str, float] = defaultdict(float)
     instrument(totals)
     # warm-up: models, the asset cache, imports, compilation

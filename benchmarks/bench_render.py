@@ -91,7 +91,7 @@ def main() -> None:
     n = args.worlds * args.poses
     print(f"Kinect {width}x{height}, TinyRenderer, {n} frames in {args.worlds} houses ({args.assets} furniture):")
     print(f"  culling off {statistics.mean(off):.1f} ms, on {statistics.mean(on):.1f} ms a frame: "
-          f"x{statistics.mean(off) / statistics.mean(on):.2f}")  # fmt: skip
+          f"x{statistics.mean(off) / statistics.mean(on):.2f}")
     print(f"  bodies hidden per frame: mean {statistics.mean(hidden):.1f}")
     print(f"  frames unlike the full render: {differ[0]} in depth or segmentation, {differ[1]} in RGB")
 

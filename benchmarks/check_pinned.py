@@ -47,7 +47,7 @@ def main() -> int:
     if args.update:
         episodes = {**stored["episodes"], **now}
         STORE.write_text(json.dumps({"digest": digest(episodes), "episodes": episodes}, indent=1, sort_keys=True)
-                         + "\n")  # fmt: skip
+                         + "\n")
         print(f"wrote {STORE}")
         return 0
     return 1 if changed else 0

@@ -172,7 +172,7 @@ class Outcomes:
     @property
     def confused(self) -> NDArray[np.bool_]:
         return np.array([lab is not None and lab != cat for lab, cat in zip(self.label, self.category, strict=True)],
-                        dtype=bool)  # fmt: skip
+                        dtype=bool)
 
 
 def read_views(paths: Sequence[Path]) -> Views:
@@ -195,7 +195,7 @@ def read_views(paths: Sequence[Path]) -> Views:
 def outcomes(
     frames: Sequence[FrameJudgement], threshold: float, width_px: int, height_px: int,
     assets: Sequence[Mapping[str, str]] | None = None,
-) -> Outcomes:  # fmt: skip
+) -> Outcomes:
     """The outcomes at ``threshold``; ``assets``: each frame's instance id -> asset id (None: assets unknown)."""
     if assets is not None and len(assets) != len(frames):
         raise ValueError(f"{len(assets)} asset maps for {len(frames)} frames")
@@ -273,7 +273,7 @@ def fit_logistic(
 
     def split(params: NDArray[np.float64]) -> tuple[NDArray[np.float64], list[NDArray[np.float64]]]:
         deltas = [params[lo:hi].reshape(t.n_groups, t.x.shape[1])
-                  for t, lo, hi in zip(terms, offsets[:-1], offsets[1:], strict=True)]  # fmt: skip
+                  for t, lo, hi in zip(terms, offsets[:-1], offsets[1:], strict=True)]
         return params[:p0], deltas
 
     def loss(params: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
@@ -317,12 +317,12 @@ class FeatureScale:
     distance_max_m: float
 
     def design(self, area: NDArray[np.float64], distance: NDArray[np.float64], border: NDArray[np.bool_]
-               ) -> NDArray[np.float64]:  # fmt: skip
+               ) -> NDArray[np.float64]:
         """Columns 1, z, z^2, dd, m, t (the camera's features)."""
         z = np.log(np.maximum(area, math.exp(self.log_area_min))) - self.log_area_center
         missing = np.isnan(distance)
         dd = np.where(missing, 0.0, np.clip(np.nan_to_num(distance), self.distance_min_m, self.distance_max_m)
-                      - self.distance_center_m)  # fmt: skip
+                      - self.distance_center_m)
         return np.stack([np.ones_like(z), z, z * z, dd, missing.astype(np.float64), border.astype(np.float64)], axis=1)
 
 
@@ -377,18 +377,18 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
     use_assets = args.tau_asset > 0.0
     det_assets = [a for a, keep in zip(data.asset, rows, strict=True) if keep]
     det_term = GroupTerm(groups, xr[:, [0, 1, 3]], len(det_names),
-                         (args.tau_intercept, args.tau_slope, args.tau_distance))  # fmt: skip
+                         (args.tau_intercept, args.tau_slope, args.tau_distance))
     det_asset_term, det_asset_names = asset_term(det_assets if use_assets else [None] * len(det_assets),
-                                                 args.tau_asset if use_assets else 1.0)  # fmt: skip
+                                                 args.tau_asset if use_assets else 1.0)
     theta, (delta, det_asset_delta) = fit_logistic(correct[rows].astype(np.float64), xr, SHARED_PRIOR_STD,
-                                                   [det_term, det_asset_term])  # fmt: skip
+                                                   [det_term, det_asset_term])
     detection_categories = {}
     for c, i in det_index.items():
         mine = rows & np.array([cat == c for cat in data.category])
         detection_categories[c] = {
             "intercept": _r(theta[0] + delta[i, 0]), "log_area": _r(theta[1] + delta[i, 1]),
             "distance": _r(theta[3] + delta[i, 2]), "instances": int(mine.sum()), "detected": int(correct[mine].sum()),
-        }  # fmt: skip
+        }
 
     # Confusion: the instances not reported as themselves, every category.
     rest = ~correct
@@ -398,18 +398,18 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
     xc = x[rest]
     conf_assets = [a for a, keep in zip(data.asset, rest, strict=True) if keep]
     conf_asset_term, conf_asset_names = asset_term(conf_assets if use_assets else [None] * len(conf_assets),
-                                                   args.tau_asset if use_assets else 1.0)  # fmt: skip
+                                                   args.tau_asset if use_assets else 1.0)
     ctheta, (cdelta, conf_asset_delta) = fit_logistic(
         confused[rest].astype(np.float64), xc, SHARED_PRIOR_STD,
         [GroupTerm(cgroups, xc[:, [0]], len(conf_names), (args.tau_intercept,)), conf_asset_term],
-    )  # fmt: skip
+    )
     confusion_categories = {}
     for c, i in conf_index.items():
         mine = rest & np.array([cat == c for cat in data.category])
         seen_as = [str(data.label[j]) for j in np.flatnonzero(mine & confused)]
         if seen_as:
             confusion_categories[c] = {"intercept": _r(ctheta[0] + cdelta[i, 0]), "labels": _distribution(seen_as),
-                                       "instances": int(mine.sum()), "confused": len(seen_as)}  # fmt: skip
+                                       "instances": int(mine.sum()), "confused": len(seen_as)}
 
     # Assets: those of the detector's labels and of the categories ever confused (another has no term to add).
     det_a = {a: float(det_asset_delta[i, 0]) for i, a in enumerate(det_asset_names)}
@@ -424,13 +424,13 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
         category = data.category[js[0]]
         if len({data.category[j] for j in js}) > 1:
             raise ConfigError(f"asset {a} is the model of several categories: "
-                              f"{sorted({data.category[j] for j in js})}")  # fmt: skip
+                              f"{sorted({data.category[j] for j in js})}")
         if category not in labels and category not in confusion_categories:
             continue
         assets[a] = {
             "category": category, "detection": _r(det_a.get(a, 0.0)), "confusion": _r(conf_a.get(a, 0.0)),
             "instances": len(js), "detected": int(correct[js].sum()), "confused": int(confused[js].sum()),
-        }  # fmt: skip
+        }
 
     # Scores.
     good_scores = data.score[correct]
@@ -440,7 +440,7 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
         mine = data.score[correct & np.array([cat == c for cat in data.category])]
         if mine.size:
             per_category[c] = _table((mine.size * _quantiles(mine) + args.score_prior * pooled)
-                                     / (mine.size + args.score_prior))  # fmt: skip
+                                     / (mine.size + args.score_prior))
     conf_scores = data.score[confused]
 
     # Background false positives.
@@ -455,7 +455,7 @@ def fit(data: Outcomes, views: Views, args: argparse.Namespace) -> dict[str, Any
         "width_fraction_quantiles": _table(np.clip(_quantiles(widths), 0.0, 1.0)) if n_fp else [],
         "height_fraction_quantiles": _table(np.clip(_quantiles(heights), 0.0, 1.0)) if n_fp else [],
         "size_copula_correlation": _r(2.0 * math.sin(math.pi * rho / 6.0), 4),
-    }  # fmt: skip
+    }
 
     priors = (
         f"per-category deviations ~ N(0, tau^2): tau intercept {args.tau_intercept}, log_area {args.tau_slope}, "
@@ -544,7 +544,7 @@ def summarise(model: CalibratedDetectorModel, data: Outcomes, title: str) -> Non
     in_view = data.area >= IN_VIEW_AREA
     cats = np.array(data.category)
     print(f"{title}: {data.frames} frames, {len(cats)} instances; score >= {model.score_threshold:g}, in view = "
-          f">= {IN_VIEW_AREA:.0%} of the image")  # fmt: skip
+          f">= {IN_VIEW_AREA:.0%} of the image")
     print(f"{'category':17s} {'in view':>7s} {'recall':>7s} {'model':>7s} {'confused':>8s} {'model':>6s}  seen as")
     names = sorted(set(data.category), key=lambda c: (c not in LARGE_COCO_CATEGORIES, c not in model.labels, c))
     for c in names:
@@ -562,7 +562,7 @@ def summarise(model: CalibratedDetectorModel, data: Outcomes, title: str) -> Non
     print(f"background false positives per frame: {len(data.fp_labels) / data.frames:.3f}, model "
           f"{model.false_positives.mean_per_frame:.3f}; all false positives (with confusions) per frame: "
           f"{(len(data.fp_labels) + confused.sum()) / data.frames:.3f}, model "
-          f"{model.false_positives.mean_per_frame + pc.sum() / data.frames:.3f}")  # fmt: skip
+          f"{model.false_positives.mean_per_frame + pc.sum() / data.frames:.3f}")
     bins = (0.0, 0.003, 0.01, 0.02, 0.05, 0.1, 0.2, 1.01)
     detectable = np.isin(cats, sorted(model.labels))
     cells = []
@@ -582,7 +582,7 @@ def summarise(model: CalibratedDetectorModel, data: Outcomes, title: str) -> Non
             sel = mine & (assets == a)
             fitted = "" if model.asset_terms(c, a or None) is not None else " new"
             parts.append(f"{a.rsplit(':', 1)[-1] or '?'}{fitted} {correct[sel].mean():.0%}/{p[sel].mean():.0%} "
-                         f"(n={sel.sum()})")  # fmt: skip
+                         f"(n={sel.sum()})")
         lines.append(f"  {c}: " + ", ".join(parts))
     if any(a for a in data.asset):
         print("recall/model in view by asset (new: not in the fit):\n" + "\n".join(lines))

@@ -63,7 +63,7 @@ def main() -> int:
         raise SystemExit(f"no episode has a row of every method {methods}")
     counted = [by[m][e] for m in methods for e in common]
     print(f"{len(common)} paired episodes, {len(methods)} methods ({crashed} crashed rows left out); "
-          f"digest {results_digest(counted)}")  # fmt: skip
+          f"digest {results_digest(counted)}")
     print(code_versions_line(counted) + "\n")
     rng = np.random.default_rng(0)
     budget_cols = "".join(f" SR @{s} |" for s in args.steps)
@@ -74,7 +74,7 @@ def main() -> int:
         sr = bootstrap_ci([float(r.success) for r in mine], rng)
         mspl = bootstrap_ci([r.mspl for r in mine], rng)
         at = "".join(f" {100 * np.mean([r.success and r.decision_steps <= s for r in mine]):.1f}% |"
-                     for s in args.steps)  # fmt: skip
+                     for s in args.steps)
         print(f"| {m} | {100 * sr.mean:.1f}% [{100 * sr.low:.1f}, {100 * sr.high:.1f}] |{at} "
               f"{mspl.mean:.3f} [{mspl.low:.3f}, {mspl.high:.3f}] | {np.mean([r.progress for r in mine]):.2f} | "
               f"{np.mean([r.path_length_m for r in mine]):.1f} | {np.mean([r.decision_steps for r in mine]):.0f} | "
@@ -100,9 +100,9 @@ def main() -> int:
               f" ({only_ref} only {args.reference}, {only_other} only {m}), p = {min(1.0, p_sr * len(others)):.2g};"
               f" MSPL {diff.mean():+.3f}, p = {min(1.0, p_mspl * len(others)):.2g};"
               f" detectable SR gap (80% power) " + (f"{100 * gap:.0f} points" if math.isfinite(gap) else
-                                                    "none at this discordance"))  # fmt: skip
+                                                    "none at this discordance"))
     print(f"\nPower: with {len(common)} pairs a SR difference needs >= {min_discordant(alpha)} discordant episodes, "
-          f"all one way, to reach p < 0.05 after Bonferroni over {len(others)}.")  # fmt: skip
+          f"all one way, to reach p < 0.05 after Bonferroni over {len(others)}.")
     return 0
 
 

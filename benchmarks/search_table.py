@@ -37,7 +37,7 @@ def main(method: str, worlds: list[int]) -> None:
         opt = f"{r.optimal_length_m:.1f}"
         err = f"{errors[-1]:.2f}/{max(errors):.2f}" if errors else "-"
         print(ws, method, r.success, f"{len(r.found)}/{len(r.targets)}", f"{r.path_length_m:.1f}", opt,
-              r.decision_steps, r.stop_reason, err, contacts[0], f"{time.time() - t0:.0f}", flush=True)  # fmt: skip
+              r.decision_steps, r.stop_reason, err, contacts[0], f"{time.time() - t0:.0f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -129,7 +129,7 @@ def main() -> int:
     args = parser.parse_args()
     base = override(EpisodeConfig(), {"method.name": args.method, "task.max_decision_steps": args.steps,
                                       "robot.turtlebot.kinect.width_px": 160,
-                                      "robot.turtlebot.kinect.height_px": 120})  # fmt: skip
+                                      "robot.turtlebot.kinect.height_px": 120})
     period_s = 1.0 / base.method.agent.decision_hz
     total: Counter[str] = Counter()
     sums = {"driving_m": 0.0, "goal_changes": 0.0}

@@ -58,7 +58,7 @@ def strict_json_hooks(error: type[FinderError], what: str, max_int_digits: int) 
 
 
 def parse_strict_json(raw: bytes | str, source: str, error: type[FinderError], what: str, max_bytes: int,
-                      max_int_digits: int) -> Any:  # fmt: skip
+                      max_int_digits: int) -> Any:
     """The JSON value of a user's file text, strictly (see :func:`strict_json_hooks`); whatever is wrong with
     it (too large, not UTF-8, not JSON, nested thousands deep) is one ``error`` naming ``source``."""
     if len(raw) > max_bytes:

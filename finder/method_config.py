@@ -134,7 +134,7 @@ _ALL = (
     MethodSpec("oracle", "Oracle", _T1, "ground-truth optimal route; upper bound", motion="oracle",
           needs_oracle_waypoints=True),
 
-)  # fmt: skip
+)
 METHODS: Mapping[str, MethodSpec] = MappingProxyType({m.name: m for m in _ALL})
 
 
@@ -171,7 +171,7 @@ class MethodConfig:
         if self.agent.sequential or self.maps.fusion != FusionConfig():
             raise ConfigError("method.agent.sequential and method.maps.fusion are the method's own switches "
                               "(finder.method_config.METHODS): choose the method instead, "
-                              "e.g. finder_no_oto")  # fmt: skip
+                              "e.g. finder_no_oto")
         if not self.map_resolution_m > 0.0:
             raise ConfigError(f"MethodConfig.map_resolution_m must be > 0, got {self.map_resolution_m}")
 

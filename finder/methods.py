@@ -113,11 +113,11 @@ def build_method(
     return FinderAgent(
         robot, detector, scene_scorer if m.use_scene_to_object else NullSceneScorer(), maps, planned(maps), selector,
         targets, agent_cfg, tracker=TargetTracker(config.tracker), motion=motion, on_target_switch=hook,
-    )  # fmt: skip
+    )
 
 
 def _frontier_scorer(kind: FrontierScoring, maps: FinderMaps, embedder: TextEmbedder,
-                     config: MethodConfig) -> FrontierScorer:  # fmt: skip
+                     config: MethodConfig) -> FrontierScorer:
     if kind == "nearest":
         return NearestFrontierScorer()
     if kind == "l3mvn":

@@ -38,7 +38,7 @@ Path = tuple[Any, ...]
 def fuzz_settings(share: float) -> settings:
     """Settings of a test that runs ``share`` of its file kind's cases, with a fixed seed."""
     return settings(max_examples=max(1, round(FUZZ_EXAMPLES * share)), derandomize=True, deadline=None,
-                    database=None, suppress_health_check=list(HealthCheck), print_blob=False)  # fmt: skip
+                    database=None, suppress_health_check=list(HealthCheck), print_blob=False)
 
 
 LONG = "x" * 5000
@@ -53,7 +53,7 @@ GARBAGE: tuple[Any, ...] = (
     [1, 2], [1, 2, 3], [0.0, 0.0], [[1, 2], [3, 4]], [None] * 40, ["a", "b"], [[0, 0], [1, 0], [1, 1]],
     {}, {"a": 1}, {"": None}, {"x_m": 1.0, "y_m": 2.0, "yaw_rad": 0.0}, [[[[[[]]]]]], _LAUGHS,
     {"nested": {"deeper": [{"x": math.nan}]}},
-)  # fmt: skip
+)
 FACTORS = (1e6, -1e6, 1e300, -1.0, 0.0, 1e-6, 10.0, 0.5, 2.0, 1e-300, 1.001, 100.0)
 OPS = ("drop", "set", "set", "dup", "scale", "nudge", "nudge", "extra")
 
@@ -217,7 +217,7 @@ def describe(code: int, paths: list[Path]) -> str:
     steps = []
     for m in case.mutations:
         detail = {"set": repr(m.value())[:40], "extra": repr(m.value())[:40], "scale": str(m.factor()),
-                  "nudge": str(m.nudge_m())}.get(m.op, "")  # fmt: skip
+                  "nudge": str(m.nudge_m())}.get(m.op, "")
         steps.append(f"{m.op} {paths[m.path_code % len(paths)]} {detail}".strip())
     return "; ".join(steps) + (f"; then {case.text_fault}" if case.text_fault else "")
 

@@ -97,7 +97,7 @@ def test_finder_run_gets_to_the_robot_without_the_simulator(tmp_path: Path) -> N
     with socket.socket() as closed:  # bound, never listening: a connection is refused
         closed.bind(("127.0.0.1", 0))
         argv = ["run", "--robot", f"ws://127.0.0.1:{closed.getsockname()[1]}", "--connect-timeout", "0.5",
-                "--targets", "tv", "--config", str(config), "--out", str(tmp_path / "out")]  # fmt: skip
+                "--targets", "tv", "--config", str(config), "--out", str(tmp_path / "out")]
         code = (
             "import json, sys\n"
             "from twin.cli import main\n"

@@ -213,7 +213,7 @@ def override(config: T, changes: Mapping[str, Any]) -> T:
 
 
 def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None,
-                   default_detector: str | None = None) -> EpisodeConfig:  # fmt: skip
+                   default_detector: str | None = None) -> EpisodeConfig:
     """The ``EpisodeConfig`` of a YAML file (or the defaults), with the command line's values that were given
     (``None`` values are left out). ``default_detector``: the detector where neither ``changes`` nor the file
     names one, brought in as a command line's ``--detector`` would be: with real furniture and EGL for a
@@ -231,7 +231,7 @@ def episode_config(path: Path | None, changes: Mapping[str, Any] | None = None,
     weights = Path(config.perception.yolo_weights).expanduser().absolute()
     if not weights.is_file():
         raise ConfigError(f"perception.yolo_weights {weights}: no such file (a local COCO YOLO ONNX export; "
-                          "nothing is downloaded)")  # fmt: skip
+                          "nothing is downloaded)")
     config = override(config, {"perception.yolo_weights": str(weights)})  # workers may start elsewhere
     from twin.episode.perception import yolo_detector
 

@@ -84,7 +84,7 @@ def _unique(ids: list[str], what: str) -> None:
 def check_counts(n_rooms: int, n_walls: int, n_doors: int, n_objects: int) -> None:
     """Refuse more items than the limits allow (the loader calls this before reading the items)."""
     for what, n, bound in (("rooms", n_rooms, MAX_ROOMS), ("walls", n_walls, MAX_WALLS),
-                           ("doors", n_doors, MAX_DOORS), ("objects", n_objects, MAX_OBJECTS)):  # fmt: skip
+                           ("doors", n_doors, MAX_DOORS), ("objects", n_objects, MAX_OBJECTS)):
         if n > bound:
             raise WorldFileError(f"{what}: {n} entries, more than the {bound} a world may hold")
 

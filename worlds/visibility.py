@@ -110,7 +110,7 @@ class RoomVisibility:
             [rect_corners((x0 + x1) / 2, (y0 + y1) / 2, x1 - x0, y1 - y0, 0.0) for x0, y0, x1, y1 in
              rectilinear_rectangles(room.polygon)]
             for room in world.rooms
-        ]  # fmt: skip
+        ]
         self.portals: tuple[tuple[Portal, ...], ...] = tuple(
             tuple(self._room_portals(i, solid)) for i in range(len(world.rooms))
         )

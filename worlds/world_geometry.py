@@ -74,7 +74,7 @@ def _meeting_pairs(boxes: list[tuple[float, float, float, float]]) -> Iterator[t
     for pos in range(len(boxes)):
         rest = slice(pos + 1, int(ends[pos]))
         meet = ((np.minimum(hx[pos], hx[rest]) - np.maximum(lx[pos], lx[rest]) >= -TOUCH_M)
-                & (np.minimum(hy[pos], hy[rest]) - np.maximum(ly[pos], ly[rest]) >= -TOUCH_M))  # fmt: skip
+                & (np.minimum(hy[pos], hy[rest]) - np.maximum(ly[pos], ly[rest]) >= -TOUCH_M))
         for k in np.nonzero(meet)[0]:
             yield order[pos], order[pos + 1 + int(k)]
 
@@ -96,7 +96,7 @@ def rooms_containing(world: World) -> list[list[str]]:
 def _footprint_boxes(objects: tuple[PlacedObject, ...]) -> NDArray[np.float64]:
     """Per object: centre x, y, half extents in x, y of its footprint's bounding box, base z, top z."""
     a = np.array([(o.pose.x_m, o.pose.y_m, o.size_m[0] / 2, o.size_m[1] / 2, o.pose.yaw_rad, o.pose.z_m,
-                   o.top_z_m) for o in objects], dtype=np.float64).reshape(-1, 7)  # fmt: skip
+                   o.top_z_m) for o in objects], dtype=np.float64).reshape(-1, 7)
     c, s = np.abs(np.cos(a[:, 4])), np.abs(np.sin(a[:, 4]))
     hx = c * a[:, 2] + s * a[:, 3]
     hy = s * a[:, 2] + c * a[:, 3]
@@ -112,7 +112,7 @@ def check_objects_apart(objects: tuple[PlacedObject, ...]) -> None:
         rest = boxes[i + 1 :]
         near = ((np.abs(rest[:, 0] - boxes[i, 0]) < rest[:, 2] + boxes[i, 2] + slack)
                 & (np.abs(rest[:, 1] - boxes[i, 1]) < rest[:, 3] + boxes[i, 3] + slack)
-                & (np.minimum(rest[:, 5], boxes[i, 5]) - np.maximum(rest[:, 4], boxes[i, 4]) > 0.0))  # fmt: skip
+                & (np.minimum(rest[:, 5], boxes[i, 5]) - np.maximum(rest[:, 4], boxes[i, 4]) > 0.0))
         for k in np.nonzero(near)[0]:
             j = i + 1 + int(k)
             other = objects[j]
@@ -131,7 +131,7 @@ def _solid_boxes(world: World) -> tuple[list[tuple[str, WallBox]], NDArray[np.fl
     for _, b in boxes:
         c, s = abs(math.cos(b.yaw_rad)), abs(math.sin(b.yaw_rad))
         rows.append((b.center_x_m, b.center_y_m, c * b.length_m / 2 + s * b.thickness_m / 2,
-                     s * b.length_m / 2 + c * b.thickness_m / 2, b.z0_m, b.z1_m))  # fmt: skip
+                     s * b.length_m / 2 + c * b.thickness_m / 2, b.z0_m, b.z1_m))
     return boxes, np.array(rows, dtype=np.float64).reshape(-1, 6)
 
 
@@ -147,7 +147,7 @@ def check_objects_clear_of_walls(world: World) -> None:
         o = objects[i]
         near = np.nonzero((np.abs(solid[:, 0] - o[0]) < solid[:, 2] + o[2])
                           & (np.abs(solid[:, 1] - o[1]) < solid[:, 3] + o[3])
-                          & (np.minimum(solid[:, 5], o[5]) - np.maximum(solid[:, 4], o[4]) > tol))[0]  # fmt: skip
+                          & (np.minimum(solid[:, 5], o[5]) - np.maximum(solid[:, 4], o[4]) > tol))[0]
         if near.size == 0:
             continue
         footprint = object_footprint(obj)

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 def step_agent(
     agent: AgentLike, max_decision_steps: int, after_step: Callable[[], None],
     on_claim: Callable[[FoundTarget], None],
-) -> tuple[StopReason, int]:  # fmt: skip
+) -> tuple[StopReason, int]:
     """Decision steps to the budget or the agent's own stop, ``after_step`` after each, ``on_claim`` for each
     target it declares found. Returns the stop reason and the decision steps taken."""
     steps = 0

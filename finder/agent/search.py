@@ -337,4 +337,4 @@ class FinderAgent:
         return AgentStatus(
             self._decisions - 1, self._phase, self._goal, found_now, tuple(self.remaining), self._stop,
             len(self.frontiers),
-        )  # fmt: skip
+        )

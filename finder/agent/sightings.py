@@ -69,7 +69,7 @@ def bearing_rad(frame: RgbdFrame, mask: np.ndarray) -> float:
 
 
 def far_sighting(frame: RgbdFrame, detection: Detection, grid: OccupancyGrid,
-                 config: SightingConfig) -> Sighting | None:  # fmt: skip
+                 config: SightingConfig) -> Sighting | None:
     """The sighting of a detection that made no waypoint, or ``None`` when its mask is too small or an
     obstacle of the map lies on the ray within ``min_clear_m``."""
     mask = detection.mask
@@ -133,7 +133,7 @@ class SightingMemory:
         """The label and frontier to follow: the freshest live sighting of ``labels`` with a frontier on
         its way that was not given up."""
         live = sorted((s for label in labels if (s := self._latest.get(label)) is not None
-                       and now_s - s.stamp_s <= self.config.memory_s), key=lambda s: (-s.stamp_s, s.label))  # fmt: skip
+                       and now_s - s.stamp_s <= self.config.memory_s), key=lambda s: (-s.stamp_s, s.label))
         open_frontiers = [f for f in frontiers if not self._is_rejected((f.x_m, f.y_m))]
         for sighting in live:
             frontier = frontier_along(sighting, open_frontiers, self.config.max_offset_m)

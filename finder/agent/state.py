@@ -50,7 +50,7 @@ class AgentConfig:
         if not 0.0 <= self.approach_margin_m < self.found_distance_m:
             raise ConfigError("AgentConfig.approach_margin_m must be in [0, found_distance_m)")
         if min(self.near_confirmations, self.max_decisions_per_goal, self.max_goal_retries,
-               self.max_bumps_per_goal) < 1:  # fmt: skip
+               self.max_bumps_per_goal) < 1:
             raise ConfigError(
                 "AgentConfig.near_confirmations, max_decisions_per_goal, max_goal_retries, max_bumps_per_goal "
                 "must be >= 1"

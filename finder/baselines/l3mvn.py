@@ -97,7 +97,7 @@ class L3mvnScorer:
             (i for i, f in enumerate(frontiers)
              if f.size_cells >= cfg.min_cells and cfg.min_distance_m < _dist(f, robot) < cfg.max_distance_m),
             key=lambda i: -self._rank_score(frontiers[i], robot),
-        )[: cfg.max_candidates]  # fmt: skip
+        )[: cfg.max_candidates]
         if not ranked:
             return scores
         best_rank = max(self._rank_score(frontiers[i], robot) for i in ranked)

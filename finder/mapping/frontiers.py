@@ -126,7 +126,7 @@ def find_frontiers(
         return []
     radius_cells = math.floor(spec.meters_to_cells(cfg.value_radius_m))
     groups = _frontier_groups(labels, n, cfg.min_frontier_cells, unified, ~unknown, radius_cells,
-                              cfg.value_reduction == "median")  # fmt: skip
+                              cfg.value_reduction == "median")
     cells, starts, midpoints, values = groups
     found: list[Frontier] = []
     for k in range(midpoints.shape[0]):
@@ -141,7 +141,7 @@ def find_frontiers(
 def _frontier_groups(
     labels: NDArray[np.int32], n: int, min_cells: int, unified: NDArray[np.float32], explored: BoolArray,
     radius_cells: int, median: bool,
-) -> tuple[IntArray, IntArray, IntArray, NDArray[np.float32]]:  # fmt: skip
+) -> tuple[IntArray, IntArray, IntArray, NDArray[np.float32]]:
     """Per label 1..n with at least ``min_cells`` cells, in label order: its cells (row-major, as
     rows of ``cells[starts[k]:starts[k + 1]]``), its midpoint (the cell nearest the centroid, the
     first in row-major order on a tie) and its value (the best unified score of the explored cells

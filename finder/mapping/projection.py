@@ -135,7 +135,7 @@ class DepthProjector:
 def _lift(
     depth_img: NDArray[np.floating], us: IntArray, vs: IntArray, rays_world: FloatArray, t: FloatArray,
     min_range_m: float, max_range_m: float,
-) -> tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray, FloatArray, FloatArray]:  # fmt: skip
+) -> tuple[FloatArray, IntArray, IntArray, FloatArray, FloatArray, FloatArray, FloatArray]:
     """One pass over the strided pixels (compiled: the numpy version took ~1.3 ms a frame).
 
     Valid depths become points, with their pixel, horizontal range and (x, y) offset from the

@@ -102,7 +102,7 @@ def grabcut_mask(
     sh, sw = small.shape[:2]
     rect_u0, rect_v0 = int((u0 - cu0) * scale), int((v0 - cv0) * scale)
     rect = (rect_u0, rect_v0, max(min(int((u1 - cu0) * scale), sw) - rect_u0, 1),
-            max(min(int((v1 - cv0) * scale), sh) - rect_v0, 1))  # fmt: skip
+            max(min(int((v1 - cv0) * scale), sh) - rect_v0, 1))
     labels = np.zeros((sh, sw), dtype=np.uint8)
     bgd = np.zeros((1, 65), dtype=np.float64)
     fgd = np.zeros((1, 65), dtype=np.float64)

@@ -154,7 +154,7 @@ class GroundingDinoDetector:
         result = self.processor.post_process_grounded_object_detection(
             out, inputs["input_ids"], threshold=self.config.score_threshold,
             text_threshold=self.text_threshold, target_sizes=[(h, w)],
-        )[0]  # fmt: skip
+        )[0]
         labels = [str(x) for x in result.get("text_labels", result.get("labels", []))]
         boxes = np.asarray(result["boxes"], dtype=np.float64).reshape(-1, 4)
         scores = np.asarray(result["scores"], dtype=np.float64).ravel()
@@ -213,7 +213,7 @@ class YoloOnnxDetector:
 
     def __init__(self, onnx_path: Path | str, input_size_px: int = 640, score_threshold: float = 0.35,
                  nms_iou_threshold: float = 0.5, runtime: YoloRuntime = "auto", letterbox: bool = True
-                 ) -> None:  # fmt: skip
+                 ) -> None:
         p = require_path(onnx_path, "YOLO ONNX")
         if runtime not in YOLO_RUNTIMES:
             raise ConfigError(f"YoloOnnxDetector runtime must be one of {', '.join(YOLO_RUNTIMES)}, not {runtime!r}")

@@ -59,7 +59,7 @@ class ClipScorer:
     """
 
     def __init__(self, model: Any, preprocess: Callable[[NDArray[np.uint8]], Any],
-                 tokenize: Callable[[list[str]], Any], prompt: str = "a photo of a {x}") -> None:  # fmt: skip
+                 tokenize: Callable[[list[str]], Any], prompt: str = "a photo of a {x}") -> None:
         self.model = model.eval()
         self.preprocess = preprocess
         self.tokenize = tokenize

@@ -104,7 +104,7 @@ def resolve_endpoints(
 
 
 def approach_point(costmap: Costmap, seen: np.ndarray, start: XY, goal: XY, radii_m: Sequence[float],
-                   start_escape_m: float) -> XY | None:  # fmt: skip
+                   start_escape_m: float) -> XY | None:
     """For the first radius in ``radii_m`` that has any: the centre of the free, ``seen`` cell within it of
     ``goal``, connected to ``start`` through unblocked cells (seen or not, as the planners go), that lies
     nearest to the start; None if no radius has one. For a goal to come near rather than reach (a target

@@ -129,7 +129,7 @@ class Navigator:
             raise ValueError(f"within_m must be >= 0, got {within_m}")
         anchor = self._goal_set
         if (anchor is not None and self._final is None and within_m == self._within_m
-                and math.dist(g, anchor) < self.config.goal_moved_m):  # fmt: skip
+                and math.dist(g, anchor) < self.config.goal_moved_m):
             if within_m > 0.0:
                 self._goal = g
                 end = self._target

@@ -62,11 +62,11 @@ class RecoveryConfig:
             raise ConfigError("RecoveryConfig.sequence needs at least one behaviour and no NONE")
         if self.max_looks < 0 or self.look_after_s < 0.0:
             raise ConfigError(f"RecoveryConfig.max_looks and look_after_s must be >= 0, got {self.max_looks}, "
-                              f"{self.look_after_s}")  # fmt: skip
+                              f"{self.look_after_s}")
         if self.max_recoveries < 0:
             raise ConfigError(f"RecoveryConfig.max_recoveries must be >= 0, got {self.max_recoveries}")
         positive = ("stuck_timeout_s", "progress_travel_m", "rotate_speed_radps", "back_up_speed_mps",
-                    "behaviour_timeout_s")  # fmt: skip
+                    "behaviour_timeout_s")
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise ConfigError(f"RecoveryConfig.{name} must be positive, got {getattr(self, name)}")

@@ -49,7 +49,7 @@ def _roslibpy() -> Any:
         import roslibpy.core  # type: ignore[import-untyped]
     except ImportError as error:
         raise FinderError(f"talking to a robot over rosbridge needs roslibpy ({error}); install the 'ros' extra: "
-                          "pip install 'finder-twin[ros]'") from None  # fmt: skip
+                          "pip install 'finder-twin[ros]'") from None
     return roslibpy
 
 
@@ -72,7 +72,7 @@ class RosbridgeConnection:
             self._abandon()
             raise RobotConnectionError(f"no rosbridge answered at {url} within {connect_timeout_s:g} s: is the robot "
                                        "on and rosbridge_server running (roslaunch rosbridge_server "
-                                       "rosbridge_websocket.launch)?") from None  # fmt: skip
+                                       "rosbridge_websocket.launch)?") from None
         self._ros.factory.maxRetries = 0  # this instance only: no reconnect after a drop
         self._ros.on("close", self._closed)
 
@@ -103,7 +103,7 @@ class RosbridgeConnection:
                 LOGGER.exception("handling a message on %s failed", topic)
 
         subscriber = self._lib.Topic(self._ros, topic, message_type, queue_length=queue_length,
-                                     reconnect_on_close=False)  # fmt: skip
+                                     reconnect_on_close=False)
         subscriber.subscribe(guarded)
         self._topics[f"sub:{topic}"] = subscriber
 

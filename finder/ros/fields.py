@@ -36,7 +36,7 @@ def field(msg: Any, path: str, topic: str = "") -> Any:
         if not isinstance(value, Mapping):
             name = ".".join(walked) or "the message"
             raise RosMessageError(f"malformed message on {where(topic, name)}: expected a mapping holding "
-                                  f"{key!r}, got {type(value).__name__}")  # fmt: skip
+                                  f"{key!r}, got {type(value).__name__}")
         walked.append(key)
         if key not in value:
             raise RosMessageError(f"malformed message on {topic or 'a topic'}: missing field {'.'.join(walked)!r}")
@@ -78,7 +78,7 @@ def stamp_to_s(stamp: Any, topic: str = "", path: str = "header.stamp") -> float
         secs, nsecs = integer(stamp, "sec", topic), integer(stamp, "nanosec", topic)
     else:
         raise RosMessageError(f"malformed message on {where(topic, path)}: expected a time {{secs, nsecs}} or "
-                              f"{{sec, nanosec}}, got {stamp!r}")  # fmt: skip
+                              f"{{sec, nanosec}}, got {stamp!r}")
     if not 0 <= nsecs < NS_PER_S:
         raise RosMessageError(f"malformed message on {where(topic, path)}: nanoseconds {nsecs} outside [0, 1e9)")
     return secs + nsecs / NS_PER_S

@@ -53,7 +53,7 @@ def _data_bytes(msg: Any, topic: str) -> bytes:
         except (TypeError, ValueError) as error:
             raise RosMessageError(f"malformed image on {where(topic, 'data')}: not a list of bytes") from error
     raise RosMessageError(f"malformed image on {where(topic, 'data')}: expected base64 text or a list of bytes, "
-                          f"got {type(data).__name__}")  # fmt: skip
+                          f"got {type(data).__name__}")
 
 
 def _pixels(msg: Any, topic: str, channels: int, dtype: str) -> NDArray[Any]:
@@ -66,11 +66,11 @@ def _pixels(msg: Any, topic: str, channels: int, dtype: str) -> NDArray[Any]:
     row_bytes = width * channels * kind.itemsize
     if step < row_bytes:
         raise RosMessageError(f"malformed image on {where(topic, 'step')}: {step} bytes per row, but {width} px of "
-                              f"{text(msg, 'encoding', topic)} need {row_bytes}")  # fmt: skip
+                              f"{text(msg, 'encoding', topic)} need {row_bytes}")
     data = _data_bytes(msg, topic)
     if len(data) != step * height:
         raise RosMessageError(f"malformed image on {where(topic, 'data')}: {len(data)} bytes, but step {step} x "
-                              f"height {height} = {step * height}")  # fmt: skip
+                              f"height {height} = {step * height}")
     rows = np.frombuffer(data, dtype=np.uint8).reshape(height, step)[:, :row_bytes]
     return np.ascontiguousarray(rows).view(kind).reshape(height, width, channels)
 
@@ -80,7 +80,7 @@ def image_to_rgb(msg: Any, topic: str = "") -> NDArray[np.uint8]:
     encoding = text(msg, "encoding", topic)
     if encoding not in _COLOUR:
         raise RosMessageError(f"image on {topic or 'a topic'} has encoding {encoding!r}; a colour image must be one "
-                              f"of {', '.join(_COLOUR)}")  # fmt: skip
+                              f"of {', '.join(_COLOUR)}")
     channels, order = _COLOUR[encoding]
     pixels = _pixels(msg, topic, channels, "u1")
     return np.ascontiguousarray(pixels[:, :, list(order)], dtype=np.uint8)
@@ -91,7 +91,7 @@ def image_to_depth_m(msg: Any, topic: str = "") -> NDArray[np.float32]:
     encoding = text(msg, "encoding", topic)
     if encoding not in _DEPTH:
         raise RosMessageError(f"depth image on {topic or 'a topic'} has encoding {encoding!r}; a depth image must "
-                              f"be one of {', '.join(_DEPTH)}")  # fmt: skip
+                              f"be one of {', '.join(_DEPTH)}")
     dtype, units_per_m = _DEPTH[encoding]
     raw = _pixels(msg, topic, 1, dtype)[:, :, 0]
     with np.errstate(invalid="ignore", over="ignore"):
@@ -110,7 +110,7 @@ def rgb_to_image(rgb: NDArray[np.uint8], stamp_s: float, frame_id: str, ros2: bo
         raise RosMessageError(f"an RGB image must be an (H, W, 3) uint8 array, got {array.shape} {array.dtype}")
     height, width = array.shape[:2]
     return {"header": header(stamp_s, frame_id, ros2), "height": height, "width": width, "encoding": "rgb8",
-            "is_bigendian": 0, "step": 3 * width, "data": _encoded(array)}  # fmt: skip
+            "is_bigendian": 0, "step": 3 * width, "data": _encoded(array)}
 
 
 def depth_to_image(
@@ -131,7 +131,7 @@ def depth_to_image(
         raise RosMessageError(f"depth encoding must be 16UC1 or 32FC1, got {encoding!r}")
     height, width = array.shape
     return {"header": header(stamp_s, frame_id, ros2), "height": height, "width": width, "encoding": encoding,
-            "is_bigendian": 0, "step": width * pixels.itemsize, "data": _encoded(pixels)}  # fmt: skip
+            "is_bigendian": 0, "step": width * pixels.itemsize, "data": _encoded(pixels)}
 
 
 def camera_info_to_intrinsics(msg: Any, topic: str = "") -> CameraIntrinsics:
@@ -145,7 +145,7 @@ def camera_info_to_intrinsics(msg: Any, topic: str = "") -> CameraIntrinsics:
     height = integer(msg, "height", topic, minimum=1)
     if not (numbers["fx"] > 0.0 and numbers["fy"] > 0.0):
         raise RosMessageError(f"camera info on {topic or 'a topic'} has no focal length (K = {list(K)}): is the "
-                              "camera calibrated?")  # fmt: skip
+                              "camera calibrated?")
     return CameraIntrinsics(width, height, numbers["fx"], numbers["fy"], numbers["cx"], numbers["cy"])
 
 
@@ -168,4 +168,4 @@ def intrinsics_to_camera_info(
         "header": header(stamp_s, frame_id, ros2), "height": intrinsics.height_px, "width": intrinsics.width_px,
         "distortion_model": "plumb_bob", d: [0.0] * 5, k: K, r: R, p: P, "binning_x": 0, "binning_y": 0,
         "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False},
-    }  # fmt: skip
+    }

@@ -53,7 +53,7 @@ __all__ = [
     "found_message", "header", "image_to_depth_m", "image_to_rgb", "intrinsics_to_camera_info", "odometry_message",
     "odometry_pose_twist", "rgb_to_image", "stamp_from_s", "stamp_to_s", "status_from_message", "status_message",
     "tf_message", "transform_from_msg", "transform_stamped", "transforms_in", "twist_message", "twist_to_command",
-]  # fmt: skip
+]
 
 LEFT, CENTER, RIGHT = 0, 1, 2  # kobuki_msgs/BumperEvent.bumper
 RELEASED, PRESSED = 0, 1  # kobuki_msgs/BumperEvent.state
@@ -88,7 +88,7 @@ def odometry_pose_twist(msg: Any, topic: str = "") -> tuple[float, Pose2D, float
 def odometry_message(
     stamp_s: float, pose: Pose2D, linear_mps: float, angular_radps: float, frame_id: str = "odom",
     child_frame_id: str = "base_footprint", ros2: bool = False,
-) -> dict[str, Any]:  # fmt: skip
+) -> dict[str, Any]:
     """A nav_msgs/Odometry of a planar pose and body twist (zero covariances)."""
     half = pose.yaw_rad / 2.0
     orientation = {"x": 0.0, "y": 0.0, "z": math.sin(half), "w": math.cos(half)}
@@ -98,7 +98,7 @@ def odometry_message(
                  "covariance": [0.0] * 36},
         "twist": {"twist": {"linear": _vector(linear_mps, 0.0, 0.0), "angular": _vector(0.0, 0.0, angular_radps)},
                   "covariance": [0.0] * 36},
-    }  # fmt: skip
+    }
 
 
 def twist_message(command: VelocityCommand) -> dict[str, Any]:
@@ -124,7 +124,7 @@ def bumper_state(msg: Any, topic: str = "") -> tuple[int, int]:
     bumper, state = integer(msg, "bumper", topic), integer(msg, "state", topic)
     if bumper not in (LEFT, CENTER, RIGHT) or state not in (RELEASED, PRESSED):
         raise RosMessageError(f"malformed bumper event on {topic or 'a topic'}: bumper {bumper} (0-2), "
-                              f"state {state} (0-1)")  # fmt: skip
+                              f"state {state} (0-1)")
     return bumper, state
 
 
@@ -150,7 +150,7 @@ def _quaternion_from_matrix(R: FloatArray) -> tuple[float, float, float, float]:
     squared components (numerically safe for every rotation)."""
     m = np.asarray(R, dtype=np.float64)
     squares = (1.0 + m[0, 0] - m[1, 1] - m[2, 2], 1.0 - m[0, 0] + m[1, 1] - m[2, 2],
-               1.0 - m[0, 0] - m[1, 1] + m[2, 2], 1.0 + m[0, 0] + m[1, 1] + m[2, 2])  # fmt: skip
+               1.0 - m[0, 0] - m[1, 1] + m[2, 2], 1.0 + m[0, 0] + m[1, 1] + m[2, 2])
     i = int(np.argmax(squares))
     s = 0.5 / math.sqrt(max(squares[i], 1e-300))  # 1 / (4 q_i)
     if i == 0:
@@ -175,7 +175,7 @@ def _matrix_from_quaternion(x: float, y: float, z: float, w: float) -> FloatArra
         [1.0 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
         [s * (x * y + z * w), 1.0 - s * (x * x + z * z), s * (y * z - x * w)],
         [s * (x * z - y * w), s * (y * z + x * w), 1.0 - s * (x * x + y * y)],
-    ])  # fmt: skip
+    ])
 
 
 def transform_stamped(stamp_s: float, parent: str, child: str, T: FloatArray, ros2: bool = False) -> dict[str, Any]:
@@ -186,7 +186,7 @@ def transform_stamped(stamp_s: float, parent: str, child: str, T: FloatArray, ro
     x, y, z, w = _quaternion_from_matrix(matrix[:3, :3])
     rotation = {"x": x, "y": y, "z": z, "w": w}
     return {"header": header(stamp_s, parent, ros2), "child_frame_id": child,
-            "transform": {"translation": _vector(*matrix[:3, 3]), "rotation": rotation}}  # fmt: skip
+            "transform": {"translation": _vector(*matrix[:3, 3]), "rotation": rotation}}
 
 
 def transform_from_msg(msg: Any, topic: str = "") -> tuple[str, str, FloatArray]:
@@ -267,11 +267,11 @@ def found_from_message(msg: Any, topic: str = "") -> FoundReport:
 
 
 def status_message(done: bool, stop_reason: str | None, found: Sequence[str], decision_steps: int | None = None,
-                   method: str | None = None) -> dict[str, str]:  # fmt: skip
+                   method: str | None = None) -> dict[str, str]:
     """The std_msgs/String of the method's status: JSON ``{done, stop_reason, found, decision_steps, method}``."""
     reason = None if stop_reason is None else str(stop_reason)
     return {"data": json.dumps({"done": bool(done), "stop_reason": reason, "found": [str(f) for f in found],
-                                "decision_steps": decision_steps, "method": method})}  # fmt: skip
+                                "decision_steps": decision_steps, "method": method})}
 
 
 def status_from_message(msg: Any, topic: str = "") -> StatusReport:
@@ -281,7 +281,7 @@ def status_from_message(msg: Any, topic: str = "") -> StatusReport:
         isinstance(found, list) and all(isinstance(f, str) for f in found)
     ):
         raise RosMessageError(f"malformed status on {topic or 'a topic'}: expected done (bool), stop_reason "
-                              "(string or null) and found (a list of strings)")  # fmt: skip
+                              "(string or null) and found (a list of strings)")
     steps = value.get("decision_steps")
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or steps < 0):
         raise RosMessageError(f"malformed status on {topic or 'a topic'}: decision_steps must be a count or null")

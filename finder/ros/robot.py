@@ -83,7 +83,7 @@ class RosbridgeRobot:
             ("odometry", state.on_odometry, 0), ("bumper", state.on_bumper, 0),
             ("camera_info", state.on_camera_info, 1), ("rgb", state.on_rgb, 1), ("depth", state.on_depth, 1),
             ("tf_static", state.on_tf_static, 0), ("tf", state.on_tf, 0), ("clock", state.on_clock, 1),
-        ]  # fmt: skip
+        ]
         for name, handler, queue_length in handlers:
             bridge.subscribe(topics.topic(name), topics.message_type(name), handler, queue_length)
         for name in ("velocity", "found", "status"):
@@ -94,7 +94,7 @@ class RosbridgeRobot:
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:  # fmt: skip
+                 tb: TracebackType | None) -> None:
         self.close()
 
     @property
@@ -218,12 +218,12 @@ class RosbridgeRobot:
         tolerance = LOCKSTEP_STAMP_TOLERANCE_S if cfg.lockstep else cfg.rgb_depth_tolerance_s
         allow_default = time.monotonic() >= self._tf_deadline
         parts = self._state.frame_parts(clock, at, cfg.max_frame_age_s, tolerance, cfg.odometry_tolerance_s,
-                                        allow_default, why)  # fmt: skip
+                                        allow_default, why)
         if parts is not None and parts.default_mount and not self._mount_warned:
             self._mount_warned = True
             warnings.warn(f"no tf from {topics.base_frame} to {parts.frame_id} within {cfg.tf_timeout_s:g} s of "
                           f"connecting to {self.url}: using the TurtleBot2's default camera mount",
-                          RuntimeWarning, stacklevel=5)  # fmt: skip
+                          RuntimeWarning, stacklevel=5)
         return parts
 
     def command_velocity(self, command: VelocityCommand) -> None:
@@ -263,10 +263,10 @@ class RosbridgeRobot:
                 if cfg.lockstep:
                     raise RobotTimeoutError(f"the robot at {self.url} does not step on commands (its clock stayed at "
                                             f"{self._state.clock_s()} s for {cfg.step_timeout_s:g} s): is it `finder "
-                                            "serve --lockstep`?")  # fmt: skip
+                                            "serve --lockstep`?")
                 raise RobotTimeoutError(f"the robot clock at {self.url} did not advance by {cfg.control_period_s:g} s "
                                         f"within {cfg.step_timeout_s:g} s: are {cfg.topics.odometry} or "
-                                        f"{cfg.topics.clock} still published?")  # fmt: skip
+                                        f"{cfg.topics.clock} still published?")
             now = self._state.clock_s()
             assert now is not None
         planned = start + cfg.control_period_s
@@ -281,7 +281,7 @@ class RosbridgeRobot:
         self._bridge.publish(self.config.topics.found, found_message(label, stamp_s, pose))
 
     def report_status(self, done: bool, stop_reason: StopReason | str | None, found: Sequence[str],
-                      decision_steps: int | None = None, method: str | None = None) -> None:  # fmt: skip
+                      decision_steps: int | None = None, method: str | None = None) -> None:
         from finder.ros.messages import status_message
 
         self._check_open()

@@ -42,17 +42,17 @@ class RosRobotConfig:
     def __post_init__(self) -> None:
         check_url(self.url)
         for name in ("control_period_s", "connect_timeout_s", "message_timeout_s", "step_timeout_s",
-                     "max_frame_age_s", "max_odometry_age_s", "rgb_depth_tolerance_s"):  # fmt: skip
+                     "max_frame_age_s", "max_odometry_age_s", "rgb_depth_tolerance_s"):
             if not getattr(self, name) > 0.0:
                 raise ConfigError(f"RosRobotConfig.{name} must be positive, got {getattr(self, name)}")
         if self.watchdog_s is not None and not self.watchdog_s > 0.0:
             raise ConfigError(f"RosRobotConfig.watchdog_s must be positive or None, got {self.watchdog_s}")
         if self.tf_timeout_s < 0.0 or self.odometry_tolerance_s < 0.0 or self.odometry_history < 2:
             raise ConfigError("RosRobotConfig.tf_timeout_s and odometry_tolerance_s must be >= 0, "
-                              "odometry_history >= 2")  # fmt: skip
+                              "odometry_history >= 2")
         if not 0.0 <= self.min_range_m < self.max_range_m:
             raise ConfigError(f"RosRobotConfig: need 0 <= min_range_m < max_range_m, got "
-                              f"{self.min_range_m}, {self.max_range_m}")  # fmt: skip
+                              f"{self.min_range_m}, {self.max_range_m}")
         if self.camera_mount is not None and len(self.camera_mount) != 16:
             raise ConfigError("RosRobotConfig.camera_mount must hold the 16 values of a 4x4 transform")
 

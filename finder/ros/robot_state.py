@@ -86,7 +86,7 @@ class RobotState:
         self.changed.notify_all()
 
     def _update(self, topic: str, parse: Callable[[dict[str, Any], str], T], msg: dict[str, Any],
-                apply: Callable[[T], None]) -> None:  # fmt: skip
+                apply: Callable[[T], None]) -> None:
         """Parse ``msg`` (an unreadable one is remembered in ``errors``), then ``apply`` it under the lock."""
         parsed = self._parse(topic, parse, msg)
         if parsed is not None:
@@ -156,12 +156,12 @@ class RobotState:
         assert latest is not None, "wait for odometry first"
         pressed = sorted((abs(bumper_bearing_rad(b)), bumper_bearing_rad(b)) for b, on in self._bumpers.items() if on)
         return OdometryReading(latest.stamp_s, latest.pose, latest.linear_mps, latest.angular_radps,
-                               bool(pressed), pressed[0][1] if pressed else 0.0)  # fmt: skip
+                               bool(pressed), pressed[0][1] if pressed else 0.0)
 
     def frame_parts(
         self, clock_s: float, at_s: float | None, max_age_s: float, tolerance_s: float, odometry_tolerance_s: float,
         allow_default_mount: bool, why: list[Reason],
-    ) -> FrameParts | None:  # fmt: skip
+    ) -> FrameParts | None:
         """The parts of the frame to deliver: the RGB stamped at ``at_s`` (lockstep) or the newest one no older
         than ``max_age_s``, the depth within ``tolerance_s`` of it, the odometry at its stamp and the mount.
         None (with the reason appended to ``why``) while something is missing."""
@@ -173,7 +173,7 @@ class RobotState:
             rgb = self._rgb.nearest(at_s, tolerance_s)
             if rgb is None:
                 why.append((f"no {t.rgb} stamped at the robot clock {at_s:.3f} s",
-                            "does the robot publish a frame at every decision step?"))  # fmt: skip
+                            "does the robot publish a frame at every decision step?"))
                 return None
         else:
             rgb = self._rgb.latest
@@ -182,28 +182,28 @@ class RobotState:
                 return None
             if clock_s - rgb[0] > max_age_s:
                 why.append((f"no {t.rgb} newer than {max_age_s:g} s (the newest is {clock_s - rgb[0]:.2f} s old by the "
-                            "robot clock)", "is the camera driver running, on the robot's clock?"))  # fmt: skip
+                            "robot clock)", "is the camera driver running, on the robot's clock?"))
                 return None
         stamp_s, rgb_msg = rgb
         depth = self._depth.nearest(stamp_s, tolerance_s)
         if depth is None:
             why.append((f"no {t.depth} within {tolerance_s:g} s of the {t.rgb} stamped {stamp_s:.3f} s",
-                        "is depth registration on (the depth_registered stream)?"))  # fmt: skip
+                        "is depth registration on (the depth_registered stream)?"))
             return None
         pose = self.odometry.pose_at(stamp_s, odometry_tolerance_s)
         if pose is None:
             why.append((f"no {t.odometry} around the frame stamped {stamp_s:.3f} s",
-                        "is the base driver running, on the camera's clock?"))  # fmt: skip
+                        "is the base driver running, on the camera's clock?"))
             return None
         image_frame = frame_id(rgb_msg, t.rgb) or t.camera_frame
         mount = self._tf.lookup(t.base_frame, image_frame)
         if mount is None and not allow_default_mount:
             why.append((f"no tf from {t.base_frame} to {image_frame} on {t.tf_static} or {t.tf}",
-                        "is robot_state_publisher running?"))  # fmt: skip
+                        "is robot_state_publisher running?"))
             return None
         default = mount is None
         return FrameParts(stamp_s, rgb_msg, depth[1], self.intrinsics, pose,
-                          self._default_mount if mount is None else mount, image_frame, default)  # fmt: skip
+                          self._default_mount if mount is None else mount, image_frame, default)
 
     def frame(self, parts: FrameParts, min_range_m: float, max_range_m: float) -> RgbdFrame:
         """Decode the parts into a frame (depth outside the sensor's range is invalid: 0.0)."""

@@ -26,7 +26,7 @@ MESSAGE_TYPES = MappingProxyType({
     "clock": "rosgraph_msgs/Clock",
     "found": "std_msgs/String",
     "status": "std_msgs/String",
-})  # fmt: skip
+})
 ROS2_PACKAGES = MappingProxyType({"kobuki_msgs": "kobuki_ros_interfaces"})  # renamed in ROS 2
 
 

@@ -15,13 +15,13 @@ from twin.trials.results_io import ResultsWriter, code_versions_line
 
 
 def row(episode: str, method: str, success: bool, stop: StopReason, false_claims: tuple[str, ...] = (),
-        error: str | None = None) -> EpisodeRow:  # fmt: skip
+        error: str | None = None) -> EpisodeRow:
     return EpisodeRow(
         episode_id=episode, method=method, success=success, progress=1.0 if success else 0.5,
         mspl=0.5 if success else 0.0, ppl=0.5, path_length_m=10.0, optimal_length_m=5.0,
         decision_steps=100 if success else 1000, sim_time_s=40.0, wall_time_s=1.0, error=error,
         num_targets=2, false_claims=false_claims, stop_reason=None if error else stop,
-    )  # fmt: skip
+    )
 
 
 def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended(
@@ -32,7 +32,7 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
         row("e1", "a", True, StopReason.ALL_FOUND), row("e1", "b", False, StopReason.ALL_FOUND, ("bed", "tv")),
         row("e2", "a", False, StopReason.NO_FRONTIER), row("e2", "b", True, StopReason.ALL_FOUND),
         row("e3", "a", True, StopReason.ALL_FOUND), row("e3", "b", True, StopReason.ALL_FOUND, error="crash"),
-    ]  # fmt: skip
+    ]
     path = tmp_path / "results.jsonl"
     with ResultsWriter(path, fsync=False) as writer:
         for r in rows:
@@ -43,7 +43,7 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
     assert out.startswith("3 paired episodes, 2 methods (1 crashed rows left out)")  # e3 left out: b crashed
     assert "code versions of the counted rows: unrecorded (6)" in out and "WARNING" not in out
     table = {line.split(" | ")[0]: line.split(" | ") for line in out.splitlines() if line.startswith("| a |")
-             or line.startswith("| b |")}  # fmt: skip
+             or line.startswith("| b |")}
     assert table["| a"][1].startswith("66.7%") and table["| b"][1].startswith("33.3%")
     assert table["| a"][-1] == "0 |" and table["| b"][-1] == "1 |"  # episodes with a false claim, not claims
     lines = out.splitlines()
@@ -53,7 +53,7 @@ def test_the_table_pairs_episodes_and_counts_false_claims_and_why_failures_ended
 
 def test_rows_of_several_code_versions_are_named_and_warned_about() -> None:
     rows = [dataclasses.replace(row(f"e{i}", "a", True, StopReason.ALL_FOUND), code_version=v)
-            for i, v in enumerate(["0.1.0+gaaa", "0.1.0+gaaa", "0.1.0+gbbb"])]  # fmt: skip
+            for i, v in enumerate(["0.1.0+gaaa", "0.1.0+gaaa", "0.1.0+gbbb"])]
     line = code_versions_line(rows)
     assert line.startswith("code versions of the counted rows: 0.1.0+gaaa (2), 0.1.0+gbbb (1)\nWARNING:")
     assert "WARNING" not in code_versions_line(rows[:2])

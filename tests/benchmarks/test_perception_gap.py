@@ -27,7 +27,7 @@ def test_each_detector_is_paired_with_the_reference_and_with_the_detectors_befor
     calibrated = write(tmp_path / "calibrated.jsonl", [True, False, False, False])
     ssd = write(tmp_path / "ssd.jsonl", [False, False, False, True])
     monkeypatch.setattr(sys, "argv", ["perception_gap.py", f"perfect={perfect}", f"calibrated={calibrated}",
-                                      f"ssd={ssd}"])  # fmt: skip
+                                      f"ssd={ssd}"])
     assert load_benchmark("perception_gap").main() == 0
     out = capsys.readouterr().out
     assert out.startswith("4 paired episodes (e0, e1, e2, e3)")

@@ -25,7 +25,7 @@ def test_the_default_template_round_trips(tmp_path: Path) -> None:
 def test_nested_fields_and_command_line_overrides(tmp_path: Path) -> None:
     path = write(tmp_path, "task:\n  n_targets: 4\n  targets: [tv, sofa]\nmethod:\n  agent:\n    decision_hz: 2.0\n"
                            "robot:\n  turtlebot:\n    kinect:\n      width_px: 160\n      height_px: 120\n"
-                           "  sim:\n    control_hz: 20.0\n")  # fmt: skip
+                           "  sim:\n    control_hz: 20.0\n")
     config = episode_config(path, {"task.seed": 7, "task.n_targets": None})
     assert (config.task.n_targets, config.task.seed, config.method.agent.decision_hz) == (4, 7, 2.0)
     kinect = config.robot.turtlebot.kinect

@@ -51,7 +51,7 @@ def base() -> tuple[dict[str, Any], list[Path], bytes]:
             "robot": {"sim": robot["sim"], "turtlebot": {"kinect": robot["turtlebot"]["kinect"]}},
             "method": {"name": method["name"], "agent": {"decision_hz": method["agent"]["decision_hz"]},
                        "navigator": {"recovery": method["navigator"]["recovery"]}},
-            "evaluation": doc["evaluation"]}  # fmt: skip
+            "evaluation": doc["evaluation"]}
     text = yaml.safe_dump(part, sort_keys=False)
     config_from_yaml(text, EpisodeConfig)  # valid
     return doc, all_paths(doc), text.encode("utf-8")
@@ -141,7 +141,7 @@ def test_files_that_are_not_configs(tmp_path: pathlib.Path) -> None:
     path = tmp_path / "c.yaml"
     cases = ((b"\xff\xfetask: {}", "not UTF-8"), (b"task: {seed: 1}\x00\x01", "not valid YAML"),
              (b"[" * 100_000, "not valid YAML"), (b"task:\n  seed: 3\n  n_tar", "not valid YAML"),
-             (b"task:\n  seed: 3\n  n_tar: 1", "unknown config key 'task.n_tar'"))  # fmt: skip
+             (b"task:\n  seed: 3\n  n_tar: 1", "unknown config key 'task.n_tar'"))
     for raw, match in cases:
         path.write_bytes(raw)
         with pytest.raises(ConfigError, match=match):

@@ -110,7 +110,7 @@ def test_when_the_argument_does_not_hold_the_answer_is_draw_everything() -> None
 def test_low_walls_set_the_occluder_height() -> None:
     world = _world((A, B), {4.0: 1.5})
     low = World(world.rooms, tuple(Wall(w.wall_id, w.start, w.end, w.thickness_m, 1.0, w.exterior, w.rooms)
-                                   for w in world.walls), world.doors, ())  # fmt: skip
+                                   for w in world.walls), world.doors, ())
     vis = RoomVisibility(low)
     assert vis.occluder_height_m == 1.0
     assert vis.visible_rooms(2.0, 1.5, 0.3, 0.0, HALF_KINECT) is not None

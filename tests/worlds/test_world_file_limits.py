@@ -76,7 +76,7 @@ def test_an_infinite_yaw_no_longer_hits_a_math_domain_error(doc: dict[str, Any])
     """Was: ValueError('math domain error') from math.cos(inf) in geometry2d.rect_corners, reached through the
     object-overlap check; JSON's 1e400 parses to inf."""
     text = json.dumps(doc).replace(f'"yaw_rad": {json.dumps(doc["objects"][2]["pose"]["yaw_rad"])}',
-                                   '"yaw_rad": 1e400', 1)  # fmt: skip
+                                   '"yaw_rad": 1e400', 1)
     with pytest.raises(WorldFileError, match=r"objects\[\d+\]\.pose\.yaw_rad: expected a finite number"):
         world_from_json(text)
 
@@ -132,14 +132,14 @@ def test_an_object_may_stand_in_a_doorway(doc: dict[str, Any]) -> None:
     ],
 )
 def test_room_polygons_must_be_simple_and_axis_aligned(doc: dict[str, Any], polygon: list[list[float]],
-                                                       match: str) -> None:  # fmt: skip
+                                                       match: str) -> None:
     only = {**doc, "rooms": [{**doc["rooms"][0], "polygon": polygon}], "walls": [], "doors": [], "objects": []}
     fails(only, match)
 
 
 def test_either_orientation_is_accepted(doc: dict[str, Any]) -> None:
     only = {**doc, "walls": [], "doors": [], "objects": [],
-            "rooms": [{**doc["rooms"][0], "polygon": [[0, 0], [0, 4], [2, 4], [2, 2], [4, 2], [4, 0]]}]}  # fmt: skip
+            "rooms": [{**doc["rooms"][0], "polygon": [[0, 0], [0, 4], [2, 4], [2, 2], [4, 2], [4, 0]]}]}
     assert world_from_dict(only).rooms[0].area_m2 == 12.0
 
 
@@ -155,7 +155,7 @@ def test_counts_and_sizes_are_bounded_before_reading(doc: dict[str, Any], tmp_pa
 
 def test_text_that_is_not_a_world(tmp_path: Path) -> None:
     cases = {b"\xff\xfe{}": "not UTF-8", b"[" * 100_000: "malformed JSON", b"": "malformed JSON",
-             b'{"format": "finder-world", "version": 1': "malformed JSON at line 1"}  # fmt: skip
+             b'{"format": "finder-world", "version": 1': "malformed JSON at line 1"}
     for raw, match in cases.items():
         path = tmp_path / "w.json"
         path.write_bytes(raw)
@@ -176,7 +176,7 @@ def test_odd_fields(doc: dict[str, Any]) -> None:
         (lambda d: d["doors"][0].update(rooms=[d["doors"][0]["rooms"][0]] * 2), "a door joins two different rooms"),
         (lambda d: d["objects"][0].update(support=d["objects"][0]["id"]), "cannot stand on itself"),
         (lambda d: d["rooms"][0]["polygon"].__setitem__(0, [0, False]), r"rooms\[0\]\.polygon\[0\]: expected \[x, y\]"),
-    ]:  # fmt: skip
+    ]:
         bad = copy.deepcopy(doc)
         change(bad)
         fails(bad, match)
@@ -196,7 +196,7 @@ def test_ground_truth_grid_refuses_what_it_cannot_allocate(semantic_worlds: dict
         world_grid_spec(world, resolution_m=0.0)
     obj = world.objects[0]
     spun = dataclasses.replace(world, objects=(dataclasses.replace(obj, pose=ObjectPose(obj.pose.x_m, obj.pose.y_m,
-                                                                                          math.inf)),))  # fmt: skip
+                                                                                          math.inf)),))
     with pytest.raises(WorldFileError, match=r"objects\[0\]\.pose\.yaw_rad"):
         validate_world(spun)
 
@@ -219,7 +219,7 @@ def test_large_polygons_are_checked_fast_and_right(k: int) -> None:
     pts = _fingers(k)
     check_simple_rectilinear(tuple(pts), "p")
     assert sum((x1 - x0) * (y1 - y0) for x0, y0, x1, y1 in rectilinear_rectangles(tuple(pts))) == pytest.approx(
-        Room("r", "hallway", tuple(pts)).area_m2)  # fmt: skip
+        Room("r", "hallway", tuple(pts)).area_m2)
     j = k // 2  # lift finger j's top edge into finger j + 1
     pts[2 + 4 * j] = (100.0, 2.0 * j + 2.5)
     pts[3 + 4 * j] = (1.0, 2.0 * j + 2.5)

@@ -104,7 +104,7 @@ def dataset_for(name: str | None, layout: str, assets: str = "primitive") -> Epi
     family_file = SHIPPED_DIR / f"{name}-{layout}.json"
     if name == DEFAULT_FURNISHED_DATASET and not family_file.exists():
         raise ConfigError(f"{DEFAULT_FURNISHED_DATASET} holds semantic houses only; make a shuffled one with "
-                          f"`finder dataset --make NAME --layout {layout} --assets sh3d --out FILE`")  # fmt: skip
+                          f"`finder dataset --make NAME --layout {layout} --assets sh3d --out FILE`")
     dataset = load_dataset(family_file if family_file.exists() else name)
     if dataset.layout != layout:
         raise ConfigError(
@@ -119,7 +119,7 @@ def dataset_for(name: str | None, layout: str, assets: str = "primitive") -> Epi
 
 
 def _run_settings(base: EpisodeConfig | None, steps: int | None, kinect_px: tuple[int, int] | None,
-                  changes: dict[str, object]) -> EpisodeConfig:  # fmt: skip
+                  changes: dict[str, object]) -> EpisodeConfig:
     """``base`` (or the defaults) with the command line's budget and Kinect resolution, and ``changes``."""
     from twin.episode.config import EpisodeConfig
 
@@ -133,7 +133,7 @@ def _run_settings(base: EpisodeConfig | None, steps: int | None, kinect_px: tupl
 
 def suite_tasks(suite: str, episodes: int, layout: str, steps: int | None, first_seed: int, methods: Sequence[str],
                 kinect_px: tuple[int, int] | None = None, base: EpisodeConfig | None = None, split: str = "val",
-                dataset: str | None = None) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
+                dataset: str | None = None) -> list[TrialTask[EpisodeConfig]]:
     """The suite's ``TrialTask`` list: one house per episode, the same episodes for every method."""
     from finder.vocabulary import HM3D_TARGETS, PAPER_TARGETS
     from twin.trials.splits import split_seeds
@@ -157,7 +157,7 @@ def suite_tasks(suite: str, episodes: int, layout: str, steps: int | None, first
 
 def world_tasks(files: Sequence[Path], episodes: int, first_seed: int, steps: int | None, methods: Sequence[str],
                 kinect_px: tuple[int, int] | None = None, base: EpisodeConfig | None = None,
-                ) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
+                ) -> list[TrialTask[EpisodeConfig]]:
     """``episodes`` episodes (seeds ``first_seed`` ..) in each world file, the same for every method. Each
     episode records its file's digest, so a file edited between a run and its resume is refused."""
     from twin.trials.twin_tasks import episode_tasks
@@ -165,7 +165,7 @@ def world_tasks(files: Sequence[Path], episodes: int, first_seed: int, steps: in
 
     base = _run_settings(base, steps, kinect_px, {"world.preset": None})
     configs = [override(base, {"world.file": str(f), "world.digest": world_digest(load_world(f)), "task.seed": s})
-               for f in files for s in range(first_seed, first_seed + episodes)]  # fmt: skip
+               for f in files for s in range(first_seed, first_seed + episodes)]
     names = [Path(f).stem for f in files]
     if len(set(names)) != len(names):
         raise ConfigError(f"--world: two world files share a name ({sorted(names)}): episodes are named by it")
@@ -212,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         tasks_by_layout = {layout: suite_tasks(args.suite, args.episodes, layout, args.steps, args.seed, methods,
                                                kinect_px, base, args.split, args.dataset)
-                           for layout in layouts}  # fmt: skip
+                           for layout in layouts}
     if args.suite in DATASET_SUITES:
         check_worlds(tasks_by_layout.values())
     args.out.mkdir(parents=True, exist_ok=True)

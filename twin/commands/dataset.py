@@ -62,12 +62,12 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError("--episodes must be >= 1")
         files = world_files(args.world, folder=True)
         dataset, skipped = make_world_dataset(args.make, files, args.split, args.episodes, args.out.parent,
-                                              args.targets)  # fmt: skip
+                                              args.targets)
     else:
         sizes = {split: n for split, n in (("val", args.val), ("test", args.test)) if n > 0}
         if args.assets == "auto":
             raise ConfigError("--assets auto names whatever this machine has installed; a dataset records primitive "
-                              "or sh3d")  # fmt: skip
+                              "or sh3d")
         base = EpisodeConfig() if args.assets is None else override(EpisodeConfig(), {"world.assets": args.assets})
         dataset, skipped = make_dataset(args.make, args.layout, sizes, args.targets, base)
     for line in skipped:

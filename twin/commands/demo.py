@@ -129,7 +129,7 @@ def _plot(path: Path, result: EpisodeRow, trace: EpisodeTrace, per_target: dict[
     for obj in world.objects:
         is_target = obj.category in result.targets
         ax.add_patch(Polygon(object_footprint(obj), closed=True, alpha=0.9 if is_target else 0.35,
-                             color="tab:orange" if is_target else "tab:blue"))  # fmt: skip
+                             color="tab:orange" if is_target else "tab:blue"))
         if is_target:
             ax.annotate(obj.category, (obj.pose.x_m, obj.pose.y_m), fontsize=7, ha="center")
     xs = [p.x_m for p in trace.true_path]
@@ -139,14 +139,14 @@ def _plot(path: Path, result: EpisodeRow, trace: EpisodeTrace, per_target: dict[
     for label, pose in trace.found_at:
         ax.plot(pose.x_m, pose.y_m, "r*", ms=14)
         ax.annotate(f"found {label}", (pose.x_m, pose.y_m), color="red", fontsize=8, xytext=(4, 4),
-                    textcoords="offset points")  # fmt: skip
+                    textcoords="offset points")
     for f in trace.agent.frontiers:
         ax.plot(f.x_m, f.y_m, "m^", ms=6)
     ax.plot([], [], "m^", label="frontiers (last decision)")
     ax.set_aspect("equal")
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"Finder, world {result.world_seed}: found {len(result.found)}/{len(result.targets)}, "
-                 f"path {result.path_length_m:.1f} m (optimal {result.optimal_length_m:.1f} m)")  # fmt: skip
+                 f"path {result.path_length_m:.1f} m (optimal {result.optimal_length_m:.1f} m)")
     maps = trace.maps
     assert maps is not None, "the demo runs a map-building method"
     spec = maps.spec
@@ -154,7 +154,7 @@ def _plot(path: Path, result: EpisodeRow, trace: EpisodeTrace, per_target: dict[
     grid = maps.occupancy_grid().data
     unified = np.ma.masked_where((grid < 0) | (grid >= 50), maps.unified())
     axes[1].imshow(np.where(grid < 0, 0.5, np.where(grid >= 50, 0.0, 1.0)), cmap="gray", origin="lower",
-                   extent=extent, vmin=0, vmax=1)  # fmt: skip
+                   extent=extent, vmin=0, vmax=1)
     shown = axes[1].imshow(unified, cmap="inferno", origin="lower", extent=extent, alpha=0.8)
     axes[1].plot(xs, ys, "c-", lw=0.8)
     axes[1].set_title("agent's occupancy map and unified score map (remaining targets) at the end")

@@ -18,7 +18,7 @@ def add_assets_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--assets", choices=ASSETS, default=None,
                         help="furniture of generated houses: primitive boxes, or real Sweet Home 3D models (sh3d; "
                              "auto uses them where installed). Default: the config's (primitive), sh3d with "
-                             "the calibrated or a real detector")  # fmt: skip
+                             "the calibrated or a real detector")
 
 
 def add_perception_arguments(parser: argparse.ArgumentParser, rehearsal: bool = False) -> None:
@@ -28,11 +28,11 @@ def add_perception_arguments(parser: argparse.ArgumentParser, rehearsal: bool = 
                              "rendered pixels (the coco extra); yolo: a COCO YOLO ONNX export from --detector-weights "
                              "(the yolo extra)"
                              + (" (default: the --config file's if it names one, else ssd)" if rehearsal
-                                else ""))  # fmt: skip
+                                else ""))
     add_weights_argument(parser)
     parser.add_argument("--scene-scorer", choices=("caption", "image"), default=None,
                         help="S(I, o) of the StO map: caption (object-level: a caption of the detections) or image "
-                             "(image-level: the frame's ImageNet labels); default the config's (caption)")  # fmt: skip
+                             "(image-level: the frame's ImageNet labels); default the config's (caption)")
     add_assets_argument(parser)
 
 
@@ -80,7 +80,7 @@ def perception_changes(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def twin_episode_config(args: argparse.Namespace, changes: dict[str, Any] | None = None,
-                        default_detector: str | None = None) -> EpisodeConfig:  # fmt: skip
+                        default_detector: str | None = None) -> EpisodeConfig:
     """The episode configuration of a command that runs the twin (demo, bench, rehearse): ``--config`` with
     the command's ``changes`` and its perception options, checked and its networks loaded before any
     episode (:func:`twin.episode.perception.prepare_perception`)."""

@@ -21,7 +21,7 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--live-host", default=None, metavar="HOST",
                         help="address the live server binds (default 127.0.0.1: this machine only)")
     parser.add_argument("--live-port", type=int, default=None, metavar="PORT",
-                        help="port of the live server (default 8765; 0 = any free port)")  # fmt: skip
+                        help="port of the live server (default 8765; 0 = any free port)")
 
 
 def open_recording(stack: ExitStack, args: argparse.Namespace) -> Path | Recorder | None:
@@ -41,7 +41,7 @@ def open_recording(stack: ExitStack, args: argparse.Namespace) -> Path | Recorde
     also = () if args.record is None else (McapSink(args.record),)
     recorder = stack.enter_context(LiveRecorder(host, port, also=also))
     print(f"serving the search live: open {recorder.url} in Foxglove (Open connection, Foxglove WebSocket)",
-          flush=True)  # fmt: skip
+          flush=True)
     return recorder
 
 

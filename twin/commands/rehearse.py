@@ -54,13 +54,13 @@ def profile_config(profile: str, base: EpisodeConfig, latency_s: float) -> Episo
         return override(base, {"method.planner": "ompl"})
     if profile == "rehearsal":
         return override(base, {"method.planner": "astar", "robot.perception_latency_s": latency_s,
-                               "robot.turtlebot.odometry_noise": OdometryNoiseConfig.kobuki_like()})  # fmt: skip
+                               "robot.turtlebot.odometry_noise": OdometryNoiseConfig.kobuki_like()})
     raise ConfigError(f"unknown profile {profile!r}; profiles: {', '.join(PROFILES)}")
 
 
 def rehearsal_tasks(trials: int, first_seed: int, latency_s: float, steps: int | None,
                     base: EpisodeConfig | None = None, world_file: str | None = None,
-                    target_counts: tuple[int, ...] = TARGET_COUNTS) -> list[TrialTask[EpisodeConfig]]:  # fmt: skip
+                    target_counts: tuple[int, ...] = TARGET_COUNTS) -> list[TrialTask[EpisodeConfig]]:
     """The trials in the lab preset (targets from the paper's seven), or in ``world_file`` (any category)."""
     from finder.vocabulary import PAPER_TARGETS
     from twin.episode.config import EpisodeConfig
@@ -71,7 +71,7 @@ def rehearsal_tasks(trials: int, first_seed: int, latency_s: float, steps: int |
     base_config = base if base is not None else EpisodeConfig()
     if world_file is None:
         world: dict[str, object] = {"world.preset": "lab", "world.file": None, "world.digest": None,
-                                    "task.target_pool": PAPER_TARGETS}  # fmt: skip
+                                    "task.target_pool": PAPER_TARGETS}
     else:  # the digest: a file edited between a run and its resume is refused
         digest = world_digest(load_world(Path(world_file)))
         world = {"world.preset": None, "world.file": world_file, "world.digest": digest, "task.target_pool": None}
@@ -83,7 +83,7 @@ def rehearsal_tasks(trials: int, first_seed: int, latency_s: float, steps: int |
             for profile in PROFILES:
                 payload = profile_config(profile, trial, latency_s)
                 tasks.append(TrialTask(f"{trial.world.name}-k{k}-s{seed:03d}", profile, seed=seed, num_targets=k,
-                                       payload=payload, config_hash=config_hash(payload)))  # fmt: skip
+                                       payload=payload, config_hash=config_hash(payload)))
     return tasks
 
 
@@ -128,11 +128,11 @@ def run(args: argparse.Namespace) -> int:
     by_k = {f"K={k}": [r for r in rows if r.num_targets == k] for k in counts}
     trials_md = args.out / "trials.md"
     lines = ["| trial | profile | success | progress | path (m) | optimal (m) | decisions | error |",
-             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "|---|---|---|---|---|---|---|---|"]
     for row in sorted(rows, key=lambda r: (r.episode_id, r.method)):
         lines.append(f"| {row.episode_id} | {row.method} | {'yes' if row.success else 'no'} | {row.progress:.2f} | "
                      f"{row.path_length_m:.1f} | {row.optimal_length_m:.1f} | {row.decision_steps} | "
-                     f"{row.error or ''} |")  # fmt: skip
+                     f"{row.error or ''} |")
     trials_md.write_text("\n".join(lines) + "\n", encoding="utf-8")
     for path in [trials_md, *write_report(by_k, args.out, methods=list(PROFILES), reference="rehearsal")]:
         print(f"wrote {path}")

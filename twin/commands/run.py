@@ -51,14 +51,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser = subparsers.add_parser("run", help="a method searching on a robot over rosbridge (or `finder serve`)")
     parser.add_argument("--robot", required=True, metavar="ws://HOST:9090", help="the robot's rosbridge address")
     parser.add_argument("--targets", nargs="+", default=None, metavar="CATEGORY",
-                        help="what to find (default: the config's task.targets)")  # fmt: skip
+                        help="what to find (default: the config's task.targets)")
     parser.add_argument("--method", default=None,
                         help="a method of finder.method_config.METHODS (default: the config's, finder)")
     add_config_argument(parser)
     parser.add_argument("--steps", type=int, default=None, help="decision-step budget (default: the config's)")
     parser.add_argument("--map-bounds", type=float, nargs=4, default=None, metavar=("X0", "Y0", "X1", "Y1"),
                         help=f"the map's extent in the odom frame, m (default: {DEFAULT_MAP_SIZE_M:g} m square "
-                             "around the start)")  # fmt: skip
+                             "around the start)")
     parser.add_argument("--seed", type=int, default=None, help="the episode seed (task.seed) of the method's streams")
     parser.add_argument("--world-seed", type=int, default=None,
                         help="world.seed, the other half of the method's streams' seed (as the served episode's)")
@@ -114,7 +114,7 @@ def run_config(args: argparse.Namespace) -> EpisodeConfig:
     config = episode_config(args.config, {"world.seed": args.world_seed, "task.seed": args.seed,
                                           "task.max_decision_steps": args.steps,
                                           "task.targets": targets, "method.name": args.method,
-                                          "perception.detector": detector, **weights_change(args)})  # fmt: skip
+                                          "perception.detector": detector, **weights_change(args)})
     if config.perception.detector in GROUND_TRUTH_DETECTORS:
         raise ConfigError(f"detector {config.perception.detector!r} is the twin's ground-truth camera, which reads "
                           "the simulator's segmentation: it does not reach a robot over rosbridge; use --detector ssd "
@@ -147,13 +147,13 @@ def map_spec(bounds: list[float] | None, start: Pose2D, resolution_m: float) -> 
     if bounds is None:
         half = DEFAULT_MAP_SIZE_M / 2.0
         return GridSpec.from_bounds(start.x_m - half, start.y_m - half, start.x_m + half, start.y_m + half,
-                                    resolution_m)  # fmt: skip
+                                    resolution_m)
     x0, y0, x1, y1 = bounds
     if not (x1 > x0 and y1 > y0):
         raise ConfigError(f"--map-bounds must be X0 Y0 X1 Y1 with X1 > X0 and Y1 > Y0, got {bounds}")
     if not (x0 <= start.x_m <= x1 and y0 <= start.y_m <= y1):
         raise ConfigError(f"the robot starts at ({start.x_m:.2f}, {start.y_m:.2f}) in the odom frame, outside "
-                          f"--map-bounds {bounds}")  # fmt: skip
+                          f"--map-bounds {bounds}")
     return GridSpec.from_bounds(x0, y0, x1, y1, resolution_m)
 
 
@@ -170,7 +170,7 @@ def robot_config(config: EpisodeConfig, args: argparse.Namespace) -> RosRobotCon
     turtlebot = config.robot.turtlebot
     return replace(door, url=args.robot, lockstep=args.lockstep, connect_timeout_s=args.connect_timeout,
                    topics=topics, control_period_s=config.robot.sim.control_dt_s, limits=turtlebot.limits,
-                   min_range_m=turtlebot.kinect.min_range_m, max_range_m=turtlebot.kinect.max_range_m)  # fmt: skip
+                   min_range_m=turtlebot.kinect.min_range_m, max_range_m=turtlebot.kinect.max_range_m)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -192,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
             agent = _agent(config, robot, perception, map_spec(args.map_bounds, start, config.method.map_resolution_m))
             print(f"{config.method.name} searching for {', '.join(config.task.targets or ())} from "
                   f"({start.x_m:.2f}, {start.y_m:.2f}, {start.yaw_rad:.2f}) at t={start_s:.1f} s, "
-                  f"{config.task.max_decision_steps} decision steps", flush=True)  # fmt: skip
+                  f"{config.task.max_decision_steps} decision steps", flush=True)
             run_agent(agent, robot, config.task.max_decision_steps, log, recorder, config.method.name)
     except (FinderError, KeyboardInterrupt) as error:  # what was done so far is written, then the error
         log.error = "interrupted" if isinstance(error, KeyboardInterrupt) else str(error)
@@ -202,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
     end_s = log.steps[-1].stamp_s if log.steps else start_s or 0.0
     print(f"found {len(log.found)}/{len(config.task.targets or ())} ({', '.join(f.label for f in log.found) or 'none'})"
           f"; stop: {log.stop_reason}; {len(log.steps)} decisions, {end_s - (start_s or 0.0):.1f} s of robot time; "
-          f"wrote {path}")  # fmt: skip
+          f"wrote {path}")
     return 0
 
 
@@ -235,11 +235,11 @@ def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception,
     return build_method(config.method, robot=robot, detector=perception.detector,
                         scene_scorer=perception.scene_scorer, embedder=perception.embedder,
                         map_spec=spec, targets=config.task.targets or (), planner_rng=planner_rng,
-                        method_rng=method_rng)  # fmt: skip
+                        method_rng=method_rng)
 
 
 def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, log: RunLog,
-              recorder: Recorder | None = None, method: str | None = None) -> None:  # fmt: skip
+              recorder: Recorder | None = None, method: str | None = None) -> None:
     """Step the agent to the budget (the loop of an episode in the twin, :func:`finder.agent.loop.step_agent`),
     reporting every target it declares found and, at the end, its status; ``log`` keeps what happened."""
     from finder.agent.loop import step_agent
@@ -249,7 +249,7 @@ def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, 
     def after_step() -> None:
         pose, command = robot.odometry().pose, robot.last_command
         log.steps.append(StepRecord(robot.now_s(), pose.x_m, pose.y_m, pose.yaw_rad, command.linear_mps,
-                                    command.angular_radps))  # fmt: skip
+                                    command.angular_radps))
         if recorder is not None:
             if not recorder.has_camera_mount and robot.camera_mount is not None:
                 recorder.set_camera_mount(robot.camera_mount)  # the robot's tf: a step's odometry is its end's
@@ -257,13 +257,13 @@ def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, 
         if len(log.steps) % PROGRESS_EVERY == 0:
             print(f"  step {len(log.steps)}/{max_decision_steps}: t={log.steps[-1].stamp_s:.1f} s, odom "
                   f"({pose.x_m:.2f}, {pose.y_m:.2f}, {pose.yaw_rad:.2f}), {len(agent.remaining)} to find",
-                  flush=True)  # fmt: skip
+                  flush=True)
 
     def declared(claim: FoundTarget) -> None:
         robot.report_found(claim.label, claim.stamp_s, claim.robot_pose)
         log.found.append(claim)
         print(f"  declared {claim.label} found at t={claim.stamp_s:.1f} s, ({claim.robot_pose.x_m:.2f}, "
-              f"{claim.robot_pose.y_m:.2f})", flush=True)  # fmt: skip
+              f"{claim.robot_pose.y_m:.2f})", flush=True)
 
     stop_reason, steps = step_agent(agent, max_decision_steps, after_step, declared)
     log.stop_reason = str(stop_reason)
@@ -274,7 +274,7 @@ def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, 
 
 
 def _write_log(args: argparse.Namespace, config: EpisodeConfig, log: RunLog, start_s: float | None,
-               wall_time_s: float) -> Path:  # fmt: skip
+               wall_time_s: float) -> Path:
     """``run.json``: the targets, the claims, the stop reason (or the error) and every decision step."""
     end_s = log.steps[-1].stamp_s if log.steps else start_s
     summary = {
@@ -287,7 +287,7 @@ def _write_log(args: argparse.Namespace, config: EpisodeConfig, log: RunLog, sta
         "max_decision_steps": config.task.max_decision_steps, "start_s": start_s, "sim_time_s": end_s,
         "elapsed_s": None if end_s is None or start_s is None else end_s - start_s, "wall_time_s": wall_time_s,
         "steps": [asdict(step) for step in log.steps],
-    }  # fmt: skip
+    }
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "run.json"
     path.write_text(json.dumps(summary, indent=1) + "\n")

@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     add_world_argument(parser)
     parser.add_argument("--world-seed", type=int, default=None,
                         help=f"seed of the generated house (default: the config's, or {DEFAULT_HOUSE_SEED} without "
-                             "one)")  # fmt: skip
+                             "one)")
     parser.add_argument("--seed", type=int, default=None, help="seed of start, targets and sensor noise")
     parser.add_argument("--targets", nargs="+", default=None, metavar="N|CATEGORY",
                         help="how many targets to draw (one number) or which categories (default: the config's, 3)")
@@ -55,7 +55,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="registered depth as the openni driver sends it (16UC1 mm, default) or 32FC1 m")
     parser.add_argument("--camera-hz", type=float, default=None,
                         help="Kinect frames per simulated second; must divide the control rate (default: every "
-                             "control tick, 10 Hz; the real Kinect streams 30)")  # fmt: skip
+                             "control tick, 10 Hz; the real Kinect streams 30)")
     parser.add_argument("--real-time-factor", type=float, default=1.0,
                         help="simulated seconds per wall second in real-time mode (default 1)")
     parser.add_argument("--out", type=Path, default=Path("out/serve"), help="output directory (results.jsonl)")
@@ -73,7 +73,7 @@ def episode_changes(args: argparse.Namespace) -> dict[str, Any]:
     changes: dict[str, Any] = {} if args.config is not None else dict(perception_settings("ssd"))
     default_house = args.world_seed is None and args.config is None and args.world is None
     changes.update({"world.seed": DEFAULT_HOUSE_SEED if default_house else args.world_seed,
-                    "task.seed": args.seed, "task.max_decision_steps": args.steps})  # fmt: skip
+                    "task.seed": args.seed, "task.max_decision_steps": args.steps})
     if args.assets is not None:
         changes["world.assets"] = args.assets
     if args.targets is not None:
@@ -101,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = served_config(args)
     serve = ServeConfig(lockstep=args.lockstep, camera_hz=args.camera_hz, depth_encoding=args.depth_encoding,
-                        real_time_factor=args.real_time_factor)  # fmt: skip
+                        real_time_factor=args.real_time_factor)
     logging.basicConfig(level=logging.WARNING, format="finder serve: %(message)s")
     logging.getLogger("twin.ros").setLevel(logging.INFO)
     with RosbridgeServer(args.host, args.port) as server:
@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{row.episode_id}: found {len(row.found)}/{row.num_targets} ({', '.join(row.found) or 'none'}), "
           f"false claims {len(row.false_claims)}, success {row.success}, path {row.path_length_m:.1f} m, "
           f"{row.sim_time_s:.1f} s simulated in {row.wall_time_s:.1f} s; stop: {row.stop_reason}"
-          + (f"; {row.error}" if row.error else "") + f"; wrote {args.out / 'results.jsonl'}")  # fmt: skip
+          + (f"; {row.error}" if row.error else "") + f"; wrote {args.out / 'results.jsonl'}")
     return 0
 
 
@@ -133,14 +133,14 @@ def banner(twin: ServedTwin, port: int, host: str, config_file: Path | None = No
     client = (f"finder run --robot {url} --targets {' '.join(scene.targets)} --map-bounds {bounds} "
               f"--world-seed {config.world.seed} --seed {config.task.seed} --steps {config.task.max_decision_steps}"
               + ("" if config_file is None else f" --config {config_file}")
-              + (" --lockstep" if serve.lockstep else ""))  # fmt: skip
+              + (" --lockstep" if serve.lockstep else ""))
     return "\n".join([
         f"serving the twin's TurtleBot2 at {url} (rosbridge v2, {mode})",
         f"episode {config.episode_id}: find {', '.join(scene.targets)}; map bounds {bounds} m (the house + 1 m); "
         f"budget {config.budget_s:.0f} s of simulated time",
         "run the method with:",
         f"  {client}",
-    ])  # fmt: skip
+    ])
 
 
 def _stop_once(twin: ServedTwin) -> Callable[[int, FrameType | None], None]:

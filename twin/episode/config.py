@@ -125,7 +125,7 @@ class PerceptionConfig:
     def __post_init__(self) -> None:
         if self.detector not in DETECTOR_NAMES:
             raise ConfigError(f"PerceptionConfig.detector must be one of {', '.join(DETECTOR_NAMES)}, "
-                              f"got {self.detector!r}")  # fmt: skip
+                              f"got {self.detector!r}")
         if self.scene_scorer not in SCENE_SCORERS:
             raise ConfigError(f"PerceptionConfig.scene_scorer must be caption or image, got {self.scene_scorer!r}")
         for name in ("ssd_score_threshold", "yolo_score_threshold"):
@@ -133,7 +133,7 @@ class PerceptionConfig:
                 raise ConfigError(f"PerceptionConfig.{name} must be in (0, 1], got {getattr(self, name)}")
         if (self.detector == "yolo") != bool(self.yolo_weights):
             raise ConfigError("detector 'yolo' needs perception.yolo_weights (--detector-weights), and only it takes "
-                              "them: a local COCO YOLO ONNX export; nothing is downloaded")  # fmt: skip
+                              "them: a local COCO YOLO ONNX export; nothing is downloaded")
 
 
 @dataclass(frozen=True)

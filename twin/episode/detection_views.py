@@ -48,15 +48,15 @@ class JudgedView:
 def judge_views(
     config: EpisodeConfig, world_seeds: Sequence[int], views_per_house: int, categories: Sequence[str],
     make_detector: Callable[[], Detector], seed: int = 0, sampler: ViewSamplerConfig | None = None,
-) -> Iterator[JudgedView]:  # fmt: skip
+) -> Iterator[JudgedView]:
     """Judged views of every house in ``world_seeds`` (``config``'s world seed replaced by each)."""
     if config.world.assets == "primitive":
         raise ConfigError("the detection benchmark needs real furniture (assets 'sh3d' or 'auto'): a COCO detector "
-                          "cannot see primitive boxes")  # fmt: skip
+                          "cannot see primitive boxes")
     detector = make_detector()
     # The scene's episode is not used (views depend on the world alone): one target from any category, no route.
     config = replace(config, evaluation=replace(config.evaluation, compute_optimal=False),
-                     task=replace(config.task, n_targets=1, targets=None, target_pool=None))  # fmt: skip
+                     task=replace(config.task, n_targets=1, targets=None, target_pool=None))
     for world_seed in world_seeds:
         cfg = replace(config, world=replace(config.world, seed=world_seed))
         try:
@@ -96,7 +96,7 @@ def view_record(view: JudgedView) -> dict[str, Any]:
              "instance": m.instance_id, "true": m.true_category, "iou": round(m.iou, 4)}
             for m in j.detections
         ],
-    }  # fmt: skip
+    }
 
 
 def judgement_from_record(record: dict[str, Any]) -> FrameJudgement:
@@ -105,12 +105,12 @@ def judgement_from_record(record: dict[str, Any]) -> FrameJudgement:
         VisibleInstance(i["id"], i["category"], _box(i["box"]), float(i["area"]),
                         float("nan") if i["distance_m"] is None else float(i["distance_m"]))
         for i in record["instances"]
-    )  # fmt: skip
+    )
     detections = tuple(
         MatchedDetection(ScoredBox(d["label"], float(d["score"]), _box(d["box"])), d["instance"], d["true"],
                          float(d["iou"]))
         for d in record["detections"]
-    )  # fmt: skip
+    )
     return FrameJudgement(instances, detections)
 
 

@@ -56,7 +56,7 @@ class DeliveredFrames:
         capture = self.last_capture
         if capture is None or capture.frame.stamp_s != frame.stamp_s:
             raise ConfigError(f"no segmentation for the frame stamped {frame.stamp_s:.3f} s: the ground-truth "
-                              "detector labels the frame the robot delivered last")  # fmt: skip
+                              "detector labels the frame the robot delivered last")
         return capture.body_ids
 
 

@@ -64,7 +64,7 @@ if TYPE_CHECKING:  # a type only: finder run loads this module's networks withou
 def ground_truth_camera(
     detector: str, body_to_object: Mapping[int, tuple[str, str]], rng: np.random.Generator,
     instance_assets: Mapping[str, str] | None = None,
-) -> SegmentationCamera:  # fmt: skip
+) -> SegmentationCamera:
     """The camera that labels the segmentation for a ground-truth detector name (``perfect`` for a real
     detector: its camera is not used). ``instance_assets``: instance id -> asset id of the world's objects
     (``PlacedObject.asset_id``), for the calibrated model's per-asset terms (None: its category curves)."""
@@ -127,7 +127,7 @@ def prepare_perception(config: EpisodeConfig) -> None:
         if config.robot.sim.renderer == "tiny":
             warnings.warn(f"detector {perception.detector!r} on TinyRenderer's frames (robot.sim.renderer: tiny): "
                           "in the detection benchmark SSD found half and YOLO11n three quarters of what they found "
-                          "on EGL's; set robot.sim.renderer: egl, as --detector does", stacklevel=2)  # fmt: skip
+                          "on EGL's; set robot.sim.renderer: egl, as --detector does", stacklevel=2)
         real_detector(perception)
     if perception.scene_scorer == "image":
         imagenet_classifier()

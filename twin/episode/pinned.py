@@ -14,7 +14,7 @@ from twin.episode.config import EpisodeConfig
 
 STORE = Path(__file__).resolve().parents[2] / "benchmarks" / "pinned_episodes.json"
 FIELDS = ("targets", "found", "false_claims", "success", "progress", "path_length_m", "optimal_length_m", "mspl",
-          "ppl", "decision_steps", "stop_reason", "sim_time_s")  # fmt: skip
+          "ppl", "decision_steps", "stop_reason", "sim_time_s")
 
 PINNED: dict[str, EpisodeConfig] = {
     # 500 steps: the budget these were pinned at (the default is now 1000; a longer run adds nothing to check)
@@ -22,7 +22,7 @@ PINNED: dict[str, EpisodeConfig] = {
        for w in range(4)},
     **{f"{m}-w0": override(EpisodeConfig(), {"task.seed": 1, "method.name": m, "task.max_decision_steps": 120})
        for m in ("oracle", "random_walk", "vlfm", "l3mvn", "cow")},
-}  # fmt: skip
+}
 
 
 def outcome(row: Any) -> dict[str, Any]:

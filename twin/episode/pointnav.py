@@ -84,12 +84,12 @@ def run_trial(seed: int, planner_name: PlannerName = "astar", time_limit_s: floa
         spawned = spawn_world(world, sim.client_id, catalog=load_catalog("primitive"))
         robot = TurtleBot2(sim, np.random.default_rng(seed), start,
                            TurtleBot2Config(kinect=KinectConfig(width_px=320, height_px=240)),
-                           frozenset(spawned.floor_body_ids))  # fmt: skip
+                           frozenset(spawned.floor_body_ids))
         attach_culler(robot.kinect, spawned)
         x0, y0, x1, y1 = world.bounds
         maps = FinderMaps(GridSpec.from_bounds(x0 - 1, y0 - 1, x1 + 1, y1 + 1, 0.05), HashingEmbedder(), ())
         nav = PlannedNavigator.build(make_planner(planner_name, np.random.default_rng(seed)),
-                                     turtlebot2_navigation(), on_clear=maps.occupancy.clear_disc)  # fmt: skip
+                                     turtlebot2_navigation(), on_clear=maps.occupancy.clear_disc)
         nav.set_goal(goal)
         driver = DriveLoop(robot, DriveConfig())  # as the agent: back off a contact, mark it, replan
         path = [robot.ground_truth_pose()]

@@ -92,7 +92,7 @@ def run_episode_traced(
             map_spec=_map_spec(scene.world, config.method.map_resolution_m), targets=scene.targets,
             planner_rng=np.random.default_rng(scene.planner_seed), method_rng=np.random.default_rng(scene.method_seed),
             oracle=oracle,
-        )  # fmt: skip
+        )
         with ExitStack() as stack:
             recorder = _open_recorder(stack, recording)
             if recorder is not None and not recorder.has_camera_mount:  # a step ends away from its frame
@@ -107,7 +107,7 @@ def run_episode_traced(
 
             outcome = _run_agent(agent, truth, scene.judge, config.task.max_decision_steps, after_step)
             row = episode_row(config, scene, outcome, truth.true_path, sim.time_s,
-                              time.perf_counter() - wall_start, spawned.robot)  # fmt: skip
+                              time.perf_counter() - wall_start, spawned.robot)
             if recorder is not None:
                 recorder.record_metrics(row, robot.now_s())
     trace = EpisodeTrace(scene.world, scene.start, tuple(truth.true_path), outcome.found_at, agent.maps, agent)
@@ -153,7 +153,7 @@ class EpisodeOutcome:
 def _run_agent(
     agent: AgentLike, truth: EpisodeTruth, judge: FoundJudge, max_decision_steps: int,
     after_step: Callable[[], None],
-) -> EpisodeOutcome:  # fmt: skip
+) -> EpisodeOutcome:
     """Step the agent to the budget; the evaluator judges every target it declares found."""
     found: list[str] = []
     false_claims: list[str] = []
@@ -171,7 +171,7 @@ def _run_agent(
 def episode_row(
     config: EpisodeConfig, scene: EpisodeScene, outcome: EpisodeOutcome, path: Sequence[Pose2D], sim_time_s: float,
     wall_time_s: float, body: TurtleBot2 | None = None,
-) -> EpisodeRow:  # fmt: skip
+) -> EpisodeRow:
     """The results row: the evaluator's metrics (:mod:`twin.evaluation.metrics`) of the outcome."""
     k, n_found = len(scene.targets), len(outcome.found)
     length = path_length_m(path)
@@ -207,6 +207,6 @@ def _recording_hook(
 
     def after_step() -> None:
         record_agent_step(recorder, agent, frames.last_frame, robot.now_s(), robot.odometry().pose,
-                          truth.true_path[-1])  # fmt: skip
+                          truth.true_path[-1])
 
     return after_step

@@ -117,14 +117,14 @@ def build_scene(config: EpisodeConfig) -> EpisodeScene:
     reachable = reachable_instances(world, costmap, start, evaluation.success_distance_m)
     world_name = f"world {config.world.name}"
     targets = draw_targets(reachable, task.n_targets, task.targets, task.target_pool,
-                           np.random.default_rng(target_seq), world_name)  # fmt: skip
+                           np.random.default_rng(target_seq), world_name)
     route = None
     if evaluation.compute_optimal:
         route = optimal_route(world, costmap, (start.x_m, start.y_m), targets, evaluation.success_distance_m)
     return EpisodeScene(
         world, catalog, truth, costmap, start, targets, reachable, route, evaluation.success_distance_m,
         robot_seq, camera_seq, planner_seq, method_seq,
-    )  # fmt: skip
+    )
 
 
 def _free(costmap: Costmap, pose: Pose2D) -> bool:
@@ -133,7 +133,7 @@ def _free(costmap: Costmap, pose: Pose2D) -> bool:
 
 
 def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig, segmentation: bool | None = None
-                ) -> SpawnedScene:  # fmt: skip
+                ) -> SpawnedScene:
     """``segmentation``: whether the Kinect renders the segmentation; ``None``: unless the episode's detector
     reads pixels only (the EGL plugin draws it in a pass of its own, a third of a frame's cost; the frames are
     the same). The Gymnasium env and the detection benchmark judge by it, so they ask for it."""
@@ -150,5 +150,5 @@ def spawn_scene(sim: Simulation, scene: EpisodeScene, config: EpisodeConfig, seg
     check_real_furniture(config.perception, spawned, config.world.name)
     assets = {o.instance_id: o.asset_id for o in scene.world.objects}
     camera = ground_truth_camera(config.perception.detector, spawned.objects_by_body,
-                                 np.random.default_rng(scene.camera_seed), assets)  # fmt: skip
+                                 np.random.default_rng(scene.camera_seed), assets)
     return SpawnedScene(spawned, robot, camera)

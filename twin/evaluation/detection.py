@@ -30,7 +30,7 @@ from finder.types import Detection
 # detector has a class for and a house holds.
 LARGE_COCO_CATEGORIES: tuple[str, ...] = (
     "bed", "sofa", "chair", "toilet", "tv", "refrigerator", "oven", "sink", "dining table", "plant", "laptop",
-)  # fmt: skip
+)
 
 
 @dataclass(frozen=True)

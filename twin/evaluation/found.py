@@ -23,7 +23,7 @@ BoolArray = NDArray[np.bool_]
 
 
 def footprint_distance_m(obj: PlacedObject, x_m: float | NDArray[np.float64], y_m: float | NDArray[np.float64]
-                         ) -> NDArray[np.float64]:  # fmt: skip
+                         ) -> NDArray[np.float64]:
     """Distance from points to the object's oriented footprint rectangle (0 inside)."""
     c, s = math.cos(obj.pose.yaw_rad), math.sin(obj.pose.yaw_rad)
     dx = np.asarray(x_m, dtype=np.float64) - obj.pose.x_m

@@ -75,7 +75,7 @@ Visit = tuple[int, int, RC]  # (target index, instance index, entry cell)
 def optimal_route(
     world: World, costmap: Costmap, start_xy: XY, targets: Sequence[str], success_distance_m: float,
     solver: Solver = "auto",
-) -> OptimalRoute:  # fmt: skip
+) -> OptimalRoute:
     """The optimal route (see the module docstring); a target with no reachable instance is a FinderError."""
     start_rc = _start_cell(costmap, start_xy)
     labels = list(dict.fromkeys(targets))
@@ -86,7 +86,7 @@ def optimal_route(
     reach = legs.field(start_rc)
     for label in labels:
         found = [(o.instance_id, goal_region(costmap, o, success_distance_m)) for o in world.objects
-                 if o.category == label]  # fmt: skip
+                 if o.category == label]
         found = [(i, r) for i, r in found if np.isfinite(reach[r]).any()]
         if not found:
             raise FinderError(f"target {label!r} has no instance reachable from {start_xy}")
@@ -98,7 +98,7 @@ def optimal_route(
     elif solver == "dp":
         if len(labels) > DP_MAX_TARGETS:
             raise FinderError(f"the optimal route over {len(labels)} targets needs 2^{len(labels)} states; "
-                              f"at most {DP_MAX_TARGETS} targets")  # fmt: skip
+                              f"at most {DP_MAX_TARGETS} targets")
         length, visits = _dynamic_programme(legs, start_rc, len(labels))
     else:
         raise FinderError(f"unknown route solver {solver!r}; expected 'auto', 'brute' or 'dp'")

@@ -160,4 +160,4 @@ _READERS: dict[str, Callable[[str, Any], Any]] = {
     "wall_time_s": _float, "error": _maybe(_str), "num_targets": _int, "targets": _labels, "found": _labels,
     "false_claims": _labels, "stop_reason": _stop_reason, "world_seed": _maybe(_int), "seed": _maybe(_int),
     "schema": _int, "contacts": _int, "contact_s": _float, "config_hash": _maybe(_str), "code_version": _maybe(_str),
-}  # fmt: skip
+}

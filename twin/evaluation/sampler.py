@@ -58,7 +58,7 @@ def reachable_instances(world: World, costmap: Costmap, start: Pose2D, success_d
 def draw_targets(
     reachable: Mapping[str, tuple[int, ...]], n_targets: int, targets: Sequence[str] | None, pool: Sequence[str] | None,
     rng: np.random.Generator, world_name: str,
-) -> tuple[str, ...]:  # fmt: skip
+) -> tuple[str, ...]:
     """The given ``targets`` (each must be reachable), or ``n_targets`` drawn from the reachable ``pool``
     categories (any category when ``pool`` is None)."""
     if targets is not None:
@@ -69,7 +69,7 @@ def draw_targets(
     names = sorted(c for c, idx in reachable.items() if idx and (pool is None or c in pool))
     if len(names) < n_targets:
         raise ConfigError(f"{world_name} has only {len(names)} reachable target categories {names}, "
-                          f"{n_targets} asked")  # fmt: skip
+                          f"{n_targets} asked")
     picks = rng.choice(len(names), size=n_targets, replace=False)
     return tuple(names[int(i)] for i in picks)
 

@@ -86,7 +86,7 @@ def _free(costmap: Costmap, x_m: float, y_m: float) -> bool:
 
 
 def draw_view(world: World, truth: OccupancyGrid, costmap: Costmap, index: int, rng: np.random.Generator,
-              config: ViewSamplerConfig) -> View | None:  # fmt: skip
+              config: ViewSamplerConfig) -> View | None:
     obj = world.objects[index]
     for _ in range(config.max_tries):
         d = float(rng.uniform(config.min_distance_m, config.max_distance_m))
@@ -100,7 +100,7 @@ def draw_view(world: World, truth: OccupancyGrid, costmap: Costmap, index: int, 
 
 
 def draw_views(world: World, truth: OccupancyGrid, costmap: Costmap, categories: Sequence[str], n_views: int,
-               rng: np.random.Generator, config: ViewSamplerConfig | None = None) -> Iterator[View]:  # fmt: skip
+               rng: np.random.Generator, config: ViewSamplerConfig | None = None) -> Iterator[View]:
     """Up to ``n_views`` views of objects of ``categories`` (see the module docstring)."""
     cfg = config or ViewSamplerConfig()
     by_category: dict[str, list[int]] = {}

@@ -146,7 +146,7 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
                 **({"labels": spaces.Box(-1, len(VOCABULARY) - 1, (h, w), np.int16)}
                    if self.config.label_observation else {}),
             }
-        )  # fmt: skip
+        )
         high = np.array([limits.max_linear_mps, limits.max_angular_radps], np.float32)
         self._high = high
         self.action_space = spaces.Box(-high, high, dtype=np.float32)
@@ -161,7 +161,7 @@ class FinderSearchEnv(gymnasium.Env[ObsDict, np.ndarray]):
         super().reset(seed=seed)
         episode_seed = seed if seed is not None else int(self.np_random.integers(2**31))
         run = SearchRun.start(override(episode, {"task.seed": episode_seed}), self.config.ticks_per_step,
-                              self.config.min_visible_px, self.config.label_observation)  # fmt: skip
+                              self.config.min_visible_px, self.config.label_observation)
         self.close()
         self._run = run
         return self._observation(run), self._info(run)

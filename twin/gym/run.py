@@ -94,11 +94,11 @@ class SearchRun:
 
     @classmethod
     def start(cls, episode: EpisodeConfig, ticks_per_step: int, min_visible_px: int, with_detector: bool = False,
-              ) -> SearchRun:  # fmt: skip
+              ) -> SearchRun:
         """Build the scene of ``episode`` (pure, may raise ConfigError) and spawn it in a new simulator."""
         scene = build_scene(episode)
         goals = GoalDistances.build(scene.world, scene.costmap, scene.targets, scene.reachable,
-                                    scene.success_distance_m)  # fmt: skip
+                                    scene.success_distance_m)
         return cls(episode, scene, goals, ticks_per_step, min_visible_px, with_detector)
 
     def detect(self) -> list[Detection]:

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 def record_agent_step(
     recorder: Recorder, agent: AgentLike, frame: RgbdFrame | None, stamp_s: float, odom_pose: Pose2D,
     ground_truth_pose: Pose2D | None = None,
-) -> None:  # fmt: skip
+) -> None:
     """One decision step to a recording: the frame the agent last saw, its detections, maps, frontiers
     and planned path (nothing when it never looked: the oracle on the ground-truth grid)."""
     if frame is None:
@@ -26,4 +26,4 @@ def record_agent_step(
     recorder.record_step(
         stamp_s, frame, odom_pose, detections=getattr(agent, "last_detections", ()), maps=agent.maps,
         frontiers=agent.frontiers, path_xy_m=path_xy_m, ground_truth_pose=ground_truth_pose,
-    )  # fmt: skip
+    )

@@ -25,7 +25,7 @@ SERVER_PUBLISHER = 0  # the id of the server's own publisher; clients are number
 LOUD_COMPLAINTS = 10  # bad messages of one client logged as warnings; later ones at debug level
 UNSUPPORTED_OPS = ("advertise_service", "unadvertise_service", "service_response", "advertise_action",
                    "unadvertise_action", "send_action_goal", "cancel_action_goal", "action_feedback",
-                   "action_result", "fragment", "png", "auth")  # fmt: skip
+                   "action_result", "fragment", "png", "auth")
 SERVICE_REFUSAL = "the twin's rosbridge server serves topics only: no services (use the topics a TurtleBot2 publishes)"
 
 
@@ -143,7 +143,7 @@ class BridgeProtocol:
     def _handlers(self) -> dict[str, Callable[[ClientSession, dict[str, Any]], None]]:
         return {"advertise": self._advertise, "unadvertise": self._unadvertise, "publish": self._publish,
                 "subscribe": self._subscribe, "unsubscribe": self._unsubscribe,
-                "call_service": self._call_service, "set_level": self._set_level}  # fmt: skip
+                "call_service": self._call_service, "set_level": self._set_level}
 
     def _advertise(self, session: ClientSession, message: dict[str, Any]) -> None:
         topic, type_name = _topic(message), _text(message, "type")
@@ -205,7 +205,7 @@ class BridgeProtocol:
         service = _text(message, "service")
         LOG.info("rosbridge client %s called service %s: refused (topics only)", session.peer, service)
         reply: dict[str, Any] = {"op": "service_response", "service": service, "values": SERVICE_REFUSAL,
-                                 "result": False}  # fmt: skip
+                                 "result": False}
         if "id" in message:
             reply["id"] = message["id"]
         self._reply(session, reply)
@@ -214,7 +214,7 @@ class BridgeProtocol:
         level = message.get("level")
         if level not in STATUS_LEVELS:
             LOG.warning("rosbridge client %s: set_level %r is not one of %s (dropped)", session.peer, level,
-                        ", ".join(STATUS_LEVELS))  # fmt: skip
+                        ", ".join(STATUS_LEVELS))
             return
         session.status_level = str(level)
 

@@ -17,7 +17,7 @@ class Pacer:
     """Sleeps to keep simulated time in step with wall time; warns once when it falls behind."""
 
     def __init__(self, control_period_s: float, real_time_factor: float, lag_ratio: float = 0.9,
-                 check_after_s: float = CHECK_AFTER_S) -> None:  # fmt: skip
+                 check_after_s: float = CHECK_AFTER_S) -> None:
         self._check_after_s = check_after_s
         self._period_wall_s = control_period_s / real_time_factor
         self._control_period_s = control_period_s
@@ -52,4 +52,4 @@ class Pacer:
             self.warned = True
             LOG.warning("the twin cannot keep up with real time: it runs at %.2fx (asked %.2fx), %.1f frames/s "
                         "rendered; lower --camera-hz or the Kinect's resolution, or serve --lockstep",
-                        factor, self._factor, fps)  # fmt: skip
+                        factor, self._factor, fps)

@@ -55,7 +55,7 @@ class Referee:
         (self._found if found else self._false).append(label)
         self._found_at.append((label, pose))
         LOG.info("claim of %s at %.2f s: %s (true pose %.2f, %.2f)", label, report.stamp_s,
-                 "found" if found else "false claim", pose.x_m, pose.y_m)  # fmt: skip
+                 "found" if found else "false claim", pose.x_m, pose.y_m)
         return found
 
     def status(self, report: StatusReport) -> None:
@@ -70,7 +70,7 @@ class Referee:
         except ValueError:
             self._stop_reason = StopReason.ALL_FOUND if self._all_found() else StopReason.NO_FRONTIER
             LOG.warning("status: stop reason %r is not one of %s; the row says %s", report.stop_reason,
-                        ", ".join(r.value for r in StopReason), self._stop_reason.value)  # fmt: skip
+                        ", ".join(r.value for r in StopReason), self._stop_reason.value)
 
     def outcome(self, elapsed_s: float, decision_hz: float, budget_steps: int) -> EpisodeOutcome:
         """The outcome after ``elapsed_s`` of simulated time: the method's stop reason, else the budget's;

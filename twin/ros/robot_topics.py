@@ -39,7 +39,7 @@ class RobotTopics:
     """Publishes the robot's messages (see the module docstring); remembers the bumper to report changes."""
 
     def __init__(self, server: RosbridgeServer, topics: RosTopics, depth_encoding: str = "16UC1",
-                 latch_state: bool = False) -> None:  # fmt: skip
+                 latch_state: bool = False) -> None:
         if depth_encoding not in DEPTH_ENCODINGS:
             raise ValueError(f"depth encoding must be one of {', '.join(DEPTH_ENCODINGS)}, got {depth_encoding!r}")
         self._server = server
@@ -54,7 +54,7 @@ class RobotTopics:
     def tf_static(self, stamp_s: float, T_footprint_optical: FloatArray) -> None:
         topics = self._topics
         transform = transform_stamped(stamp_s, topics.base_frame, topics.camera_frame, T_footprint_optical,
-                                      topics.ros2)  # fmt: skip
+                                      topics.ros2)
         self._publish("tf_static", tf_message([transform]))
 
     def odometry(self, reading: OdometryReading) -> None:
@@ -62,7 +62,7 @@ class RobotTopics:
         topics = self._topics
         self._publish("odometry", odometry_message(reading.stamp_s, reading.pose, reading.linear_mps,
                                                    reading.angular_radps, topics.odom_frame, topics.base_frame,
-                                                   topics.ros2))  # fmt: skip
+                                                   topics.ros2))
         pressed = bumper_from_bearing(reading.bumper_bearing_rad) if reading.bumper_pressed else None
         if pressed == self._pressed:
             return

@@ -47,7 +47,7 @@ class RosbridgeServer:
     """The server (see the module docstring). Use as a context manager; ``port=0`` picks a free port."""
 
     def __init__(self, host: str = "127.0.0.1", port: int = 9090, *, max_message_bytes: int = MAX_MESSAGE_BYTES,
-                 compression: bool = False) -> None:  # fmt: skip
+                 compression: bool = False) -> None:
         """``compression``: offer permessage-deflate (costs a compression per client and message; off on a
         loopback or a fast link)."""
         if not 0 <= port <= 65535:
@@ -100,7 +100,7 @@ class RosbridgeServer:
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:  # fmt: skip
+                 tb: TracebackType | None) -> None:
         self.close()
 
     def _run(self, ready: threading.Event) -> None:
@@ -116,7 +116,7 @@ class RosbridgeServer:
         self._stop = asyncio.Event()
         try:
             server: Server = await serve(self._serve_client, self.host, self._port, max_size=self._max_message_bytes,
-                                         compression="deflate" if self._compression else None)  # fmt: skip
+                                         compression="deflate" if self._compression else None)
         except OSError as error:
             self._start_error = error
             ready.set()

@@ -90,7 +90,7 @@ class ServeConfig:
         n = ticks_per(control_hz, self.camera_hz)
         if n is None:
             raise ConfigError(f"camera rate {self.camera_hz:g} Hz must divide the control rate {control_hz:g} Hz "
-                              f"(e.g. {control_hz:g}, {control_hz / 2:g} or {control_hz / 5:g} Hz)")  # fmt: skip
+                              f"(e.g. {control_hz:g}, {control_hz / 2:g} or {control_hz / 5:g} Hz)")
         return n
 
 
@@ -113,7 +113,7 @@ class ServedTwin:
     """One served episode: build it (``scene`` is ready for the banner), then ``run`` it to its end."""
 
     def __init__(self, config: EpisodeConfig, server: RosbridgeServer, serve: ServeConfig | None = None,
-                 out_dir: Path | None = None) -> None:  # fmt: skip
+                 out_dir: Path | None = None) -> None:
         self.config = config
         self.serve = serve or ServeConfig()
         self.scene = build_scene(config)
@@ -124,7 +124,7 @@ class ServedTwin:
         if self.serve.lockstep and per_decision % self._ticks_per_frame:
             raise ConfigError(f"in lockstep the method captures the frame of its decision tick: a frame every "
                               f"{self._ticks_per_frame} ticks misses decisions every {per_decision}; choose a "
-                              "camera rate that divides the decision rate")  # fmt: skip
+                              "camera rate that divides the decision rate")
         self._inbox = Inbox()
         self._stop = threading.Event()
         self._listening = False
@@ -160,7 +160,7 @@ class ServedTwin:
             interrupted = interrupted or (self._stop.is_set() and not self._ended(run))
             outcome = run.referee.outcome(elapsed_s, config.method.agent.decision_hz, config.task.max_decision_steps)
             row = episode_row(config, self.scene, outcome, truth.true_path, sim.time_s,
-                              time.perf_counter() - wall_start, robot)  # fmt: skip
+                              time.perf_counter() - wall_start, robot)
         if run.referee.method is not None:  # the row names the method that searched, not the serve config's
             row = dataclasses.replace(row, method=run.referee.method)
         if failure is not None:

@@ -171,7 +171,7 @@ _NO_NORMALS = np.zeros(0, dtype=np.float32)
 def _jittered_linear_depth(
     gl_depth: NDArray[np.float32], near: np.float32, far: np.float32, table: NDArray[np.int32],
     offsets: NDArray[np.uint8],
-) -> tuple[NDArray[np.float32], int]:  # fmt: skip
+) -> tuple[NDArray[np.float32], int]:
     """Metric z from the depth buffer (0 where nothing was hit), each pixel read at the neighbour its
     two offset bytes pick through ``table`` (none when ``offsets`` is empty); and the count of hits."""
     h, w = gl_depth.shape

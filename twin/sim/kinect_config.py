@@ -36,7 +36,7 @@ class RenderLighting:
         """The keyword arguments of ``pybullet.getCameraImage`` this lighting sets."""
         out: dict[str, object] = {"shadow": int(self.shadows)}
         for key, value in (("lightDirection", self.direction), ("lightAmbientCoeff", self.ambient),
-                           ("lightDiffuseCoeff", self.diffuse), ("lightSpecularCoeff", self.specular)):  # fmt: skip
+                           ("lightDiffuseCoeff", self.diffuse), ("lightSpecularCoeff", self.specular)):
             if value is not None:
                 out[key] = list(value) if isinstance(value, tuple) else value
         return out

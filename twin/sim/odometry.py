@@ -36,7 +36,7 @@ class OdometryNoiseConfig:
         (0.03 deg/s/sqrt(Hz)) are typical of a factory-calibrated MEMS gyro, assumed, not measured."""
         return cls(wheel_radius_error_std=0.003, wheel_separation_error_std=0.004, encoder_noise_std=0.01,
                    gyro_bias_std_radps=math.radians(1.0) / 60.0,
-                   gyro_noise_radps_per_sqrt_hz=math.radians(0.03))  # fmt: skip
+                   gyro_noise_radps_per_sqrt_hz=math.radians(0.03))
 
 
 @dataclass(frozen=True)

@@ -258,7 +258,7 @@ class TurtleBot2:
         contacts = [
             c for c in pb.getContactPoints(bodyA=self.body_id, physicsClientId=self._client)
             if c[2] not in self.ground_body_ids and c[2] != self.body_id
-        ]  # fmt: skip
+        ]
         if not contacts:
             return False, None
         T = self._true_T_world_footprint()

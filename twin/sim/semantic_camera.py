@@ -91,7 +91,7 @@ class SemanticCameraConfig:
         return cls(
             detection_prob_near=1.0, detection_prob_far=1.0, min_pixels=0, full_pixels=1,
             score_mean=1.0, score_std=0.0, score_min=1.0, false_positive_rate=0.0, confusion=(),
-        )  # fmt: skip
+        )
 
     @classmethod
     def moderate(cls) -> SemanticCameraConfig:

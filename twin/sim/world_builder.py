@@ -100,12 +100,12 @@ def static_parts_body(
         linkInertialFramePositions=[(0.0, 0.0, 0.0)] * n, linkInertialFrameOrientations=[(0.0, 0.0, 0.0, 1.0)] * n,
         linkParentIndices=[0] * n, linkJointTypes=[pb.JOINT_FIXED] * n, linkJointAxis=[(0.0, 0.0, 1.0)] * n,
         useMaximalCoordinates=True, physicsClientId=client_id,
-    ))  # fmt: skip
+    ))
 
 
 class _Spawner:
     def __init__(self, client_id: int, catalog: AssetCatalog, cache: AssetCache | None, mesh_collision: bool = False
-                 ) -> None:  # fmt: skip
+                 ) -> None:
         self.cid = client_id
         self.catalog = catalog
         self.cache = cache
@@ -122,7 +122,7 @@ class _Spawner:
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=self.cid)
         quat = pb.getQuaternionFromEuler((0.0, 0.0, yaw))
         return int(pb.createMultiBody(0.0, col, self._box_visual(half, rgba), center, quat, useMaximalCoordinates=True,
-                                      physicsClientId=self.cid))  # fmt: skip
+                                      physicsClientId=self.cid))
 
     def _primitive_parts(self, category: str, size: tuple[float, float, float]) -> tuple[_Visual, _Collision]:
         """Visual and collision shapes of the same primitives: the robot bumps into what the Kinect
@@ -141,9 +141,9 @@ class _Spawner:
             elif part.shape == "cylinder":
                 r, length = min(sx * w, sy * d) / 2, sz * h
                 vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=r, length=length, rgbaColor=part.rgba,
-                                           visualFramePosition=pos, **at)  # fmt: skip
+                                           visualFramePosition=pos, **at)
                 col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=r, height=length, collisionFramePosition=pos,
-                                              **at)  # fmt: skip
+                                              **at)
             else:
                 r = min(sx * w, sy * d, sz * h) / 2
                 vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=r, rgbaColor=part.rgba, visualFramePosition=pos, **at)
@@ -153,7 +153,7 @@ class _Spawner:
         return visuals, collisions
 
     def _real_parts(self, spec: AssetSpec, size: tuple[float, float, float]
-                    ) -> tuple[_Visual, _Collision | None] | None:  # fmt: skip
+                    ) -> tuple[_Visual, _Collision | None] | None:
         """One mesh shape per part of the converted asset (a textured part brings its texture, its MTL) and,
         with mesh collision, one static triangle mesh per part; None where the asset cannot be converted."""
         if self.cache is None:
@@ -165,12 +165,12 @@ class _Spawner:
         scale = [s / a for s, a in zip(size, asset.size_m, strict=True)]
         visuals = [int(pb.createVisualShape(pb.GEOM_MESH, fileName=str(p.mesh_path), meshScale=scale,
                                             rgbaColor=p.rgba, physicsClientId=self.cid))
-                   for p in asset.parts]  # fmt: skip
+                   for p in asset.parts]
         if not self.mesh_collision:
             return visuals, None
         collisions = [int(pb.createCollisionShape(pb.GEOM_MESH, fileName=str(p.mesh_path), meshScale=scale,
                                                   flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=self.cid))
-                      for p in asset.parts]  # fmt: skip
+                      for p in asset.parts]
         return visuals, collisions
 
     def shapes(self, obj: PlacedObject) -> tuple[_Visual, _Collision | None]:
@@ -225,7 +225,7 @@ def _spawn_base_floor(sp: _Spawner, world: World, margin_m: float = 1.0) -> int:
         along = pb.getQuaternionFromEuler((0.0, 0.0, wall.yaw_rad))
         thresholds.append(int(pb.createVisualShape(
             pb.GEOM_BOX, halfExtents=gap, rgbaColor=BASE_FLOOR_RGBA, visualFramePosition=offset,
-            visualFrameOrientation=along, physicsClientId=sp.cid)))  # fmt: skip
+            visualFrameOrientation=along, physicsClientId=sp.cid)))
     return static_parts_body(sp.cid, thresholds or [-1], centre, 0.0, col)
 
 

@@ -83,11 +83,11 @@ class EpisodeDataset:
         end = len(episodes) if count is None else offset + count
         if offset < 0 or end > len(episodes) or end <= offset:
             raise ConfigError(f"dataset {self.name!r} split {split!r} holds {len(episodes)} episodes; "
-                              f"asked for {count} from {offset}")  # fmt: skip
+                              f"asked for {count} from {offset}")
         return episodes[offset:end]
 
     def configs(self, split: str, base: EpisodeConfig, count: int | None = None, offset: int = 0,
-                ) -> list[EpisodeConfig]:  # fmt: skip
+                ) -> list[EpisodeConfig]:
         """``base`` set to each episode: house (or world file), layout, recorded digest, seed, start and targets;
         a generated house also gets the dataset's furniture (its digest depends on it), a world file keeps
         ``base``'s."""
@@ -99,12 +99,12 @@ class EpisodeDataset:
             configs.append(override(base, {
                 "world.seed": e.world_seed, "world.generator.layout": self.layout, **assets, "world.file": world_file,
                 "world.preset": None, "world.digest": e.world_digest, "task.seed": e.task_seed, "task.start": e.start,
-                "task.targets": e.targets, "task.n_targets": len(e.targets)}))  # fmt: skip
+                "task.targets": e.targets, "task.n_targets": len(e.targets)}))
         return configs
 
 
 def make_dataset(name: str, layout: str, split_sizes: Mapping[str, int], n_targets: int = 3,
-                 base: EpisodeConfig | None = None) -> tuple[EpisodeDataset, list[str]]:  # fmt: skip
+                 base: EpisodeConfig | None = None) -> tuple[EpisodeDataset, list[str]]:
     """Draw ``split_sizes[split]`` episodes per split from the split's seeds in order (task seed 0), with
     the twin's sampler; houses that cannot hold an episode (too few reachable targets) are skipped and
     reported in the second value."""
@@ -115,7 +115,7 @@ def make_dataset(name: str, layout: str, split_sizes: Mapping[str, int], n_targe
     if layout not in LAYOUTS:
         raise ConfigError(f"layout must be one of {LAYOUTS}, got {layout!r}")
     base = override(base or EpisodeConfig(), {"world.generator.layout": layout, "task.n_targets": n_targets,
-                                              "evaluation.compute_optimal": False})  # fmt: skip
+                                              "evaluation.compute_optimal": False})
     splits: dict[str, tuple[DatasetEpisode, ...]] = {}
     skipped: list[str] = []
     for split, size in split_sizes.items():
@@ -137,7 +137,7 @@ def make_dataset(name: str, layout: str, split_sizes: Mapping[str, int], n_targe
 
 def make_world_dataset(name: str, files: Sequence[Path], split: str, episodes_per_world: int, out_dir: Path,
                        n_targets: int = 3, base: EpisodeConfig | None = None,
-                       ) -> tuple[EpisodeDataset, list[str]]:  # fmt: skip
+                       ) -> tuple[EpisodeDataset, list[str]]:
     """``episodes_per_world`` episodes (task seeds 0 ..) in each world file, all in ``split``; the files are
     recorded relative to ``out_dir`` (where the dataset will be saved). Episodes a world cannot hold are skipped
     and reported."""
@@ -159,7 +159,7 @@ def make_world_dataset(name: str, files: Sequence[Path], split: str, episodes_pe
                 skipped.append(f"{Path(file).name} episode {task_seed}: {error}")
                 continue
             episodes.append(DatasetEpisode(0, task_seed, scene.start, scene.targets, world_digest(scene.world),
-                                           relative))  # fmt: skip
+                                           relative))
     if not episodes:
         raise ConfigError("no episode could be drawn in these worlds: " + "; ".join(skipped[:3]))
     return EpisodeDataset(name, "semantic", {split: tuple(episodes)}, out_dir), skipped
@@ -174,7 +174,7 @@ def dataset_to_dict(dataset: EpisodeDataset) -> dict[str, Any]:
                             "targets": list(e.targets), "world_digest": e.world_digest,
                             **({} if e.world_file is None else {"world_file": e.world_file})} for e in episodes]
                    for split, episodes in dataset.splits.items()},
-    }  # fmt: skip
+    }
 
 
 def save_dataset(dataset: EpisodeDataset, path: Path) -> None:
@@ -244,7 +244,7 @@ def dataset_from_dict(data: Any, source: str = "<dict>") -> EpisodeDataset:
                for e in parsed[split]]  # what names an episode (EpisodeConfig.episode_id)
         if len(set(ids)) != len(ids):
             raise fail(f"splits.{split}", "two episodes would share an id: world files of the same name with the "
-                                          "same task_seed; rename one or give another task_seed")  # fmt: skip
+                                          "same task_seed; rename one or give another task_seed")
     return EpisodeDataset(name, layout, parsed, assets=assets)
 
 
@@ -254,27 +254,27 @@ def _episode(raw: Any, split: str, field: str, fail: Any) -> DatasetEpisode:
     seed, task_seed, world_file = raw.get("world_seed"), raw.get("task_seed"), raw.get("world_file")
     seeds = SPLITS[split]
     if world_file is not None and not (isinstance(world_file, str) and 0 < len(world_file) <= MAX_PATH_CHARS
-                                       and "\x00" not in world_file):  # fmt: skip
+                                       and "\x00" not in world_file):
         raise fail(f"{field}.world_file", f"expected a path of at most {MAX_PATH_CHARS} characters, "
-                                          f"got {short_repr(world_file)}")  # fmt: skip
+                                          f"got {short_repr(world_file)}")
     if world_file is not None:  # the seed only seeds the streams
         if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**32:
             raise fail(f"{field}.world_seed", f"expected an integer in [0, 2^32), got {short_repr(seed)}")
     elif not isinstance(seed, int) or isinstance(seed, bool) or seed not in seeds:
         raise fail(f"{field}.world_seed", f"expected an integer seed of split {split!r} "
-                                          f"({seeds.start}-{seeds.stop - 1}), got {short_repr(seed)}")  # fmt: skip
+                                          f"({seeds.start}-{seeds.stop - 1}), got {short_repr(seed)}")
     if not isinstance(task_seed, int) or isinstance(task_seed, bool) or not 0 <= task_seed < 2**32:
         raise fail(f"{field}.task_seed", f"expected an integer in [0, 2^32), got {short_repr(task_seed)}")
     start = raw.get("start")
     if not (isinstance(start, list) and len(start) == 3
             and all(finite_number(v, -MAX_COORD_M, MAX_COORD_M) is not None for v in start[:2])
-            and finite_number(start[2], -MAX_ABS_YAW_RAD, MAX_ABS_YAW_RAD) is not None):  # fmt: skip
+            and finite_number(start[2], -MAX_ABS_YAW_RAD, MAX_ABS_YAW_RAD) is not None):
         raise fail(f"{field}.start", f"expected [x_m, y_m, yaw_rad] of finite numbers (x, y within "
-                                     f"+-{MAX_COORD_M:g} m), got {short_repr(start)}")  # fmt: skip
+                                     f"+-{MAX_COORD_M:g} m), got {short_repr(start)}")
     targets = raw.get("targets")
     if not (isinstance(targets, list) and 0 < len(targets) <= MAX_TARGETS
             and all(isinstance(t, str) and canonical_name(t) is not None for t in targets)
-            and len(set(targets)) == len(targets)):  # fmt: skip
+            and len(set(targets)) == len(targets)):
         raise fail(f"{field}.targets",
                    f"expected 1-{MAX_TARGETS} distinct category names (finder.vocabulary), got {short_repr(targets)}")
     digest = raw.get("world_digest")

@@ -70,7 +70,7 @@ def _git(*args: str) -> str | None:
         return None
     try:
         done = subprocess.run(["git", "-C", str(REPO_ROOT), *args], capture_output=True, text=True, timeout=10,
-                              check=True)  # fmt: skip
+                              check=True)
     except (OSError, subprocess.SubprocessError):
         return None
     return done.stdout.strip()

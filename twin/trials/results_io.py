@@ -135,7 +135,7 @@ def results_digest(rows: Iterable[EpisodeRow]) -> str:
     """16 hex digits of SHA-256 over the rows (order-free), every outcome field: two runs whose episodes
     came out the same have the same digest, on any machine and at any commit."""
     payload = sorted(json.dumps({**{k: v for k, v in r.to_json_dict().items() if k not in _NOT_DIGESTED},
-                                 "wall_time_s": None}, sort_keys=True) for r in rows)  # fmt: skip
+                                 "wall_time_s": None}, sort_keys=True) for r in rows)
     return hashlib.sha256("\n".join(payload).encode("utf-8")).hexdigest()[:16]
 
 
@@ -146,5 +146,5 @@ def code_versions_line(rows: Sequence[EpisodeRow]) -> str:
     line = "code versions of the counted rows: " + ", ".join(f"{v} ({n})" for v, n in versions.most_common())
     if len(versions) > 1:
         line += ("\nWARNING: the rows come from more than one code version; check that no commit between them"
-                 " changes behaviour (benchmarks/check_pinned.py) before reading them as one run")  # fmt: skip
+                 " changes behaviour (benchmarks/check_pinned.py) before reading them as one run")
     return line

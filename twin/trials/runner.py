@@ -84,7 +84,7 @@ def pending_tasks(
         raise ConfigError("tasks contain duplicate (episode_id, method) pairs")
     stored = {r.key: r for r in latest_rows(existing) if r.schema == ROW_SCHEMA}
     clashes = [t for t in tasks if t.key in stored and None not in (t.config_hash, stored[t.key].config_hash)
-               and t.config_hash != stored[t.key].config_hash]  # fmt: skip
+               and t.config_hash != stored[t.key].config_hash]
     if clashes:
         first = clashes[0]
         raise ConfigError(
@@ -259,7 +259,7 @@ class _RayWorker:
 
 
 def _drain_ray(ray: Any, todo: Sequence[TrialTask], run_fn: RunFn, config: RunnerConfig, sink: Sink,
-               capacity: int) -> None:  # fmt: skip
+               capacity: int) -> None:
     actor = ray.remote(num_cpus=1)(_RayWorker)
 
     def start(n: int) -> list[Any]:
@@ -285,7 +285,7 @@ def _drain_ray(ray: Any, todo: Sequence[TrialTask], run_fn: RunFn, config: Runne
 def _drain_actors(ray: Any, run_fn: RunFn, config: RunnerConfig, sink: Sink, queue: list[TrialTask],
                   idle: list[Any], running: dict[Any, tuple[TrialTask, Any, float]],
                   attempts: dict[tuple[str, str], int], start: Callable[[int], list[Any]],
-                  hard_limit: float | None) -> None:  # fmt: skip
+                  hard_limit: float | None) -> None:
     while queue or running:
         while queue and idle:
             task, worker = queue.pop(), idle.pop()

@@ -31,7 +31,7 @@ def twin_tasks(
 
     base = base_config if base_config is not None else EpisodeConfig()
     episodes = [override(base, {"world.seed": world_seed, "task.seed": n, "task.n_targets": n_targets})
-                for world_seed in world_seeds for n in range(episodes_per_world)]  # fmt: skip
+                for world_seed in world_seeds for n in range(episodes_per_world)]
     return episode_tasks(episodes, methods)
 
 

@@ -134,7 +134,7 @@ def _merge(rgba: Rgba, meshes: list[trimesh.Trimesh], textured: bool) -> _Source
         return _SourcePart(rgba, vertices, faces)
     uvs = [_mesh_uv(m) for m in meshes]
     return _SourcePart(rgba, vertices, faces, np.concatenate([u for u in uvs if u is not None]),
-                       _material_image(meshes[0]))  # fmt: skip
+                       _material_image(meshes[0]))
 
 
 def _load_parts(obj_path: Path) -> list[_SourcePart]:

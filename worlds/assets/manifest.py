@@ -50,7 +50,7 @@ def _read_part(folder: Path, entry: dict[str, object]) -> ConvertedPart:
     if not isinstance(rgba, list) or not isinstance(entry["file"], str) or not isinstance(texture, str | None):
         raise TypeError("a part entry of the wrong shape")
     return ConvertedPart(folder / entry["file"], (rgba[0], rgba[1], rgba[2], rgba[3]),
-                         None if texture is None else folder / texture)  # fmt: skip
+                         None if texture is None else folder / texture)
 
 
 def _part_files(part: ConvertedPart) -> list[Path]:

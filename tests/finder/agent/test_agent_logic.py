@@ -34,7 +34,7 @@ def make_agent(  # type: ignore[no-untyped-def]
     agent = FinderAgent(
         robot, ScriptedDetector(script), ZeroScorer(), maps, nav,  # type: ignore[arg-type]
         FrontierSelector(scorer or UnifiedValueScorer()), targets, AgentConfig(look_around_rad=look_rad),
-    )  # fmt: skip
+    )
     return agent, robot, maps, nav
 
 
@@ -144,7 +144,7 @@ def test_non_targets_and_low_scores_are_ignored() -> None:
 
 def test_one_target_found_leaves_the_others_in_the_list() -> None:
     agent, _, maps, _ = make_agent([frontier(-4.0, 0.0, 0.9)], wall_m=0.8, script=lambda i: ("tv",),
-                                   targets=("tv", "bed"))  # fmt: skip
+                                   targets=("tv", "bed"))
     agent.step()
     status = agent.step()
     assert status.remaining == ("bed",) and not status.done and maps.targets == ("bed",)

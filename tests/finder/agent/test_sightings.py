@@ -120,7 +120,7 @@ def make_agent(follow: bool) -> tuple[FinderAgent, RecordingNavigator]:
         robot, ScriptedDetector(lambda i: ("tv",), mask=above_horizon), ZeroScorer(),
         StubMaps([frontier(-3.0, 1.0, 0.7), frontier(4.0, 0.2, 0.1)]), nav,  # type: ignore[arg-type]
         FrontierSelector(UnifiedValueScorer()), ("tv",), config,
-    )  # fmt: skip
+    )
     return agent, nav
 
 

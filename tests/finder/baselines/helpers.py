@@ -80,5 +80,5 @@ def make(
         embedder=embedder or HashingEmbedder(), map_spec=SPEC, targets=targets,
         planner_rng=np.random.default_rng(seed), method_rng=np.random.default_rng(seed), navigator=nav,
         oracle=None if waypoints is None else OracleInputs(waypoints, oracle_grid),
-    )  # fmt: skip
+    )
     return agent, robot, nav

@@ -19,7 +19,7 @@ from tests.finder.baselines.helpers import make
 NAMES = (
     "random_walk", "nearest_frontier", "cow", "vlfm", "l3mvn", "finder_no_sto", "finder_no_oto", "finder_eq3_literal",
     "finder", "finder_oto_local", "finder_plus", "oracle",
-)  # fmt: skip
+)
 
 
 def test_registry_lists_exactly_the_methods() -> None:
@@ -60,13 +60,13 @@ def test_parts_follow_the_spec(name: str) -> None:
     assert isinstance(agent, FinderAgent)
     fusion = agent.maps.config.fusion
     assert (fusion.use_scene_to_object, fusion.use_object_to_object) == (
-        spec.use_scene_to_object, spec.use_object_to_object)  # fmt: skip
+        spec.use_scene_to_object, spec.use_object_to_object)
     assert agent.config.sequential is spec.sequential
     assert isinstance(agent.scene_scorer, NullSceneScorer) is (not spec.use_scene_to_object)
     assert isinstance(agent.motion, RandomWalkPolicy) is (name == "random_walk")
     assert isinstance(agent.on_target_switch, SceneMapReset) is (name == "vlfm")
     scorer = {"nearest": NearestFrontierScorer, "unified": UnifiedValueScorer,
-              "l3mvn": L3mvnScorer, "travel": TravelAwareScorer}[spec.frontier_scoring]  # fmt: skip
+              "l3mvn": L3mvnScorer, "travel": TravelAwareScorer}[spec.frontier_scoring]
     assert isinstance(agent.selector.scorer, scorer)
 
 

@@ -34,13 +34,13 @@ def test_vlfm_median_read_out_takes_every_cell_of_the_disc() -> None:
     unified = np.zeros(SPEC.shape, np.float32)
     unified[:, 4] = np.arange(10)
     median = FrontierConfig(min_frontier_cells=3, min_unknown_pocket_cells=5, value_radius_m=0.1,
-                            value_reduction="median")  # fmt: skip
+                            value_reduction="median")
     (f,) = find_frontiers(SPEC, *_maps(free), unified, Pose2D(0.05, 0.05, 0.0), median)
     # Midpoint (4, 4); the disc of one cell: (3,4) 3, (4,3) 0, (4,4) 4, (4,5) 0 (unknown, counted), (5,4) 5.
     assert f.value == 3.0
     # Restricted to the explored columns 0-4, the median still sees the unseen cells of its disc.
     wide = FrontierConfig(min_frontier_cells=3, min_unknown_pocket_cells=5, value_radius_m=0.3,
-                          value_reduction="median")  # fmt: skip
+                          value_reduction="median")
     unified[:, 5:] = 9.0  # unseen, but the map holds a value there (the fused map's "outside")
     full = find_frontiers(SPEC, *_maps(free), unified, Pose2D(0.05, 0.05, 0.0), wide)
     windowed = find_frontiers(SPEC, *_maps(free), unified, Pose2D(0.05, 0.05, 0.0), wide, Window(0, 0, 10, 5))

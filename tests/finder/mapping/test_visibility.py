@@ -90,7 +90,7 @@ def _one_point_projection(point: tuple[float, float, float], camera_z_m: float) 
         range_xy_m=np.array([math.hypot(x, y)]), bearing_rad=np.array([math.atan2(y, x)]),
         camera_x_m=0.0, camera_y_m=0.0, camera_z_m=camera_z_m, camera_yaw_rad=0.0, hfov_rad=HFOV,
         max_range_m=4.0, invalid_bearings_rad=np.zeros(0), image_shape=(1, 1),
-    )  # fmt: skip
+    )
 
 
 def test_a_ray_above_the_obstacle_band_proves_empty_only_the_ground_it_crosses_inside_the_band() -> None:
@@ -146,7 +146,7 @@ def test_an_overhang_seen_from_afar_is_not_cleared_by_rays_passing_under_it_up_c
         T = camera_pose(x_m, 0.025, 0.0, height_m=0.39)
         depth, _ = render([top], T, min_range_m=0.8)
         proj = DepthProjector(2).project(RgbdFrame(0.0, np.zeros((240, 320, 3), np.uint8), depth, KINECT_320, T,
-                                                   0.8, 4.0))  # fmt: skip
+                                                   0.8, 4.0))
         return compute_visibility(SPEC, proj, *occ.obstacle_hits(proj), VisibilityConfig())
 
     row, col = (int(v) for v in SPEC.world_to_cell(0.525, 0.025))

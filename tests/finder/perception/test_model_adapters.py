@@ -69,7 +69,7 @@ def _tv_head() -> np.ndarray:
     ],
 )
 def test_yolo_onnx_file_runs_in_onnxruntime(tmp_path: Path, letterbox: bool, tv: tuple[int, ...],
-                                            sofa: tuple[int, ...]) -> None:  # fmt: skip
+                                            sofa: tuple[int, ...]) -> None:
     pytest.importorskip("onnxruntime")
     from .tiny_onnx import constant_head_model
 

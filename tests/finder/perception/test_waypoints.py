@@ -156,7 +156,7 @@ def test_tracker_gives_each_track_at_most_one_waypoint_per_frame() -> None:
 def _kinect_frame(depth: np.ndarray, height_m: float = 0.5) -> RgbdFrame:
     """160 x 120, level at ``height_m`` facing +x, the Kinect's 0.8-4 m range."""
     return RgbdFrame(0.0, np.zeros((120, 160, 3), np.uint8), depth.astype(np.float32), INTR, camera_pose(z_m=height_m),
-                     0.8, 4.0)  # fmt: skip
+                     0.8, 4.0)
 
 
 def _floor_depth(height_m: float = 0.5) -> np.ndarray:
@@ -202,6 +202,6 @@ def test_no_bound_when_the_object_is_measured_far_or_only_seen_above_the_horizon
     far_end[76:83, 60:100] = True
     assert nearer_than_depth(_kinect_frame(np.zeros((120, 160))), detection("tv", far_end)) is None
     assert nearer_than_depth(_kinect_frame(np.zeros((120, 160))), detection("tv", far_end),
-                             WaypointConfig(blind_floor_within=1.0)) is not None  # fmt: skip
+                             WaypointConfig(blind_floor_within=1.0)) is not None
     with pytest.raises(ConfigError):
         WaypointConfig(blind_share=0.0)

@@ -34,13 +34,13 @@ def bert_tokenizer(tmp: Path) -> Any:
 
 def _vision(image_size: int) -> dict[str, Any]:
     return dict(hidden_size=32, intermediate_size=37, num_hidden_layers=1, num_attention_heads=2,
-                image_size=image_size, patch_size=8)  # fmt: skip
+                image_size=image_size, patch_size=8)
 
 
 def owlvit(tmp: Path) -> tuple[Any, Any]:
     torch.manual_seed(0)
     text = dict(hidden_size=32, intermediate_size=37, num_hidden_layers=1, num_attention_heads=2, vocab_size=64,
-                max_position_embeddings=64, bos_token_id=0, eos_token_id=1, pad_token_id=1)  # fmt: skip
+                max_position_embeddings=64, bos_token_id=0, eos_token_id=1, pad_token_id=1)
     model = tf.OwlViTForObjectDetection(tf.OwlViTConfig(text_config=text, vision_config=_vision(32), projection_dim=32))
     size = {"height": 32, "width": 32}
     processor = tf.OwlViTProcessor(
@@ -53,9 +53,9 @@ def blip2_itm(tmp: Path) -> tuple[Any, Any]:
     torch.manual_seed(0)
     qformer = dict(hidden_size=32, num_hidden_layers=1, num_attention_heads=2, intermediate_size=37,
                    encoder_hidden_size=32, vocab_size=16, max_position_embeddings=32,
-                   use_qformer_text_input=True)  # fmt: skip
+                   use_qformer_text_input=True)
     config = tf.Blip2Config(vision_config=_vision(32), qformer_config=qformer, num_query_tokens=4,
-                            image_text_hidden_size=16)  # fmt: skip
+                            image_text_hidden_size=16)
     model = tf.Blip2ForImageTextRetrieval(config)
     processor = tf.Blip2Processor(
         image_processor=tf.BlipImageProcessor(size={"height": 32, "width": 32}), tokenizer=bert_tokenizer(tmp)
@@ -67,7 +67,7 @@ def sam() -> tuple[Any, Any]:
     torch.manual_seed(0)
     vision = dict(hidden_size=32, intermediate_size=37, num_hidden_layers=1, num_attention_heads=2, image_size=64,
                   patch_size=16, output_channels=16, num_pos_feats=8, global_attn_indexes=[0], window_size=2,
-                  mlp_dim=37)  # fmt: skip
+                  mlp_dim=37)
     config = tf.SamConfig(
         vision_config=vision,
         prompt_encoder_config=dict(hidden_size=16, image_size=64, patch_size=16, mask_input_channels=4),

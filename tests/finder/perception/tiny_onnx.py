@@ -37,7 +37,7 @@ def constant_head_model(head: np.ndarray, input_dims: tuple[int | str, ...] = ("
     attribute = _bytes(1, "value") + _bytes(5, tensor) + _int(20, 4)  # type TENSOR
     node = _bytes(2, "output0") + _bytes(4, "Constant") + _bytes(5, attribute)
     graph = (_bytes(1, node) + _bytes(2, "tiny_yolo") + _bytes(11, _value_info("images", input_dims))
-             + _bytes(12, _value_info("output0", a.shape)))  # fmt: skip
+             + _bytes(12, _value_info("output0", a.shape)))
     opset = _bytes(1, "") + _int(2, 13)
     return _int(1, 8) + _bytes(2, "finder-tests") + _bytes(7, graph) + _bytes(8, opset)
 

@@ -147,7 +147,7 @@ def test_the_body_does_not_drive_into_unseen_space_unless_told_unknown_is_free()
     costmap = _seen_up_to(0.3)  # unseen 0.275 m ahead of the centre: 0.085 m beyond a 0.19 m radius
     careful = DynamicWindowController().compute(pose, 0.0, 0.0, STRAIGHT, costmap)
     x, _, _ = DynamicWindowController().rollout(pose, np.array([careful.command.linear_mps]),
-                                                np.array([careful.command.angular_radps]))  # fmt: skip
+                                                np.array([careful.command.angular_radps]))
     # Cells whose centre lies 0.19 m + half a cell before the unseen boundary at 0.3: x < 0.1.
     assert x.max() < 0.1  # the whole rollout keeps the radius from the unseen cells
     reckless = DynamicWindowController(DwaConfig(avoid_unseen=False)).compute(pose, 0.0, 0.0, STRAIGHT, costmap)

@@ -18,7 +18,7 @@ from finder.types import CameraIntrinsics, Pose2D, VelocityCommand
 def image(encoding: str, width: int, height: int, step: int, data: bytes, big: int = 0) -> dict[str, object]:
     return {"header": m.header(1.25, "camera_rgb_optical_frame"), "height": height, "width": width,
             "encoding": encoding, "is_bigendian": big, "step": step,
-            "data": base64.b64encode(data).decode("ascii")}  # fmt: skip
+            "data": base64.b64encode(data).decode("ascii")}
 
 
 def test_stamps_of_ros1_and_ros2() -> None:
@@ -42,7 +42,7 @@ def test_bgr8_with_row_padding() -> None:
 @pytest.mark.parametrize(("encoding", "pixel", "expected"), [
     ("rgb8", [10, 20, 30], [10, 20, 30]), ("rgba8", [10, 20, 30, 255], [10, 20, 30]),
     ("bgra8", [10, 20, 30, 255], [30, 20, 10]), ("mono8", [77], [77, 77, 77]),
-])  # fmt: skip
+])
 def test_colour_encodings(encoding: str, pixel: list[int], expected: list[int]) -> None:
     rgb = m.image_to_rgb(image(encoding, 1, 1, len(pixel), bytes(pixel)))
     assert rgb.tolist() == [[expected]]
@@ -187,7 +187,7 @@ def test_clock_and_reports() -> None:
      "zero quaternion"),
     (lambda: m.stamp_to_s({"secs": 1, "nsecs": 2_000_000_000}), "outside"),
     (lambda: m.found_from_message({"data": "not json"}), "not JSON"),
-])  # fmt: skip
+])
 def test_malformed_messages_raise_a_finder_error(call: object, message: str) -> None:
     with pytest.raises(FinderError, match=message.replace("(", r"\(").replace("[", r"\[")):
         call()  # type: ignore[operator]

@@ -41,7 +41,7 @@ def server() -> Iterator[FakeRosbridge]:
 
 def config(url: str, **changes: Any) -> RosRobotConfig:
     base = RosRobotConfig(url=url, connect_timeout_s=3.0, message_timeout_s=1.0, step_timeout_s=1.0,
-                          tf_timeout_s=0.0, watchdog_s=None)  # fmt: skip
+                          tf_timeout_s=0.0, watchdog_s=None)
     return replace(base, **changes)
 
 
@@ -50,7 +50,7 @@ def publish_frame(server: FakeRosbridge, stamp_s: float, depth_stamp_s: float | 
     depth = np.full((3, 4), 2.0)
     server.publish(TOPICS.camera_info, m.intrinsics_to_camera_info(INTRINSICS, stamp_s, TOPICS.camera_frame))
     server.publish(TOPICS.depth, m.depth_to_image(depth, stamp_s if depth_stamp_s is None else depth_stamp_s,
-                                                  TOPICS.camera_frame))  # fmt: skip
+                                                  TOPICS.camera_frame))
     server.publish(TOPICS.rgb, m.rgb_to_image(rgb, stamp_s, TOPICS.camera_frame))
 
 
@@ -120,13 +120,13 @@ def test_the_camera_mount_comes_from_tf_static(server: FakeRosbridge) -> None:
         server.wait_subscribed(TOPICS.tf_static, TOPICS.tf, TOPICS.odometry, TOPICS.rgb)
         server.publish(TOPICS.tf_static, m.tf_message([
             m.transform_stamped(0.0, "base_footprint", "base_link", T_base_link),
-            m.transform_stamped(0.0, "base_link", "camera_rgb_optical_frame", T_link_optical)]))  # fmt: skip
+            m.transform_stamped(0.0, "base_link", "camera_rgb_optical_frame", T_link_optical)]))
         server.publish(TOPICS.tf, m.tf_message([m.transform_stamped(2.0, "odom", "base_footprint", np.eye(4))]))
         publish_odom(server, 2.0, Pose2D(1.0, 2.0, 0.0))
         publish_frame(server, 2.0)
         frame = robot.capture()
     np.testing.assert_allclose(frame.T_world_camera, Pose2D(1.0, 2.0, 0.0).as_matrix() @ T_base_link @ T_link_optical,
-                               atol=1e-9)  # fmt: skip
+                               atol=1e-9)
 
 
 def test_odometry_carries_the_bumper_and_the_clock_prefers_clock(server: FakeRosbridge) -> None:

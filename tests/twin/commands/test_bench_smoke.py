@@ -14,7 +14,7 @@ from twin.trials.results_io import latest_rows, read_results
 @pytest.mark.slow
 def test_smoke_suite_runs_every_method_and_writes_the_report(tmp_path: Path) -> None:
     code = main(["bench", "--suite", "smoke", "--episodes", "1", "--workers", "2", "--steps", "12",
-                 "--kinect", "160x120", "--out", str(tmp_path)])  # fmt: skip
+                 "--kinect", "160x120", "--out", str(tmp_path)])
     assert code == 0
     rows = latest_rows(read_results(tmp_path / "results_semantic.jsonl"))
     assert {r.method for r in rows} == set(METHODS)
@@ -41,7 +41,7 @@ def test_table1_runs_the_datasets_episodes(tmp_path: Path) -> None:
     episodes = load_dataset("houses-v1-shuffled").episodes("test", 3, 1)
     assert [t.episode_id for t in tasks] == [f"w{e.world_seed}-e000-k3" for e in episodes for _ in range(2)]
     assert all(t.payload is not None and t.payload.task.targets == e.targets
-               for t, e in zip(tasks, [e for e in episodes for _ in range(2)], strict=True))  # fmt: skip
+               for t, e in zip(tasks, [e for e in episodes for _ in range(2)], strict=True))
 
 
 @pytest.mark.parametrize(("args", "message"), [
@@ -50,9 +50,9 @@ def test_table1_runs_the_datasets_episodes(tmp_path: Path) -> None:
     (["--episodes", "101"], "holds 100 episodes"),
     (["--suite", "scale", "--dataset", "houses-v1"], "--dataset is for table1 and ablation"),
     (["--address", "auto"], "give --backend ray"),
-])  # fmt: skip
+])
 def test_bad_dataset_and_backend_arguments(tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str],
-                                           message: str) -> None:  # fmt: skip
+                                           message: str) -> None:
     assert main(["bench", "--out", str(tmp_path / "out"), *args]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "out").exists()

@@ -58,7 +58,7 @@ def test_an_unreachable_robot_names_its_url(tmp_path: Path, capsys: pytest.Captu
     config.write_text(CONFIG)
     url = closed_url()
     err = error_of(["run", "--robot", url, "--targets", "tv", "--config", str(config), "--connect-timeout", "0.5"],
-                   capsys)  # fmt: skip
+                   capsys)
     assert f"no rosbridge answered at {url}" in err
 
 
@@ -85,7 +85,7 @@ class FakeLockstepTwin:
         if topic == TOPICS.tf_static:
             mount: FloatArray = turtlebot2_camera_mount()
             server.publish(topic, m.tf_message([m.transform_stamped(0.0, "base_footprint", TOPICS.camera_frame,
-                                                                    mount)]))  # fmt: skip
+                                                                    mount)]))
         if topic == TOPICS.clock:  # the client's last subscription
             self.publish_state()
 
@@ -106,7 +106,7 @@ def test_a_short_run_on_a_lockstep_robot(tmp_path: Path, capsys: pytest.CaptureF
     twin = FakeLockstepTwin()
     try:
         code = main(["run", "--robot", twin.server.url, "--targets", "tv", "sofa", "--config", str(config), "--steps",
-                     "3", "--lockstep", "--map-bounds", "-5", "-5", "5", "5", "--out", str(tmp_path)])  # fmt: skip
+                     "3", "--lockstep", "--map-bounds", "-5", "-5", "5", "5", "--out", str(tmp_path)])
         assert code == 0, capsys.readouterr().err
         assert twin.server.wait_for(lambda: bool(twin.server.published(TOPICS.status)))
         assert twin.server.wait_for(lambda: len(twin.server.published(TOPICS.velocity)) == 13)  # close's zero too
@@ -132,11 +132,11 @@ def test_the_door_file_and_flags_set_the_topics_the_episode_sets_the_drive(tmp_p
     door = tmp_path / "door.yaml"
     door.write_text("topics: {bumper: /bumper, ros2: false}\nwatchdog_s: 0.4\ncontrol_period_s: 0.5\n")
     args = build_parser().parse_args(["run", "--robot", "ws://10.0.0.7:9090", "--targets", "tv", "--door", str(door),
-                                      "--velocity-topic", "/cmd_vel_mux/input/navi", "--ros2"])  # fmt: skip
+                                      "--velocity-topic", "/cmd_vel_mux/input/navi", "--ros2"])
     config = run_config(args)
     robot = robot_config(config, args)
     assert (robot.url, robot.topics.bumper, robot.topics.velocity) == ("ws://10.0.0.7:9090", "/bumper",
-                                                                       "/cmd_vel_mux/input/navi")  # fmt: skip
+                                                                       "/cmd_vel_mux/input/navi")
     assert robot.topics.ros2 and robot.topics.message_type("odometry") == "nav_msgs/msg/Odometry"
     assert robot.watchdog_s == 0.4  # the file's
     assert robot.control_period_s == config.robot.sim.control_dt_s  # the method's own, not the file's
@@ -144,7 +144,7 @@ def test_the_door_file_and_flags_set_the_topics_the_episode_sets_the_drive(tmp_p
 
 
 def test_a_door_file_with_an_unknown_key_is_one_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]
-                                                            ) -> None:  # fmt: skip
+                                                            ) -> None:
     door = tmp_path / "door.yaml"
     door.write_text("topics: {velocty: /x}\n")
     err = error_of(["run", "--robot", closed_url(), "--targets", "tv", "--door", str(door)], capsys)
@@ -162,6 +162,6 @@ def test_the_weights_alone_choose_yolo_for_the_robot(tmp_path: Path) -> None:
     weights = tmp_path / "yolo.onnx"
     weights.write_bytes(constant_head_model(np.zeros((1, 84, 1), dtype=np.float32)))
     args = build_parser().parse_args(["run", "--robot", "ws://10.0.0.7:9090", "--targets", "tv",
-                                      "--detector-weights", str(weights)])  # fmt: skip
+                                      "--detector-weights", str(weights)])
     perception = run_config(args).perception
     assert (perception.detector, perception.yolo_weights) == ("yolo", str(weights.absolute()))

@@ -36,14 +36,14 @@ def test_the_lab_preset_is_the_shipped_world_file() -> None:
     config = override(EpisodeConfig(), {"world.preset": "lab"})
     from_preset = episode_world(config.world, primitive_catalog())
     from_file = episode_world(override(EpisodeConfig(), {"world.file": str(preset_path("lab"))}).world,
-                              primitive_catalog())  # fmt: skip
+                              primitive_catalog())
     assert from_preset == from_file and from_preset.metadata.name == "lab"
     assert config.episode_id == "lab-e000-k3"
 
 
 def test_an_episode_in_a_world_file_is_named_by_the_file(worlds_dir: Path) -> None:
     config = override(EpisodeConfig(), {"world.file": str(worlds_dir / "office.json"), "task.seed": 2,
-                                        "evaluation.compute_optimal": False})  # fmt: skip
+                                        "evaluation.compute_optimal": False})
     scene = build_scene(config)
     assert config.episode_id == "office-e002-k3" and scene.world == generate_world(3)
 
@@ -53,7 +53,7 @@ def test_a_start_in_a_wall_or_an_absent_target_is_one_sentence(worlds_dir: Path)
     from finder.types import Pose2D
 
     base = override(EpisodeConfig(), {"world.file": str(worlds_dir / "office.json"),
-                                      "evaluation.compute_optimal": False})  # fmt: skip
+                                      "evaluation.compute_optimal": False})
     with pytest.raises(ConfigError, match=r"the start \(-50.00, 0.00\) lies in an obstacle.*world office"):
         build_scene(override(base, {"task.start": Pose2D(-50.0, 0.0, 0.0)}))
     from finder.vocabulary import VOCABULARY
@@ -65,9 +65,9 @@ def test_a_start_in_a_wall_or_an_absent_target_is_one_sentence(worlds_dir: Path)
 
 @pytest.mark.slow
 def test_bench_runs_a_folder_of_world_files_and_resumes(worlds_dir: Path, tmp_path: Path,
-                                                        capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+                                                        capsys: pytest.CaptureFixture[str]) -> None:
     args = ["bench", "--world", str(worlds_dir), "--methods", "oracle", "--episodes", "2", *FAST, "--out",
-            str(tmp_path)]  # fmt: skip
+            str(tmp_path)]
     assert main(args) == 0
     rows = read_results(tmp_path / "results_world.jsonl")
     assert sorted(r.episode_id for r in rows) == ["flat-e000-k3", "flat-e001-k3", "office-e000-k3", "office-e001-k3"]
@@ -89,7 +89,7 @@ def test_bench_refuses_a_world_file_edited_since_its_rows(worlds_dir: Path, tmp_
     folder.mkdir()
     (folder / "flat.json").write_text((worlds_dir / "flat.json").read_text())
     args = ["bench", "--world", str(folder), "--methods", "oracle", "--episodes", "1", *FAST, "--out",
-            str(tmp_path / "out")]  # fmt: skip
+            str(tmp_path / "out")]
     assert main(args) == 0
     data = json.loads((folder / "flat.json").read_text())
     data["objects"] = data["objects"][:-1]  # the user moves furniture out
@@ -100,7 +100,7 @@ def test_bench_refuses_a_world_file_edited_since_its_rows(worlds_dir: Path, tmp_
 @pytest.mark.parametrize("content, message", [
     ("{", "malformed JSON"),
     ('{"format": "finder-world", "version": 1, "rooms": []}', "metadata"),
-])  # fmt: skip
+])
 def test_a_bad_world_file_stops_every_command_before_anything_runs(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], content: str, message: str
 ) -> None:
@@ -109,7 +109,7 @@ def test_a_bad_world_file_stops_every_command_before_anything_runs(
     out = tmp_path / "out"
     for command in (["demo", "--world", str(bad), "--out", str(out)],
                     ["bench", "--world", str(bad), "--out", str(out)],
-                    ["rehearse", "--world", str(bad), "--out", str(out)]):  # fmt: skip
+                    ["rehearse", "--world", str(bad), "--out", str(out)]):
         assert main(command) == 2
         err = capsys.readouterr().err
         assert err.startswith("finder: error:") and message in err and "Traceback" not in err
@@ -129,12 +129,12 @@ def test_a_world_that_cannot_hold_three_targets_is_refused_up_front(
 
 @pytest.mark.slow
 def test_demo_and_rehearse_run_in_a_world_file(worlds_dir: Path, tmp_path: Path,
-                                               capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+                                               capsys: pytest.CaptureFixture[str]) -> None:
     office = str(worlds_dir / "office.json")
     assert main(["demo", "--world", office, "--steps", "3", "--out", str(tmp_path / "demo")]) == 0
     assert (tmp_path / "demo" / "demo.png").is_file()
     assert main(["rehearse", "--world", office, "--trials", "1", "--steps", "3", "--workers", "1",
-                 "--out", str(tmp_path / "rehearse")]) == 0  # fmt: skip
+                 "--out", str(tmp_path / "rehearse")]) == 0
     trials = (tmp_path / "rehearse" / "trials.md").read_text()
     assert "office-k3-s000" in trials and "lab-" not in trials
     assert main(["demo", "--world", office, "--world-seed", "3", "--out", str(tmp_path / "x")]) == 2
@@ -167,7 +167,7 @@ def test_finder_searches_the_flat_imported_from_its_ros_map(tmp_path: Path) -> N
     assert main(["world", "--from-ros-map", str(ros_map), "--furnish", "semantic", "--out", str(house)]) == 0
     assert len(load_world(house).rooms) == 5
     assert main(["bench", "--world", str(house), "--methods", "finder", "--episodes", "1", "--steps", "100",
-                 "--kinect", "80x60", "--workers", "1", "--out", str(tmp_path / "out")]) == 0  # fmt: skip
+                 "--kinect", "80x60", "--workers", "1", "--out", str(tmp_path / "out")]) == 0
     (row,) = read_results(tmp_path / "out" / "results_world.jsonl")
     assert row.episode_id == "flat-e000-k3" and row.error is None and row.decision_steps > 0
     assert row.path_length_m > 0.5  # it drove through the imported building
@@ -175,24 +175,24 @@ def test_finder_searches_the_flat_imported_from_its_ros_map(tmp_path: Path) -> N
 
 @pytest.mark.slow
 def test_an_episode_dataset_naming_world_files_is_a_benchmark(worlds_dir: Path, tmp_path: Path,
-                                                              capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
     from twin.trials.dataset import load_dataset
 
     dataset = tmp_path / "sets" / "mine.json"
     assert main(["dataset", "--make", "mine", "--world", str(worlds_dir), "--episodes", "2", "--out",
-                 str(dataset)]) == 0  # fmt: skip
+                 str(dataset)]) == 0
     loaded = load_dataset(dataset)
     named = [Path(e.world_file or "").name for e in loaded.splits["test"]]
     assert named == ["flat.json", "flat.json", "office.json", "office.json"]  # relative to the dataset's folder
     assert main(["dataset", "--show", str(dataset)]) == 0 and "2 world files" in capsys.readouterr().out
     out = tmp_path / "out"
     assert main(["bench", "--dataset", str(dataset), "--split", "test", "--episodes", "4", "--methods", "oracle",
-                 *FAST, "--out", str(out)]) == 0  # fmt: skip
+                 *FAST, "--out", str(out)]) == 0
     rows = read_results(out / "results_semantic.jsonl")
     assert sorted(r.episode_id for r in rows) == ["flat-e000-k3", "flat-e001-k3", "office-e000-k3", "office-e001-k3"]
     moved = json.loads(dataset.read_text())
     moved["splits"]["test"][0]["world_file"] = "nowhere.json"
     dataset.write_text(json.dumps(moved))
     assert main(["bench", "--dataset", str(dataset), "--split", "test", "--episodes", "1", "--methods", "oracle",
-                 *FAST, "--out", str(tmp_path / "o2")]) == 2  # fmt: skip
+                 *FAST, "--out", str(tmp_path / "o2")]) == 2
     assert "cannot read world file" in capsys.readouterr().err

@@ -46,6 +46,6 @@ def test_the_oracle_uses_the_success_rim_when_no_instance_is_reachable_well_insi
     config = override(EpisodeConfig(), {
         "world.seed": 21, "task.seed": 0, "method.name": "oracle", "task.max_decision_steps": 3,
         "robot.turtlebot.kinect": KinectConfig(width_px=160, height_px=120), "world.generator.layout": "shuffled",
-    })  # fmt: skip
+    })
     result = run_episode(config)
     assert "chair" in result.targets and result.decision_steps == 3

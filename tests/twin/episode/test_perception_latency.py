@@ -31,7 +31,7 @@ class ClockRobot:
     def capture_with_truth(self) -> KinectCapture:
         k = CameraIntrinsics.from_fov(4, 3, 1.0, 0.8)
         frame = RgbdFrame(self.time_s, np.zeros((3, 4, 3), np.uint8), np.zeros((3, 4), np.float32), k, np.eye(4),
-                          0.8, 4.0)  # fmt: skip
+                          0.8, 4.0)
         ids = np.full((3, 4), int(self.time_s * 10), dtype=np.int32)
         return KinectCapture(frame, ids, ids.copy(), np.eye(4))
 

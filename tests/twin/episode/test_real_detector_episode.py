@@ -66,12 +66,12 @@ def test_an_ssd_episode_runs_on_pixels_alone_and_repeats_itself(monkeypatch: pyt
     assert len(seen) >= 2 * first.decision_steps  # the network saw every frame the method took
     assert not first.failed and 1 <= first.decision_steps <= 25
     assert (first.found, first.path_length_m, first.decision_steps) == (again.found, again.path_length_m,
-                                                                        again.decision_steps)  # fmt: skip
+                                                                        again.decision_steps)
 
 
 @needs_real_perception
 def test_a_yolo_episode_runs_on_local_weights_without_the_segmentation(monkeypatch: pytest.MonkeyPatch,
-                                                                        tmp_path: Path) -> None:  # fmt: skip
+                                                                        tmp_path: Path) -> None:
     pytest.importorskip("onnxruntime")
     from tests.finder.perception.tiny_onnx import constant_head_model
 
@@ -95,7 +95,7 @@ def test_a_yolo_episode_runs_on_local_weights_without_the_segmentation(monkeypat
 
     monkeypatch.setattr(YoloOnnxDetector, "detect", recording)
     config = override(EpisodeConfig(), {**SMALL, "task.max_decision_steps": 6, "perception.detector": "yolo",
-                                        "perception.yolo_weights": str(weights), "world.assets": "sh3d"})  # fmt: skip
+                                        "perception.yolo_weights": str(weights), "world.assets": "sh3d"})
     row = run_episode(config)
     assert not row.failed and row.decision_steps >= 1
     assert labels and set(labels) == {"tv"}  # the network's label, wherever a tv really is

@@ -34,7 +34,7 @@ def _costmap() -> Costmap:
 WORLD = World((), (), (), (
     _obj("tv_far", "tv", 7.0, 1.0), _obj("tv_near", "tv", 1.0, 3.0), _obj("sofa", "sofa", 3.0, 1.0),
     _obj("bed", "bed", 6.5, 3.0),
-))  # fmt: skip
+))
 
 
 def test_corridor_length_by_hand() -> None:
@@ -43,7 +43,7 @@ def test_corridor_length_by_hand() -> None:
     x = 1.5. Bed first: 1 + 4 = 5 m; TV first: 5 + 2 (back to x = 3.5) = 7 m."""
     spec = GridSpec.from_bounds(0.0, 0.0, 10.0, 1.0, 1.0)
     costmap = build_costmap(OccupancyGrid(spec, np.zeros(spec.shape, dtype=np.int8)),
-                            CostmapConfig(inflation_radius_m=0.0))  # fmt: skip
+                            CostmapConfig(inflation_radius_m=0.0))
     world = World((), (), (), (_obj("a", "tv", 6.5, 0.5, 0.2), _obj("b", "bed", 2.5, 0.5, 0.2)))
     route = optimal_route(world, costmap, (0.5, 0.5), ("tv", "bed"), 1.0)
     assert route.length_m == pytest.approx(5.0)
@@ -76,13 +76,13 @@ def _dijkstra(free: np.ndarray, start: tuple[int, int], resolution_m: float) -> 
 
 
 def _brute_force_length(world: World, costmap: Costmap, start_xy: tuple[float, float], targets: tuple[str, ...],
-                        success_m: float) -> float:  # fmt: skip
+                        success_m: float) -> float:
     """Every order and instance choice; each visit enters its region at the nearest cell (lowest index on ties)."""
     free = ~costmap.blocked
     spec = costmap.spec
     start = tuple(int(v) for v in spec.world_to_cell(*start_xy))
     regions = {t: [np.argwhere(goal_region(costmap, o, success_m)) for o in world.objects if o.category == t]
-               for t in targets}  # fmt: skip
+               for t in targets}
     best = math.inf
     for order in itertools.permutations(targets):
         for choice in itertools.product(*(range(len(regions[t])) for t in order)):
@@ -107,7 +107,7 @@ def test_both_searches_equal_an_independent_brute_force(seed: int) -> None:
     costmap = build_costmap(OccupancyGrid(spec, data), CostmapConfig(inflation_radius_m=0.0))
     cats = ("tv", "bed", "sofa")
     objects = tuple(_obj(f"{c}{j}", c, float(rng.uniform(0.2, 2.8)), float(rng.uniform(0.2, 1.8)), 0.1)
-                    for c in cats for j in range(2))  # fmt: skip
+                    for c in cats for j in range(2))
     world = World((), (), (), objects)
     free_cells = np.argwhere(~costmap.blocked)
     r, c = free_cells[int(rng.integers(len(free_cells)))]

@@ -28,7 +28,7 @@ def _obj(iid: str, category: str, x: float, y: float) -> PlacedObject:
 
 
 WORLD = World((), (), (), (_obj("tv0", "tv", 1.0, 1.5), _obj("bed0", "bed", 5.0, 1.5), _obj("sofa0", "sofa", 3.0, 1.0),
-                           _obj("tv1", "tv", 5.2, 2.0)))  # fmt: skip
+                           _obj("tv1", "tv", 5.2, 2.0)))
 
 
 def test_starts_lie_in_the_largest_free_area_with_clearance() -> None:

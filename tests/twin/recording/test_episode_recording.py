@@ -20,7 +20,7 @@ STEPS = 12
 def small_episode(steps: int) -> EpisodeConfig:
     return override(EpisodeConfig(), {"world.seed": 1, "task.max_decision_steps": steps,
                                       "robot.turtlebot.kinect": KinectConfig(width_px=80, height_px=60),
-                                      "perception.text_embedder": "hashing"})  # fmt: skip
+                                      "perception.text_embedder": "hashing"})
 
 
 @pytest.mark.slow
@@ -30,7 +30,7 @@ def test_recorded_episode_has_every_channel_per_decision(tmp_path: Path) -> None
     result = run_episode(config, path)
     counts = {topic: c.message_count for topic, c in channel_summaries(path).items()}
     per_step = ["/tf", "/camera/rgb/compressed", "/camera/depth", "/camera/calibration", "/detections",
-                "/map/occupancy", "/map/unified", "/map/semantic", "/frontiers"]  # fmt: skip
+                "/map/occupancy", "/map/unified", "/map/semantic", "/frontiers"]
     assert all(counts[t] == result.decision_steps == STEPS for t in per_step), counts
     assert counts["/metrics"] == 1
     assert any(t.startswith("/map/score/") for t in counts)

@@ -72,7 +72,7 @@ def _record(rec: Recorder, maps: FinderMaps, steps: range) -> None:
 
 def _connect(port: int) -> ClientConnection:
     return connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL], proxy=None, open_timeout=TIMEOUT_S,
-                   max_size=1 << 24)  # fmt: skip
+                   max_size=1 << 24)
 
 
 def _frames(ws: ClientConnection) -> Iterator[str | bytes]:
@@ -137,7 +137,7 @@ def test_a_client_gets_the_recordings_channels_and_decodes_what_it_subscribed(tm
             channels = _advertised(ws, set(expected) - {"/metrics"})
             subscribed = {"/tf": 1, "/map/occupancy": 2}
             ws.send(json.dumps({"op": "subscribe", "subscriptions": [
-                {"id": sub, "channelId": channels[topic]["id"]} for topic, sub in subscribed.items()]}))  # fmt: skip
+                {"id": sub, "channelId": channels[topic]["id"]} for topic, sub in subscribed.items()]}))
             _wait_subscribed(rec, "/tf", FrameTransforms)
             _wait_subscribed(rec, "/map/occupancy", Grid)
             _record(rec, maps, range(1, STEPS))
@@ -207,7 +207,7 @@ def test_close_stops_the_server_and_the_recorder(tmp_path: Path) -> None:
     # The old protocol name is refused at the handshake.
     with pytest.raises(InvalidStatus), LiveRecorder(port=0) as other:
         connect(f"ws://127.0.0.1:{other.port}", subprotocols=[Subprotocol("foxglove.websocket.v1")], proxy=None,
-                open_timeout=TIMEOUT_S).close()  # fmt: skip
+                open_timeout=TIMEOUT_S).close()
 
 
 def test_a_taken_port_or_a_bad_one_is_one_sentence() -> None:
@@ -247,7 +247,7 @@ def test_demo_live_options_make_a_live_recorder_that_also_records(
         assert open_recording(stack, _demo_args("--record", str(path))) == path  # MCAP only: the episode opens it
         assert open_recording(stack, _demo_args()) is None
         rec = open_recording(stack, _demo_args("--live", "--live-port", "0", "--live-host", "127.0.0.1",
-                                               "--record", str(path)))  # fmt: skip
+                                               "--record", str(path)))
         assert isinstance(rec, LiveRecorder) and isinstance(rec.sink, TeeSink) and path.is_file()
         assert f"ws://127.0.0.1:{rec.port}" in capsys.readouterr().out
         with _connect(rec.port) as ws:
@@ -260,7 +260,7 @@ def test_demo_live_options_make_a_live_recorder_that_also_records(
 @pytest.mark.slow
 def test_demo_live_runs_an_episode(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     args = _demo_args("--steps", "2", "--live", "--live-port", "0",
-                      "--record", str(tmp_path / "d.mcap"), "--out", str(tmp_path / "out"))  # fmt: skip
+                      "--record", str(tmp_path / "d.mcap"), "--out", str(tmp_path / "out"))
     assert args.func(args) == 0
     assert "ws://127.0.0.1:" in capsys.readouterr().out
     assert channel_summaries(tmp_path / "d.mcap")["/tf"].message_count == 2

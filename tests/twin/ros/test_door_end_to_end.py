@@ -39,7 +39,7 @@ CONFIG = small_episode({
     "world.seed": 1, "task.seed": 1, "task.n_targets": 2, "task.max_decision_steps": STEPS,
     "perception.detector": "ssd", **perception_settings("ssd"),
     "robot.turtlebot.kinect": KinectConfig(width_px=160, height_px=120).noiseless(),
-})  # fmt: skip
+})
 SERVE_TIMEOUT_S = 120.0
 BANNER_MAX_LINES = 20
 SERVE_START_S = 60.0
@@ -95,7 +95,7 @@ def test_finder_run_drives_the_served_twin_as_the_in_process_episode(tmp_path: P
         [sys.executable, "-m", "twin.cli", "serve", "--lockstep", "--port", "0", "--config", str(config_file),
          "--depth-encoding", "32FC1", "--out", str(tmp_path / "serve")],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )  # fmt: skip
+    )
     try:
         command, banner = _client_command(serve)
         assert command is not None, "".join(banner)

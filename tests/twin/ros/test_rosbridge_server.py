@@ -134,7 +134,7 @@ BAD_INPUT: list[str | bytes | dict[str, Any]] = [
     {"op": "advertise", "topic": "/t"}, {"op": "unsubscribe", "topic": "/nothing"},
     {"op": "set_level", "level": "loud"},
     {"op": "advertise_service", "service": "/s", "type": "std_srvs/Trigger"}, "[" * 100_000, b"\x00\x01binary",
-]  # fmt: skip
+]
 
 
 def test_malformed_input_is_ignored_and_the_server_keeps_serving(server: RosbridgeServer) -> None:
@@ -160,7 +160,7 @@ def test_call_service_is_answered_false(server: RosbridgeServer) -> None:
         client.send({"op": "call_service", "id": "c1", "service": "/rosapi/topics", "args": {}})
         reply = client.recv()
     assert reply == {"op": "service_response", "service": "/rosapi/topics", "values": SERVICE_REFUSAL,
-                     "result": False, "id": "c1"}  # fmt: skip
+                     "result": False, "id": "c1"}
 
 
 @pytest.mark.slow

@@ -120,7 +120,7 @@ def test_lockstep_steps_one_period_per_command_in_order_and_serves_the_mount(tmp
         assert client.recv_all(quiet_s=0.3) == []  # exactly n steps: no more messages
         assert [s["topic"] for s in steps] == STEP_ORDER * n
         stamps = [m.clock_to_s(s["msg"]) if s["topic"] == TOPICS.clock else m.stamp_to_s(s["msg"]["header"]["stamp"])
-                  for s in steps]  # fmt: skip
+                  for s in steps]
         np.testing.assert_allclose(stamps, np.repeat(np.arange(1, n + 1) * DT_S, len(STEP_ORDER)), atol=1e-9)
         last_odom = m.odometry_pose_twist(steps[-5]["msg"])
         assert last_odom[2] > 0.05  # moving forward
@@ -240,7 +240,7 @@ def test_the_serve_command_line_builds_the_episode(tmp_path: Path) -> None:
     assert (config.task.n_targets, config.task.targets, config.task.seed, config.world.seed) == (2, None, 5, 4)
     assert (config.world.assets, config.robot.sim.renderer) == ("sh3d", "egl")  # for the client's SSD
     args = parser.parse_args(["serve", "--targets", "sofa", "tv", "--world-seed", "1", "--assets", "primitive",
-                              "--steps", "20", "--depth-encoding", "32FC1", "--camera-hz", "5"])  # fmt: skip
+                              "--steps", "20", "--depth-encoding", "32FC1", "--camera-hz", "5"])
     config = served_config(args)
     assert (config.task.targets, config.world.seed, config.world.assets) == (("sofa", "tv"), 1, "primitive")
     assert config.budget_s == pytest.approx(8.0) and (args.depth_encoding, args.camera_hz) == ("32FC1", 5.0)

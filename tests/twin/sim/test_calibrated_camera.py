@@ -58,7 +58,7 @@ def tiny_model(**changes: Any) -> dict[str, Any]:
                    "confused": [0.6, 0.6, 0.6], "false_positive": [0.5, 0.55, 0.6]},
         "false_positives": {"mean_per_frame": 0.0, "labels": {}, "width_fraction_quantiles": [],
                             "height_fraction_quantiles": [], "size_copula_correlation": 0.0},
-    }  # fmt: skip
+    }
     for path, value in changes.items():
         *parents, leaf = path.split(".")
         node = data
@@ -77,7 +77,7 @@ _DELETE = object()
 def frame(depth: float = 2.0) -> RgbdFrame:
     k = CameraIntrinsics.from_fov(W, H, math.radians(60.0), math.radians(45.0))
     return RgbdFrame(0.0, np.zeros((H, W, 3), np.uint8), np.full((H, W), depth, np.float32), k,
-                     make_transform(np.eye(3), (0.0, 0.0, 0.0)), 0.8, 4.0)  # fmt: skip
+                     make_transform(np.eye(3), (0.0, 0.0, 0.0)), 0.8, 4.0)
 
 
 def body_ids() -> np.ndarray:
@@ -107,7 +107,7 @@ def test_certain_detection_confusion_and_silence() -> None:
 def test_detection_probability_follows_the_logit() -> None:
     model = detector_model_from_dict(tiny_model(**{"detection.shared.distance": 1.0, "detection.shared.no_depth": -2.0,
                                                    "detection.shared.log_area_sq": 0.5,
-                                                   "detection.shared.border": -0.5}))  # fmt: skip
+                                                   "detection.shared.border": -0.5}))
 
     def sigmoid(x: float) -> float:
         return 1.0 / (1.0 + math.exp(-x))
@@ -139,7 +139,7 @@ def test_false_positives_follow_the_rate_labels_and_sizes() -> None:
         "false_positives.mean_per_frame": 2.0, "false_positives.labels": {"book": 0.75, "tv": 0.25},
         "false_positives.width_fraction_quantiles": [0.25, 0.25, 0.25],
         "false_positives.height_fraction_quantiles": [0.1, 0.5, 0.5],
-    })  # fmt: skip
+    })
     cam = camera(model, seed=3)
     empty = np.full((H, W), -1, dtype=np.int32)
     fps = [d for _ in range(3000) for d in cam.detect(frame(), empty)]
@@ -157,7 +157,7 @@ def test_a_seeded_generator_gives_the_same_detections() -> None:
     model = tiny_model(**{"detection.categories.chair.intercept": 0.0, "false_positives.mean_per_frame": 0.7,
                           "false_positives.labels": {"book": 1.0},
                           "false_positives.width_fraction_quantiles": [0.1, 0.2, 0.4],
-                          "false_positives.height_fraction_quantiles": [0.1, 0.2, 0.4]})  # fmt: skip
+                          "false_positives.height_fraction_quantiles": [0.1, 0.2, 0.4]})
 
     def run(seed: int) -> list[tuple[str, float, tuple[int, int, int, int]]]:
         cam = camera(model, seed)
@@ -194,7 +194,7 @@ def test_a_seeded_generator_gives_the_same_detections() -> None:
                                 "detected": 1, "confused": 1}}}, "assets.lib#tv.instances must be at least"),
         ({"assets": []}, "assets must be an object"),
     ],
-)  # fmt: skip
+)
 def test_malformed_models_name_the_field(changes: dict[str, Any], field: str) -> None:
     with pytest.raises(ConfigError, match=field):
         detector_model_from_dict(tiny_model(**changes), "m.json")
@@ -235,7 +235,7 @@ def test_an_assets_term_moves_its_instances_and_an_unknown_asset_keeps_the_categ
                            "detected": 0, "confused": 0},
         "lib#plain_armchair": {"category": "armchair", "detection": 0.0, "confusion": -2 * SURE, "instances": 4,
                                "detected": 0, "confused": 0},
-    }  # fmt: skip
+    }
     model = detector_model_from_dict(tiny_model(assets=assets))
     assert model.assets["lib#bright_tv"].detected == 8
 
@@ -374,10 +374,10 @@ def test_the_model_predicts_the_real_detectors_recall_on_held_out_houses() -> No
 
     checked = {c: (float(np.mean([d for _, d in observed[c]])), float(np.mean(predicted[c])), len(observed[c]),
                    max(RECALL_TOLERANCE, 2.5 * clustered_standard_error(observed[c])))
-               for c in sorted(observed) if len(observed[c]) >= MIN_INSTANCES}  # fmt: skip
+               for c in sorted(observed) if len(observed[c]) >= MIN_INSTANCES}
     table = ", ".join(f"{c} {o:.0%}/{p:.0%} +-{t:.0%} (n={n})" for c, (o, p, n, t) in checked.items())
     problems = [f"{c}: observed recall {o:.0%}, predicted {p:.0%}" for c, (o, p, _, t) in checked.items()
-                if abs(o - p) > t]  # fmt: skip
+                if abs(o - p) > t]
     everything = [outcome for c in observed for outcome in observed[c]]
     pooled = (float(np.mean([d for _, d in everything])), float(np.mean([p for c in predicted for p in predicted[c]])))
     if abs(pooled[0] - pooled[1]) > max(POOLED_TOLERANCE, 2.5 * clustered_standard_error(everything)):

@@ -163,7 +163,7 @@ def test_the_wheels_carry_the_robot_even_from_a_flush_start(sim: Simulation) -> 
         robot.reset(pose)
         pb.resetBasePositionAndOrientation(robot.body_id, (pose.x_m, pose.y_m, 0.0),
                                           pb.getQuaternionFromEuler((0.0, 0.0, pose.yaw_rad)),
-                                          physicsClientId=robot.sim.client_id)  # fmt: skip
+                                          physicsClientId=robot.sim.client_id)
         run(robot, VelocityCommand(0.2, 0.0), 2.0)
         forces = _normal_forces(robot)
         wheels = forces.get("wheel_left_link", 0.0) + forces.get("wheel_right_link", 0.0)

@@ -38,7 +38,7 @@ def test_culled_frames_are_identical_to_full_ones(sim: Simulation, world_seed: i
     poses = _poses(world_seed, 24)
     kinect = KinectConfig(width_px=160, height_px=120).noiseless()
     robot = TurtleBot2(sim, np.random.default_rng(0), poses[0], TurtleBot2Config(kinect=kinect),
-                       frozenset(spawned.floor_body_ids))  # fmt: skip
+                       frozenset(spawned.floor_body_ids))
     attach_culler(robot.kinect, spawned)
     culler = robot.kinect.culler
     assert isinstance(culler, OcclusionCuller)

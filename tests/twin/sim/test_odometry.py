@@ -43,7 +43,7 @@ def test_the_heading_comes_from_the_gyro_so_wheel_slip_in_a_turn_does_not_turn_i
     gyro.update(-1.0, 1.0, 0.1, true_dyaw_rad=0.2)
     assert gyro.pose.yaw_rad == pytest.approx(0.2)
     wheels = WheelOdometry(WheelGeometry(), OdometryNoiseConfig(heading_from_gyro=False), np.random.default_rng(0),
-                           Pose2D(0.0, 0.0, 0.0))  # fmt: skip
+                           Pose2D(0.0, 0.0, 0.0))
     wheels.update(-1.0, 1.0, 0.1, true_dyaw_rad=0.2)
     assert wheels.pose.yaw_rad == pytest.approx(2 * 0.035 / 0.23)
 

@@ -60,7 +60,7 @@ def test_detection_probability_formula_hand_computed() -> None:
     cfg = SemanticCameraConfig(
         detection_prob_near=0.9, detection_prob_far=0.5, near_distance_m=1.0, far_distance_m=5.0,
         min_pixels=100, full_pixels=500,
-    )  # fmt: skip
+    )
     assert cfg.detection_probability(0.5, 1000) == pytest.approx(0.9)
     assert cfg.detection_probability(3.0, 1000) == pytest.approx(0.7)
     assert cfg.detection_probability(3.0, 300) == pytest.approx(0.35)
@@ -71,7 +71,7 @@ def test_miss_and_false_positive_rates_match_the_configuration() -> None:
     cfg = SemanticCameraConfig(
         detection_prob_near=0.9, detection_prob_far=0.5, near_distance_m=1.0, far_distance_m=5.0,
         min_pixels=100, full_pixels=500, false_positive_rate=0.2, confusion=(),
-    )  # fmt: skip
+    )
     ids, depth = _scene(depth_m=3.0)  # p_distance = 0.7
     frame = make_frame(depth, intr=_intr())
     cam = SemanticCamera(BODIES, np.random.default_rng(42), cfg)

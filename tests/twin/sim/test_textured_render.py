@@ -32,7 +32,7 @@ def _front_view(sim: Simulation, body: int) -> tuple[NDArray[np.int64], NDArray[
     view = pb.computeViewMatrix((0.0, -1.5, 0.45), (0.0, 0.0, 0.45), (0.0, 0.0, 1.0))
     projection = pb.computeProjectionMatrixFOV(45.0, 4.0 / 3.0, 0.05, 10.0)
     _, _, rgba, _, seg = pb.getCameraImage(160, 120, view, projection, renderer=sim.renderer.pybullet_flag,
-                                           physicsClientId=sim.client_id)  # fmt: skip
+                                           physicsClientId=sim.client_id)
     rgb = np.reshape(np.asarray(rgba, dtype=np.int64), (120, 160, 4))[:, :, :3]
     return rgb, (np.reshape(np.asarray(seg), (120, 160)) & 0xFFFFFF) == body
 

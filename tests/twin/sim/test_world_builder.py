@@ -49,7 +49,7 @@ def test_spawn_maps_bodies_to_instances_and_places_them(tmp_path: Path) -> None:
         assert set(spawned.objects_by_body.values()) == {(o.instance_id, o.category) for o in world.objects}
         for o in world.objects:  # every body at its pose
             position, orientation = pb.getBasePositionAndOrientation(spawned.body_by_instance[o.instance_id],
-                                                                     physicsClientId=sim.client_id)  # fmt: skip
+                                                                     physicsClientId=sim.client_id)
             assert np.allclose(position, (o.pose.x_m, o.pose.y_m, o.pose.z_m), atol=1e-6)
             assert math.remainder(pb.getEulerFromQuaternion(orientation)[2] - o.pose.yaw_rad, 2 * math.pi) == \
                 pytest.approx(0.0, abs=1e-6)

@@ -26,7 +26,7 @@ from twin.trials.dataset import (
 from worlds.io import world_digest
 
 SHORT = override(EpisodeConfig(), {"task.max_decision_steps": 20, "robot.turtlebot.kinect.width_px": 80,
-                                   "robot.turtlebot.kinect.height_px": 60})  # fmt: skip
+                                   "robot.turtlebot.kinect.height_px": 60})
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +54,7 @@ def test_shipped_datasets_hold_the_split_houses_and_match_the_sampler(name: str)
     first = dataset.splits["test"][0]
     scene = build_scene(dataset.configs("test", EpisodeConfig(), 1)[0])
     drawn = build_scene(override(EpisodeConfig(), {"world.seed": first.world_seed,
-                                                   "world.generator.layout": dataset.layout}))  # fmt: skip
+                                                   "world.generator.layout": dataset.layout}))
     assert (drawn.start, drawn.targets, world_digest(drawn.world)) == (first.start, first.targets, first.world_digest)
     assert scene.targets == drawn.targets
 
@@ -139,7 +139,7 @@ EP = ("splits", "val", 0)
     ((*EP, "targets"), ["tv", 3], "splits.val[0].targets"),
     ((*EP, "world_digest"), "XYZ", "splits.val[0].world_digest"),
     (("splits", "val", 1), None, "splits.val[1]"),
-])  # fmt: skip
+])
 def test_every_malformed_field_is_named(small: dict[str, Any], path: tuple[Any, ...], value: Any, field: str) -> None:
     with pytest.raises(DatasetFileError, match=field.replace("[", r"\[").replace("]", r"\]")):
         dataset_from_dict(_set(small, path, value), "d.json")

@@ -15,14 +15,14 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[3]
 BENCH = ["bench", "--suite", "smoke", "--methods", "oracle", "random_walk", "--episodes", "3", "--steps", "10",
-         "--workers", "1", "--kinect", "80x60"]  # fmt: skip
+         "--workers", "1", "--kinect", "80x60"]
 DEADLINE_S = 300.0  # generous bound so that a hang fails the test instead of CI
 
 
 def _bench(out: Path) -> subprocess.Popen[str]:
     code = "import sys; from twin.cli import main; sys.exit(main(sys.argv[1:]))"
     return subprocess.Popen([sys.executable, "-c", code, *BENCH, "--out", str(out)], cwd=ROOT, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)  # fmt: skip
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
 
 
 def _lines(path: Path) -> list[str]:

@@ -30,7 +30,7 @@ RAY = dataclasses.replace(QUIET, backend="ray", workers=2)
 def local_ray() -> Iterator[None]:
     root = str(Path(__file__).resolve().parents[3])  # workers import tests.twin.trials.tasks from the checkout
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
-             runtime_env={"env_vars": {"PYTHONPATH": root}})  # fmt: skip
+             runtime_env={"env_vars": {"PYTHONPATH": root}})
     yield
     ray.shutdown()
 
@@ -74,7 +74,7 @@ def test_two_twin_episodes_on_ray_equal_the_process_backend(tmp_path: Path) -> N
 
     tasks = suite_tasks("smoke", 1, "semantic", 25, 0, ("finder", "vlfm"), (80, 60))
     pool = run_trials(tasks, run_twin_episode, tmp_path / "pool.jsonl",
-                      dataclasses.replace(QUIET, backend="process", workers=2))  # fmt: skip
+                      dataclasses.replace(QUIET, backend="process", workers=2))
     on_ray = run_trials(tasks, run_twin_episode, tmp_path / "ray.jsonl", RAY)
     assert pool.failed == on_ray.failed == 0
     assert _without_wall_time(on_ray.rows) == _without_wall_time(pool.rows)
@@ -89,4 +89,4 @@ def test_an_unreachable_cluster_is_a_clear_error(tmp_path: Path) -> None:
     finally:
         root = str(Path(__file__).resolve().parents[3])
         ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
-                 runtime_env={"env_vars": {"PYTHONPATH": root}})  # fmt: skip
+                 runtime_env={"env_vars": {"PYTHONPATH": root}})

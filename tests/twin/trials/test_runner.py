@@ -165,7 +165,7 @@ def test_resuming_with_another_configuration_is_refused(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("field, value", [("success", "yes"), ("decision_steps", 1.5), ("targets", "tv"),
                                           ("mspl", "0.3"), ("stop_reason", "bored"), ("episode_id", 7),
-                                          ("world_seed", True), ("found", [1, 2])])  # fmt: skip
+                                          ("world_seed", True), ("found", [1, 2])])
 def test_a_mistyped_row_names_its_field(field: str, value: object) -> None:
     good = demo_run_fn(make_tasks(1)[0]).to_json_dict()
     with pytest.raises(ValueError, match=repr(field)):

@@ -17,7 +17,7 @@ from worlds.assets.spec import AssetSpec
 
 RED, BLUE, GREEN = (255, 0, 0), (0, 0, 255), (0, 160, 0)
 SPEC = AssetSpec("sh3d:Test:Test#panel", "nightstand", (0.6, 0.4, 0.9), "sh3d", catalogue="Test",
-                 model_path="/test/panel/panel.obj")  # fmt: skip
+                 model_path="/test/panel/panel.obj")
 
 # Y-up, 2 wide (x) by 1 high (y), facing +z (the front): a textured quad, a plain green triangle
 # behind it (it gives the model depth) and a quad of the same white with another texture.
@@ -124,7 +124,7 @@ def test_decimated_textured_part_keeps_its_texture_map(tmp_path: Path) -> None:
             b, c, d = a + 1, a + n + 2, a + n + 1
             faces += [f"f {a}/{a} {b}/{b} {c}/{c}", f"f {a}/{a} {c}/{c} {d}/{d}"]
     obj = "\n".join(["mtllib panel.mtl", *vertices, *uvs, "usemtl cloth", *faces, "v 0 0 -1", "usemtl frame",
-                     f"f {len(vertices) + 1} 1 2"]) + "\n"  # fmt: skip
+                     f"f {len(vertices) + 1} 1 2"]) + "\n"
     folder = tmp_path / "furniture"
     asset = convert_asset(SPEC, write_catalogue(folder, obj), tmp_path / "out", ConvertConfig(face_budget=100))
     (part,) = [p for p in asset.parts if p.texture_path is not None]
