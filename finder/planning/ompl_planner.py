@@ -6,13 +6,15 @@ no planner edge, shortcut or B-spline step can cross a one-cell wall or graze a 
 solution is simplified by OMPL and then string-pulled on a densified copy.
 
 Determinism: each query seeds OMPL's process-wide RNG from the injected ``np.random.Generator``
-right before building the problem, so the same generator state gives the same path (for the
-first-solution planner; asymptotically optimal planners stop on a wall-clock budget and are
-reproducible only in their first solution).
+right before building the problem, and the simplifier's budget is counted in its termination checks,
+not in seconds, so the same generator state gives the same path however loaded the machine is (for
+the first-solution planner, unless a query runs out of its time budget; asymptotically optimal
+planners stop on a wall-clock budget and are reproducible only in their first solution).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -57,8 +59,9 @@ class OmplConfig:
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     planner: OmplPlannerName = "rrtconnect"
     time_budget_s: float = 1.0  # per query; AO planners use all of it, RRT-Connect stops at a solution
-    simplify_time_s: float = 0.05
+    simplify_checks: int = 64  # the simplifier's budget in termination checks (about 50 ms here), not seconds
     runs: int = 3  # RRT-Connect: independent trees, keep the shortest (guards against the long way round)
+    run_checks: int = 10_000  # RRT-Connect: a run's budget in termination checks (about 0.3 s here), not seconds
     medial_fraction: float = 0.5  # PRM family: share of samples on the free-space medial axis
     range_m: float = 0.0  # longest tree edge (RRT family); 0 = OMPL's default (a fifth of the extent)
     validity_resolution_cells: float = 0.25  # state checks along edges, in cells (< 1 by construction)
@@ -71,6 +74,9 @@ class OmplConfig:
             raise ConfigError(f"OmplConfig.planner must be one of {sorted(_PLANNERS)}, got {self.planner!r}")
         if not self.time_budget_s > 0.0:
             raise ConfigError(f"OmplConfig.time_budget_s must be positive, got {self.time_budget_s}")
+        if self.simplify_checks < 0 or self.run_checks < 1 or self.runs < 1:
+            raise ConfigError("OmplConfig needs simplify_checks >= 0, run_checks >= 1 and runs >= 1, got "
+                              f"{self.simplify_checks}, {self.run_checks}, {self.runs}")
         if not 0.0 < self.validity_resolution_cells < 1.0:
             raise ConfigError(
                 f"OmplConfig.validity_resolution_cells must be in (0, 1), got {self.validity_resolution_cells}"
@@ -221,17 +227,20 @@ class OmplPlanner:
         if cfg.range_m > 0.0 and hasattr(planner, "setRange"):
             planner.setRange(cfg.range_m)
         setup.setPlanner(planner)
-        runs = cfg.runs if cfg.planner in _FIRST_SOLUTION else 1
+        first_solution = cfg.planner in _FIRST_SOLUTION
         found: list[FloatArray] = []
-        for k in range(runs):
-            remaining = deadline_s - time.perf_counter()
-            if remaining <= 1e-3 and found:
+        for _ in range(cfg.runs if first_solution else 1):
+            if time.perf_counter() >= deadline_s:
                 break
             setup.clear()
-            status = setup.solve(max(remaining / (runs - k) if found else remaining, 1e-3))
+            # A first-solution run stops on its own budget of checks (the same work at any load); the
+            # query's time budget only guards against a machine too slow for it. AO planners use the time
+            # (as a number: PRM grows its roadmap on a thread of its own, which must not call into Python).
+            remaining_s = max(deadline_s - time.perf_counter(), 1e-3)
+            status = setup.solve(_after_checks(cfg.run_checks, deadline_s) if first_solution else remaining_s)
             if bool(status) and setup.haveExactSolutionPath():
-                if cfg.simplify_time_s > 0.0:
-                    setup.simplifySolution(cfg.simplify_time_s)
+                if cfg.simplify_checks > 0:
+                    setup.simplifySolution(_after_checks(cfg.simplify_checks))
                 path = setup.getSolutionPath()
                 found.append(
                     np.array([(path.getState(i)[0], path.getState(i)[1]) for i in range(path.getStateCount())])
@@ -240,6 +249,20 @@ class OmplPlanner:
             msg = f"{self.name} found no path within {cfg.time_budget_s} s"
             return PlanFailure(PlanFailureReason.TIMEOUT, msg, _dt(deadline_s - cfg.time_budget_s), self.name)
         return found
+
+
+def _after_checks(checks: int, deadline_s: float = math.inf) -> Any:
+    """A termination condition that holds from its ``checks``-th evaluation on, or once ``deadline_s``
+    (perf_counter) has passed: a budget of checks does the same work however busy the machine is, where a
+    time budget does less under load and gives another path. Evaluated on the calling thread only."""
+    count = 0
+
+    def done() -> bool:
+        nonlocal count
+        count += 1
+        return count > checks or time.perf_counter() > deadline_s
+
+    return ob.PlannerTerminationCondition(done)
 
 
 def _centre(costmap: Costmap, rc: tuple[int, int]) -> XY:
