@@ -40,9 +40,12 @@ from finder.agent.frontier_selection import FrontierSelectorConfig
 from finder.agent.navigation import PlannerName, turtlebot2_navigation
 from finder.agent.state import AgentConfig
 from finder.agent.travel import TravelConfig
+from finder.baselines.l3mvn import L3MVN_STOP_DISTANCE_M, redecision_selections
 from finder.baselines.vlfm import (
     VLFM_DECISION_THRESHOLD,
     VLFM_FRONTIER_RADIUS_M,
+    VLFM_KEEP_MARGIN,
+    VLFM_MATCH_RADIUS_M,
     VLFM_MIN_CONFIDENCE,
     VLFM_PROMPT,
     VLFM_STOP_DISTANCE_M,
@@ -56,7 +59,7 @@ from finder.planning.navigator import NavigatorConfig
 from finder.planning.ompl_planner import OmplConfig
 
 Suite = Literal["table1", "ablation"]
-FrontierScoring = Literal["unified", "nearest", "l3mvn", "travel"]
+FrontierScoring = Literal["unified", "value", "nearest", "l3mvn", "travel"]
 Motion = Literal["frontier", "random_walk", "oracle"]
 
 
@@ -79,14 +82,33 @@ class MethodSpec:
 
 
 def vlfm_profile(config: MethodConfig) -> MethodConfig:
-    """``config`` with VLFM's value-map update, frontier read-out, prompt and stop distance."""
+    """``config`` with VLFM's value-map cone and update, frontier read-out and choice, prompt and stop distance."""
     maps = replace(
         config.maps,
-        scene_to_object=SceneToObjectConfig("vlfm", VLFM_MIN_CONFIDENCE, VLFM_DECISION_THRESHOLD),
-        frontier=replace(config.maps.frontier, value_radius_m=VLFM_FRONTIER_RADIUS_M, value_reduction="median"),
+        scene_to_object=SceneToObjectConfig("vlfm", VLFM_MIN_CONFIDENCE, VLFM_DECISION_THRESHOLD, cone="column_depth"),
+        frontier=replace(
+            config.maps.frontier,
+            value_radius_m=VLFM_FRONTIER_RADIUS_M,
+            value_reduction="positive_median",
+            value_map="scene",
+        ),
+    )
+    selector = replace(
+        config.selector,
+        keep_rule="last_value",
+        hysteresis_margin=VLFM_KEEP_MARGIN,
+        match_radius_m=VLFM_MATCH_RADIUS_M,
+        min_commit_selections=0,
     )
     agent = replace(config.agent, found_distance_m=VLFM_STOP_DISTANCE_M)
-    return replace(config, maps=maps, agent=agent, scene_prompt=VLFM_PROMPT)
+    return replace(config, maps=maps, agent=agent, selector=selector, scene_prompt=VLFM_PROMPT)
+
+
+def l3mvn_profile(config: MethodConfig) -> MethodConfig:
+    """``config`` with L3MVN's random first goal (no turn in place), goal period and stop distance."""
+    period = redecision_selections(config.navigator.dwa.max_linear_mps, config.agent.decision_hz)
+    agent = replace(config.agent, look_around_rad=0.0, found_distance_m=L3MVN_STOP_DISTANCE_M)
+    return replace(config, agent=agent, selector=replace(config.selector, min_commit_selections=period - 1))
 
 
 def eq3_literal_profile(config: MethodConfig) -> MethodConfig:
@@ -119,9 +141,9 @@ _ALL = (
     MethodSpec("cow", "CoW", _T1, "nearest frontier, detection only, one target at a time", frontier_scoring="nearest",
           sequential=True, use_scene_to_object=False),
     MethodSpec("l3mvn", "L3MVN (Zero-Shot)", _T1, "frontier = text cosine of nearby map labels, one target at a time",
-          frontier_scoring="l3mvn", sequential=True, use_scene_to_object=False),
+          frontier_scoring="l3mvn", sequential=True, use_scene_to_object=False, profile=l3mvn_profile),
     MethodSpec("vlfm", "VLFM", _T1, "StO value map only, reset per target, one target at a time", sequential=True,
-          use_object_to_object=False, reset_sto_on_switch=True, profile=vlfm_profile),
+          frontier_scoring="value", use_object_to_object=False, reset_sto_on_switch=True, profile=vlfm_profile),
     MethodSpec("finder_no_sto", "Finder w/o StO", _AB, "unified map without StO", use_scene_to_object=False),
     MethodSpec("finder_no_oto", "Finder w/o OtO", _AB, "unified map without OtO", use_object_to_object=False),
     MethodSpec("finder_eq3_literal", "Finder (Eq. 3 as printed)", _AB, "Finder with (C^t)^2 S in Eq. 3's numerator",

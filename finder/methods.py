@@ -19,7 +19,7 @@ from finder.agent.navigation import GoalNavigator, PlannedNavigator, make_planne
 from finder.agent.search import FinderAgent
 from finder.agent.state import AgentStatus, FoundTarget, MotionPolicy, TargetSwitchHook
 from finder.agent.travel import TravelAwareScorer
-from finder.baselines.l3mvn import L3mvnScorer
+from finder.baselines.l3mvn import L3mvnScorer, L3mvnSelector
 from finder.baselines.oracle import OracleAgent
 from finder.baselines.random_walk import RandomWalkPolicy
 from finder.baselines.scorers import NullSceneScorer, SceneMapReset
@@ -109,7 +109,10 @@ def build_method(
         agent_cfg = replace(agent_cfg, look_around_rad=0.0)
         motion = RandomWalkPolicy(method_rng)
     hook: TargetSwitchHook | None = SceneMapReset(maps) if m.reset_sto_on_switch else None
-    selector = FrontierSelector(_frontier_scorer(m.frontier_scoring, maps, embedder, config), config.selector)
+    scorer = _frontier_scorer(m.frontier_scoring, maps, embedder, config)
+    selector = FrontierSelector(scorer, config.selector)
+    if m.frontier_scoring == "l3mvn":  # its random goals, kept as long as its choices (the profile's commitment)
+        selector = L3mvnSelector(scorer, config.selector, method_rng, config.selector.min_commit_selections + 1)
     return FinderAgent(
         robot, detector, scene_scorer if m.use_scene_to_object else NullSceneScorer(), maps, planned(maps), selector,
         targets, agent_cfg, tracker=TargetTracker(config.tracker), motion=motion, on_target_switch=hook,
@@ -120,6 +123,8 @@ def _frontier_scorer(kind: FrontierScoring, maps: FinderMaps, embedder: TextEmbe
                      config: MethodConfig) -> FrontierScorer:  # fmt: skip
     if kind == "nearest":
         return NearestFrontierScorer()
+    if kind == "value":  # the frontier's value alone (VLFM ranks by it, with no distance term)
+        return UnifiedValueScorer(distance_weight_per_m=0.0)
     if kind == "l3mvn":
         return L3mvnScorer(maps, embedder)
     if kind == "travel":

@@ -10,6 +10,11 @@ it by ``hysteresis_margin`` (in the scorer's units). It skips a frontier whose m
 :meth:`FrontierSelector.release` lifts the bans early when nothing else is left, so every frontier is
 tried in score order, and retried, before exploration gives up; a point that failed
 ``max_strikes`` times stays banned.
+
+With ``keep_rule="last_value"`` (VLFM's, ``vlfm/policy/itm_policy.py``) the current frontier (the
+one nearest the last point within ``match_radius_m``) is kept while its score plus
+``hysteresis_margin`` exceeds the score it had when last chosen or kept, however much better
+another one is; else the best is taken.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Literal, Protocol, runtime_checkable
 
 from finder.errors import ConfigError
 from finder.mapping.frontiers import Frontier
@@ -79,8 +84,11 @@ class FrontierSelectorConfig:
     min_commit_selections: int = 5  # keep a new frontier this many selections (2 s at 2.5 Hz) if it persists
     blacklist_selections: int = 40  # a failed point is skipped this many selections (16 s), doubled per strike
     max_strikes: int = 3  # failures at one point after which it is never retried
+    keep_rule: Literal["margin", "last_value"] = "margin"  # against the best, or against its own last score
 
     def __post_init__(self) -> None:
+        if self.keep_rule not in ("margin", "last_value"):
+            raise ConfigError(f"FrontierSelectorConfig.keep_rule must be margin or last_value, got {self.keep_rule!r}")
         if self.hysteresis_margin < 0.0:
             raise ConfigError("FrontierSelectorConfig.hysteresis_margin must be >= 0")
         if self.min_commit_selections < 0 or self.blacklist_selections < 1 or self.max_strikes < 1:
@@ -116,6 +124,7 @@ class FrontierSelector:
         self._bans: list[_Ban] = []
         self._clock = 0  # selections made so far
         self._commit_left = 0
+        self._last_score = -math.inf  # the current frontier's score when last chosen or kept
 
     @property
     def current(self) -> XY | None:
@@ -190,12 +199,17 @@ class FrontierSelector:
                 cur_score, cur = min(same, key=lambda sf: _dist((sf[1].x_m, sf[1].y_m), self._current_pose()))
                 committed = self._commit_left > 0
                 self._commit_left = max(self._commit_left - 1, 0)
-                if committed or best_score <= cur_score + self.config.hysteresis_margin:
-                    self._current = (cur.x_m, cur.y_m)
+                if committed or self._keeps(cur_score, best_score):
+                    self._current, self._last_score = (cur.x_m, cur.y_m), cur_score
                     return FrontierChoice(cur, cur_score, kept=True)
-        self._current = (best.x_m, best.y_m)
+        self._current, self._last_score = (best.x_m, best.y_m), best_score
         self._commit_left = self.config.min_commit_selections
         return FrontierChoice(best, best_score, kept=False)
+
+    def _keeps(self, cur_score: float, best_score: float) -> bool:
+        if self.config.keep_rule == "last_value":
+            return cur_score + self.config.hysteresis_margin > self._last_score
+        return best_score <= cur_score + self.config.hysteresis_margin
 
     def _current_pose(self) -> Pose2D:
         assert self._current is not None

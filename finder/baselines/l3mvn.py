@@ -33,12 +33,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from finder.agent.frontier_selection import FrontierChoice, FrontierScorer, FrontierSelector, FrontierSelectorConfig
 from finder.errors import ConfigError
 from finder.mapping.frontiers import Frontier
 from finder.mapping.maps import FinderMaps
 from finder.perception.embedding import TextEmbedder
 from finder.types import Pose2D
 from finder.vocabulary import HM3D_TARGETS
+
+L3MVN_STOP_DISTANCE_M = 0.75  # 0.25 m (its planner's stop) to a goal dilated by 0.5 m (10 cells)
+L3MVN_GOAL_PERIOD_STEPS = 25  # its global goal is re-decided every 25 local steps
+HABITAT_FORWARD_STEP_M = 0.25
+L3MVN_LOCAL_MAP_M = 24.0  # 480 cells of 5 cm: the square its random goals are drawn in
 
 
 @dataclass(frozen=True)
@@ -96,7 +102,7 @@ class L3mvnScorer:
         ranked = sorted(
             (i for i, f in enumerate(frontiers)
              if f.size_cells >= cfg.min_cells and cfg.min_distance_m < _dist(f, robot) < cfg.max_distance_m),
-            key=lambda i: -self._rank_score(frontiers[i], robot),
+            key=lambda i: (-self._rank_score(frontiers[i], robot), *_first_cell(frontiers[i])),
         )[: cfg.max_candidates]  # fmt: skip
         if not ranked:
             return scores
@@ -152,6 +158,65 @@ class L3mvnScorer:
     def _rank_score(self, frontier: Frontier, robot: Pose2D) -> float:
         bonus = self.config.near_bonus_cells if _dist(frontier, robot) < self.config.near_m else 0.0
         return frontier.size_cells + bonus
+
+
+class L3mvnSelector(FrontierSelector):
+    """The frontier selector with L3MVN's random goals: the first goal of an episode, and the goal of a
+    decision without candidates (every score below 0), is a random point of the 24 x 24 m square
+    centred on the robot, each coordinate at sigmoid(6 z) of its side, z standard normal (L3MVN's
+    draw over its local map, which favours the square's edges). A random goal is kept for
+    ``period`` selections or until it fails; the candidates' choice is kept as long by the
+    selector's commitment, which the profile sets to the same period.
+    """
+
+    def __init__(
+        self, scorer: FrontierScorer, config: FrontierSelectorConfig, rng: np.random.Generator, period: int
+    ) -> None:
+        super().__init__(scorer, config)
+        self.rng = rng
+        self.period = period
+        self._random: Frontier | None = None
+        self._random_left = 0
+        self._started = False
+
+    def select(self, frontiers: Sequence[Frontier], robot: Pose2D) -> FrontierChoice | None:
+        opening = not self._started
+        self._started = True
+        if self._random is not None and self._random_left > 0:
+            self._random_left -= 1
+            self._clock += 1
+            return FrontierChoice(self._random, 0.0, kept=True)
+        choice = None if opening else super().select(frontiers, robot)
+        if choice is not None and choice.score >= 0.0:
+            self._random = None
+            return choice
+        self.reset_current()
+        self._random = self._draw(robot)
+        self._random_left = self.period - 1
+        return FrontierChoice(self._random, 0.0, kept=False)
+
+    def blacklist_point(self, xy: tuple[float, float]) -> None:
+        if self._random is not None and math.dist(xy, (self._random.x_m, self._random.y_m)) < 1e-9:
+            self._random, self._random_left = None, 0  # reached or failed: the next decision draws anew
+            return
+        super().blacklist_point(xy)
+
+    def _draw(self, robot: Pose2D) -> Frontier:
+        share = 1.0 / (1.0 + np.exp(-6.0 * self.rng.standard_normal(2)))
+        x, y = (robot.x_m + (s - 0.5) * L3MVN_LOCAL_MAP_M for s in (float(share[0]), float(share[1])))
+        return Frontier(x, y, np.zeros((0, 2), dtype=np.int64), 0.0, math.hypot(x - robot.x_m, y - robot.y_m))
+
+
+def redecision_selections(max_linear_mps: float, decision_hz: float) -> int:
+    """L3MVN's 25-step goal period as decisions: the distance 25 forward steps of 0.25 m cover, at the
+    robot's top speed (6.25 m at 0.3 m/s is 20.8 s, 53 decisions at 2.5 Hz)."""
+    return math.ceil(L3MVN_GOAL_PERIOD_STEPS * HABITAT_FORWARD_STEP_M * decision_hz / max_linear_mps - 1e-9)
+
+
+def _first_cell(frontier: Frontier) -> tuple[int, int]:
+    """The frontier's first cell in row-major order (its cells are listed so): L3MVN's tie-break is its
+    components' label order, which scans the map row by row."""
+    return int(frontier.cells_rc[0, 0]), int(frontier.cells_rc[0, 1])
 
 
 def _dist(frontier: Frontier, robot: Pose2D) -> float:

@@ -32,3 +32,5 @@ VLFM_MIN_CONFIDENCE = 0.25
 VLFM_DECISION_THRESHOLD = 0.35
 VLFM_FRONTIER_RADIUS_M = 0.5
 VLFM_STOP_DISTANCE_M = 0.9
+VLFM_KEEP_MARGIN = 0.01  # the last frontier is kept while its value + 0.01 exceeds its last value
+VLFM_MATCH_RADIUS_M = 0.5  # a frontier this close to the last one is the last one

@@ -6,8 +6,11 @@ specks the ray-cast missed make no frontiers. Frontier cells are grouped 8-conne
 below ``min_frontier_cells`` are dropped. Each frontier is represented by its midpoint (the
 member cell nearest the group's centroid, so it lies on the boundary even when it bends) and
 valued by the best unified score of the explored cells within ``value_radius_m`` of it, or with
-``value_reduction="median"`` by the median of every cell within that radius (VLFM's read-out:
-the median of its value map within 0.5 m, unseen cells included).
+``value_reduction="median"`` by the median of every cell within that radius, unseen cells
+included, or with ``value_reduction="positive_median"`` by the median of the cells within that
+radius that hold a value above 0, -1 when none does (VLFM's read-out of its value map, whose
+unseen cells are 0 and left out). The map read is the caller's: :class:`finder.mapping.maps.FinderMaps`
+passes the unified map, or with ``value_map="scene"`` the raw StO value map (VLFM's own map).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from finder.types import Pose2D
 BoolArray = NDArray[np.bool_]
 _FOUR = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=bool)
 _EIGHT = np.ones((3, 3), dtype=bool)
+_REDUCTIONS = ("max", "median", "positive_median")
 
 
 @dataclass(frozen=True)
@@ -36,7 +40,8 @@ class FrontierConfig:
     min_frontier_cells: int = 6  # 0.3 m at 5 cm
     min_unknown_pocket_cells: int = 12
     value_radius_m: float = 0.25
-    value_reduction: Literal["max", "median"] = "max"
+    value_reduction: Literal["max", "median", "positive_median"] = "max"
+    value_map: Literal["unified", "scene"] = "unified"  # the map the read-out reads (FinderMaps.frontiers)
 
     def __post_init__(self) -> None:
         if self.min_frontier_cells < 1:
@@ -45,8 +50,12 @@ class FrontierConfig:
             raise ConfigError("FrontierConfig.min_unknown_pocket_cells must be >= 0")
         if self.value_radius_m < 0.0:
             raise ConfigError("FrontierConfig.value_radius_m must be >= 0")
-        if self.value_reduction not in ("max", "median"):
-            raise ConfigError(f"FrontierConfig.value_reduction must be max or median, got {self.value_reduction!r}")
+        if self.value_reduction not in _REDUCTIONS:
+            raise ConfigError(
+                f"FrontierConfig.value_reduction must be one of {_REDUCTIONS}, got {self.value_reduction!r}"
+            )
+        if self.value_map not in ("unified", "scene"):
+            raise ConfigError(f"FrontierConfig.value_map must be unified or scene, got {self.value_map!r}")
 
 
 @dataclass(frozen=True)
@@ -102,15 +111,15 @@ def find_frontiers(
 
     ``explored_window`` (every known cell lies inside it) restricts the work to that window
     plus a ring of unknown cells, which gives the same result as the whole map: one cell for the
-    ``max`` read-out (it reads explored cells only), the value radius for ``median`` (its disc counts
-    unseen cells too).
+    ``max`` read-out (it reads explored cells only), the value radius for the medians (their discs
+    read unseen cells too).
     """
     cfg = config or FrontierConfig()
     if explored_window is not None:
         if explored_window.rows == 0 or explored_window.cols == 0:
             return []
         ring = 1
-        if cfg.value_reduction == "median":
+        if cfg.value_reduction != "max":
             ring = max(1, math.floor(spec.meters_to_cells(cfg.value_radius_m)))
         r0, c0 = max(0, explored_window.row0 - ring), max(0, explored_window.col0 - ring)
         r1 = min(spec.height_cells, explored_window.row0 + explored_window.rows + ring)
@@ -126,7 +135,7 @@ def find_frontiers(
         return []
     radius_cells = math.floor(spec.meters_to_cells(cfg.value_radius_m))
     groups = _frontier_groups(labels, n, cfg.min_frontier_cells, unified, ~unknown, radius_cells,
-                              cfg.value_reduction == "median")  # fmt: skip
+                              _REDUCTIONS.index(cfg.value_reduction))  # fmt: skip
     cells, starts, midpoints, values = groups
     found: list[Frontier] = []
     for k in range(midpoints.shape[0]):
@@ -140,13 +149,14 @@ def find_frontiers(
 @numba.njit(cache=True)
 def _frontier_groups(
     labels: NDArray[np.int32], n: int, min_cells: int, unified: NDArray[np.float32], explored: BoolArray,
-    radius_cells: int, median: bool,
+    radius_cells: int, reduction: int,
 ) -> tuple[IntArray, IntArray, IntArray, NDArray[np.float32]]:  # fmt: skip
     """Per label 1..n with at least ``min_cells`` cells, in label order: its cells (row-major, as
     rows of ``cells[starts[k]:starts[k + 1]]``), its midpoint (the cell nearest the centroid, the
     first in row-major order on a tie) and its value (the best unified score of the explored cells
-    within ``radius_cells`` of the midpoint, else the midpoint's own; with ``median``, the median of
-    every cell within the radius). Compiled: per-group numpy calls took ~1.2 ms a decision step."""
+    within ``radius_cells`` of the midpoint, else the midpoint's own; with ``reduction`` 1, the median
+    of every cell within the radius; with 2, the median of those above 0, -1 when none is).
+    Compiled: per-group numpy calls took ~1.2 ms a decision step."""
     h, w = labels.shape
     count = np.zeros(n + 1, np.int64)
     sum_r = np.zeros(n + 1)
@@ -187,14 +197,15 @@ def _frontier_groups(
     disc = np.empty((2 * radius_cells + 1) ** 2, np.float32)
     for k in range(n_kept):
         row, col = midpoints[k, 0], midpoints[k, 1]
-        if median:
+        if reduction > 0:
             m = 0
             for r in range(max(0, row - radius_cells), min(h, row + radius_cells + 1)):
                 for c in range(max(0, col - radius_cells), min(w, col + radius_cells + 1)):
-                    if (r - row) ** 2 + (c - col) ** 2 <= radius_cells * radius_cells:
+                    inside = (r - row) ** 2 + (c - col) ** 2 <= radius_cells * radius_cells
+                    if inside and (reduction == 1 or unified[r, c] > 0.0):
                         disc[m] = unified[r, c]
                         m += 1
-            values[k] = np.median(disc[:m])
+            values[k] = np.median(disc[:m]) if m > 0 else np.float32(-1.0)
             continue
         found, top = False, np.float32(0.0)
         for r in range(max(0, row - radius_cells), min(h, row + radius_cells + 1)):

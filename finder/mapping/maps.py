@@ -21,6 +21,7 @@ from finder.mapping.occupancy import OccupancyConfig, OccupancyMap
 from finder.mapping.projection import DepthProjector
 from finder.mapping.scene_map import SceneToObjectConfig, SceneToObjectMap, ScoreError
 from finder.mapping.semantic import SemanticConfig, SemanticMap
+from finder.mapping.value_cone import column_depth_cone
 from finder.mapping.visibility import Visibility, VisibilityConfig, Window, compute_visibility
 from finder.perception.embedding import TextEmbedder
 from finder.types import Detection, Pose2D, RgbdFrame
@@ -109,7 +110,10 @@ class FinderMaps:
         if footprint is not None:
             self.occupancy.clear_footprint(footprint)
         self.semantic.update(proj, detections, vis)
-        self.scene.update(vis.flat_index, vis.cone, scores)
+        if self.config.scene_to_object.cone == "column_depth":
+            self.scene.update(*column_depth_cone(self.spec, proj, self.config.visibility.n_bearing_bins), scores)
+        else:
+            self.scene.update(vis.flat_index, vis.cone, scores)
         return vis
 
     def occupancy_grid(self) -> OccupancyGrid:
@@ -145,14 +149,24 @@ class FinderMaps:
         return out
 
     def frontiers(self, robot_pose: Pose2D) -> list[Frontier]:
-        """Frontiers sorted by unified value, each with its distance from ``robot_pose``."""
+        """Frontiers sorted by value, each with its distance from ``robot_pose``. The value reads the
+        unified map, or with ``frontier.value_map="scene"`` the raw StO value map (VLFM's read-out of
+        its own map; with several targets, their cell-wise maximum)."""
         occ = self.occupancy
         win = occ.explored_window()
         if win is None:
             return []
         return find_frontiers(
-            self.spec, occ.free(), occ.unknown(), self.unified(), robot_pose, self.config.frontier, win
+            self.spec, occ.free(), occ.unknown(), self.frontier_value_map(), robot_pose, self.config.frontier, win
         )
+
+    def frontier_value_map(self) -> FloatArray32:
+        """The map the frontier read-out reads (see :meth:`frontiers`)."""
+        if self.config.frontier.value_map == "unified":
+            return self.unified()
+        if not self.targets:
+            return np.zeros(self.spec.shape, dtype=np.float32)
+        return self.scene.values.max(axis=0)
 
 
 def _slices(win: Window) -> tuple[slice, slice]:

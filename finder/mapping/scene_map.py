@@ -12,6 +12,10 @@ so; ``numerator="literal"`` keeps the printed form (the ``finder_eq3_literal`` a
 VLFM's code also floors the cone at ``min_confidence`` (0.25: a lit cell's cone c becomes
 0.25 + 0.75 c) and ignores an observation whose confidence is below ``decision_threshold`` (0.35)
 and below the stored one. Both are off by default (0 and 0) and on for the VLFM-style baseline.
+``cone`` says which cells a frame updates: those the occupancy ray-cast saw (``"visibility"``, the
+default: up to the first obstacle of each bearing, obstacle cells left out), or VLFM's cone cut at
+each image column's farthest depth (``"column_depth"``, :mod:`finder.mapping.value_cone`);
+:class:`finder.mapping.maps.FinderMaps` reads it.
 Cells where C^t + C^{t-1} = 0 keep their values. One confidence map is shared by all targets
 (Eq. 4 does not depend on the target).
 """
@@ -40,12 +44,15 @@ class SceneToObjectConfig:
     numerator: Literal["vlfm", "literal"] = "vlfm"  # C^t S_j (ref. [23]'s code) or C^t V~_j = (C^t)^2 S_j
     min_confidence: float = 0.0  # VLFM: 0.25, the cone rescaled from [0, 1] to [min_confidence, 1]
     decision_threshold: float = 0.0  # VLFM: 0.35, weaker new observations that are also below C^{t-1} are ignored
+    cone: Literal["visibility", "column_depth"] = "visibility"  # VLFM: column_depth
 
     def __post_init__(self) -> None:
         if self.numerator not in ("vlfm", "literal"):
             raise ConfigError(f"SceneToObjectConfig.numerator must be 'vlfm' or 'literal', got {self.numerator!r}")
         if not (0.0 <= self.min_confidence < 1.0 and 0.0 <= self.decision_threshold <= 1.0):
             raise ConfigError("SceneToObjectConfig needs 0 <= min_confidence < 1 and 0 <= decision_threshold <= 1")
+        if self.cone not in ("visibility", "column_depth"):
+            raise ConfigError(f"SceneToObjectConfig.cone must be visibility or column_depth, got {self.cone!r}")
 
 
 class SceneToObjectMap:

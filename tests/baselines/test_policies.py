@@ -49,6 +49,9 @@ def test_l3mvn_takes_a_candidate_whose_room_fits_the_target_whatever_its_rank() 
     # Softmax of cosines / 0.1: tv 10 against five zeros -> e^10 / (e^10 + 5) = 0.99966 > 0.3.
     assert scorer.shares(["sofa"])[4] == pytest.approx(math.exp(10) / (math.exp(10) + 5), rel=1e-5)
     assert scorer.target_share(bare, 6 / 14) == pytest.approx(6 / 14 * 0.1 + 0.1)  # no context: size
+    opening = agent.selector.select([near_toilet, bare, near_sofa], ORIGIN)  # L3MVN's first goal is random
+    assert opening is not None and opening.frontier.size_cells == 0
+    agent.selector.blacklist_point((opening.frontier.x_m, opening.frontier.y_m))  # it failed: decide anew
     choice = agent.selector.select([near_toilet, bare, near_sofa], ORIGIN)
     assert choice is not None and choice.frontier is near_sofa
 

@@ -65,7 +65,7 @@ def test_parts_follow_the_spec(name: str) -> None:
     assert isinstance(agent.scene_scorer, NullSceneScorer) is (not spec.use_scene_to_object)
     assert isinstance(agent.motion, RandomWalkPolicy) is (name == "random_walk")
     assert isinstance(agent.on_target_switch, SceneMapReset) is (name == "vlfm")
-    scorer = {"nearest": NearestFrontierScorer, "unified": UnifiedValueScorer,
+    scorer = {"nearest": NearestFrontierScorer, "unified": UnifiedValueScorer, "value": UnifiedValueScorer,
               "l3mvn": L3mvnScorer, "travel": TravelAwareScorer}[spec.frontier_scoring]  # fmt: skip
     assert isinstance(agent.selector.scorer, scorer)
 
@@ -82,9 +82,16 @@ def test_method_profiles_set_the_parts_their_published_code_fixes() -> None:
     vlfm = resolved(MethodConfig("vlfm"))
     sto = vlfm.maps.scene_to_object
     assert (sto.numerator, sto.min_confidence, sto.decision_threshold) == ("vlfm", 0.25, 0.35)
-    assert (vlfm.maps.frontier.value_radius_m, vlfm.maps.frontier.value_reduction) == (0.5, "median")
+    assert (vlfm.maps.frontier.value_radius_m, vlfm.maps.frontier.value_reduction) == (0.5, "positive_median")
+    assert vlfm.maps.frontier.value_map == "scene" and sto.cone == "column_depth"
+    sel = vlfm.selector
+    kept = (sel.keep_rule, sel.hysteresis_margin, sel.match_radius_m, sel.min_commit_selections)
+    assert kept == ("last_value", 0.01, 0.5, 0)
     assert vlfm.agent.found_distance_m == 0.9 and vlfm.scene_prompt == VLFM_PROMPT
     assert resolved(vlfm) == vlfm  # a profile sets values: applying it twice changes nothing
+    l3mvn = resolved(MethodConfig("l3mvn"))
+    assert (l3mvn.agent.look_around_rad, l3mvn.agent.found_distance_m) == (0.0, 0.75)
+    assert l3mvn.selector.min_commit_selections == 52 and resolved(l3mvn) == l3mvn  # 53 decisions a goal
     finder = resolved(MethodConfig("finder"))
     assert finder.maps.scene_to_object.numerator == "vlfm"  # ref. [23]
     literal = resolved(MethodConfig("finder_eq3_literal"))
@@ -100,7 +107,7 @@ def test_profiles_reach_the_parts_build_method_builds() -> None:
     assert isinstance(agent, FinderAgent)
     sto = agent.maps.scene.config
     assert (sto.numerator, sto.min_confidence, sto.decision_threshold) == ("vlfm", 0.25, 0.35)
-    assert agent.maps.config.frontier.value_reduction == "median" and agent.config.found_distance_m == 0.9
+    assert agent.maps.config.frontier.value_reduction == "positive_median" and agent.config.found_distance_m == 0.9
     plain, _, _ = make("finder")
     assert isinstance(plain, FinderAgent) and plain.maps.config.frontier.value_reduction == "max"
     scorer = episode_scene_scorer("caption", HashingEmbedder(), VLFM_PROMPT)
