@@ -28,7 +28,7 @@ def test_half_known_grid_has_one_straight_frontier() -> None:
     assert np.isclose(f.distance_m, np.hypot(0.4, 0.4))
 
 
-def test_vlfm_median_read_out_takes_every_cell_of_the_disc() -> None:
+def test_median_read_out_takes_every_cell_of_the_disc() -> None:
     free = np.zeros(SPEC.shape, bool)
     free[:, :5] = True
     unified = np.zeros(SPEC.shape, np.float32)
