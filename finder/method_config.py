@@ -105,9 +105,10 @@ def vlfm_profile(config: MethodConfig) -> MethodConfig:
 
 
 def l3mvn_profile(config: MethodConfig) -> MethodConfig:
-    """``config`` with L3MVN's random first goal (no turn in place), goal period and stop distance."""
+    """``config`` with L3MVN's goal period and stop distance (its random goals are
+    :class:`finder.baselines.l3mvn.L3mvnSelector`'s)."""
     period = redecision_selections(config.navigator.dwa.max_linear_mps, config.agent.decision_hz)
-    agent = replace(config.agent, look_around_rad=0.0, found_distance_m=L3MVN_STOP_DISTANCE_M)
+    agent = replace(config.agent, found_distance_m=L3MVN_STOP_DISTANCE_M)
     return replace(config, agent=agent, selector=replace(config.selector, min_commit_selections=period - 1))
 
 

@@ -112,7 +112,8 @@ def build_method(
     scorer = _frontier_scorer(m.frontier_scoring, maps, embedder, config)
     selector = FrontierSelector(scorer, config.selector)
     if m.frontier_scoring == "l3mvn":  # its random goals, kept as long as its choices (the profile's commitment)
-        selector = L3mvnSelector(scorer, config.selector, method_rng, config.selector.min_commit_selections + 1)
+        period = config.selector.min_commit_selections + 1
+        selector = L3mvnSelector(scorer, config.selector, method_rng, period, maps.spec)
     return FinderAgent(
         robot, detector, scene_scorer if m.use_scene_to_object else NullSceneScorer(), maps, planned(maps), selector,
         targets, agent_cfg, tracker=TargetTracker(config.tracker), motion=motion, on_target_switch=hook,

@@ -1,28 +1,57 @@
-"""The L3MVN-style baseline's frontier choice: L3MVN's zero-shot code where the offline models allow.
+"""The L3MVN-style baseline: L3MVN's zero-shot code where the offline models and the twin allow.
 
-What follows L3MVN's zero-shot policy (``main_llm_zeroshot.py`` of its published code):
+What follows L3MVN's zero-shot policy (``main_llm_zeroshot.py``, ``agents/sem_exp.py`` and
+``envs/utils/fmm_planner.py`` of its published code):
 - candidates are frontiers of more than 4 cells between 0.5 and 5 m from the robot, ranked by size
-  plus 8 when nearer than 3 m, at most the 4 best (5 cm cells, as there);
+  plus 8 when nearer than 3 m, at most the 4 best (5 cm cells, as there); equal ranks keep the
+  order of the components' labels, which scan the map row by row (here: each frontier's first cell
+  in row-major order), never a map's semantic value;
 - a candidate's context is the categories of the semantic map within a 4 x 4 m square (+-2 m)
   around it;
 - with a context, its score is the target's share of a softmax over the benchmark's goal
   categories (L3MVN: the six HM3D ones) of how well each fits "a room containing <context>";
-  without one (or for a target outside those categories, which L3MVN cannot score), its rank
-  score / the best rank score * 0.1 + 0.1;
+  without one, its rank score / the best rank score * 0.1 + 0.1;
 - the choice: the best-scoring candidate if its score exceeds 0.3, else the first candidate in rank
-  order scoring above 0.1, else the first candidate.
+  order scoring above 0.1, else the first candidate;
+- the first goal, and the goal of a decision without candidates, is a random point of the 24 x 24 m
+  local map centred on the robot, each coordinate at sigmoid(6 z) of its side (:class:`L3mvnSelector`),
+  clipped into the twin's map (its planner cannot plan beyond it; L3MVN's 48 m map holds the point);
+- a goal is kept for L3MVN's 25 steps: Habitat's step is an action (0.25 m forward or a 30 deg turn),
+  the twin decides at 2.5 Hz, so the period is converted by distance, 25 forward steps (6.25 m) at the
+  robot's top speed (0.3 m/s: 0.12 m a decision): 53 decisions (:func:`redecision_selections`);
+- it stops for a target within 0.75 m of it: its planner stops 0.25 m from the target's cells
+  dilated by 0.5 m (10 cells).
 
-What differs, because the offline models do not allow it: L3MVN scores the sentence "A room
-containing A, B, and {x}." for every category x with GPT-2-large (minus the mean token loss); no
-causal language model ships offline here, so a category's fit is the MiniLM cosine between the
-category and "A room containing A and B.", divided by a temperature of 0.1 (chosen before any
-episode ran, so that a cosine lead of 0.1 counts one nat, of the order of the spread of GPT-2's
-mean-token scores; not tuned). Distances are Euclidean from the robot (L3MVN: fast-marching path
-lengths); without a candidate the nearest frontier is taken (L3MVN: a random point); decisions
-are taken at every decision step with the selector's commitment (L3MVN: every 25 local steps); a
-category counts as context with semantic evidence of at least 0.25 (L3MVN: any); and the frontier
-extraction drops groups under 6 cells before this rule sees them, so ``min_cells`` (L3MVN's
-"area > 4") does not bind at the default map settings.
+L3MVN's own bug, and the choice made: its loop over the labelled frontier components starts at the
+second (``for i in range(1, len(props))``), so the first component, in label order, is never a
+candidate. Not reproduced: every frontier that passes the size and distance tests is a candidate
+(reproducing it would drop the component nearest the map's first row, an artefact of the map's
+orientation that the twin's map does not share).
+
+What differs, and why:
+- the 360 deg turn in place at the start is kept (L3MVN has none): the Kinect sees nothing nearer
+  than 0.8 m and the controller does not drive into unseen space, so without the turn the robot sat
+  turning on the spot for most of a 120-decision episode; the random first goal follows the turn;
+  across unseen space the navigator may still spend tens of decisions turning towards it;
+- the fit: L3MVN scores the sentence "A room containing A, B, and {x}." for every category x with
+  GPT-2-large (minus the mean token loss); no causal language model ships offline, so a category's
+  fit is the MiniLM cosine between the category and "A room containing A and B.", divided by a
+  temperature of 0.1 (chosen before any episode ran, so that a cosine lead of 0.1 counts one nat, of
+  the order of the spread of GPT-2's mean-token scores; not tuned);
+- a target outside the goal categories (in the scale suite, 7 of its 13 targets) gets the size-only
+  score everywhere: L3MVN cannot be asked for it at all;
+- distances are Euclidean from the robot (L3MVN: fast-marching path lengths), and a candidate's
+  point is the frontier's member nearest its centroid (L3MVN: the centroid cell, off the frontier);
+- a goal that fails to plan, or a frontier reached while still a frontier, is banned for a while (the
+  selector's blacklist) and a new goal taken at the next decision, and a frontier that vanishes is
+  replaced before the period ends (L3MVN keeps heading to its point until the period ends, and stops
+  the episode after 26 failed replans): in the twin an unreachable point would otherwise hold the
+  robot for the whole period;
+- a category counts as context with semantic evidence of at least 0.25 (L3MVN: any); the frontier
+  extraction drops groups under 6 cells before this rule sees them, so ``min_cells`` (L3MVN's
+  "area > 4") does not bind at the default map settings; L3MVN's look-down camera moves and its
+  semantic map are replaced by the twin's fixed Kinect and the project's maps and navigation;
+- the maps keep an OtO channel (the fusion needs one channel), which no longer enters the choice.
 """
 
 from __future__ import annotations
@@ -36,6 +65,7 @@ import numpy as np
 from finder.agent.frontier_selection import FrontierChoice, FrontierScorer, FrontierSelector, FrontierSelectorConfig
 from finder.errors import ConfigError
 from finder.mapping.frontiers import Frontier
+from finder.mapping.grid import GridSpec
 from finder.mapping.maps import FinderMaps
 from finder.perception.embedding import TextEmbedder
 from finder.types import Pose2D
@@ -80,7 +110,8 @@ class L3mvnScorer:
     """A set scorer: the choice rule of the module docstring as scores the selector's maximum follows.
 
     The chosen candidate scores 2, the other candidates 1 minus a hundredth per rank, frontiers
-    that are not candidates -1 minus a thousandth per metre (the nearest first).
+    that are not candidates -1 minus a thousandth per metre; a best score below 0 (no candidate)
+    makes :class:`L3mvnSelector` draw a random goal instead.
     """
 
     def __init__(self, maps: FinderMaps, embedder: TextEmbedder, config: L3mvnConfig | None = None) -> None:
@@ -170,10 +201,12 @@ class L3mvnSelector(FrontierSelector):
     """
 
     def __init__(
-        self, scorer: FrontierScorer, config: FrontierSelectorConfig, rng: np.random.Generator, period: int
+        self, scorer: FrontierScorer, config: FrontierSelectorConfig, rng: np.random.Generator, period: int,
+        spec: GridSpec | None = None,
     ) -> None:
         super().__init__(scorer, config)
         self.rng = rng
+        self.spec = spec  # the map a random goal is clipped into (the planner cannot reach beyond it)
         self.period = period
         self._random: Frontier | None = None
         self._random_left = 0
@@ -204,6 +237,10 @@ class L3mvnSelector(FrontierSelector):
     def _draw(self, robot: Pose2D) -> Frontier:
         share = 1.0 / (1.0 + np.exp(-6.0 * self.rng.standard_normal(2)))
         x, y = (robot.x_m + (s - 0.5) * L3MVN_LOCAL_MAP_M for s in (float(share[0]), float(share[1])))
+        if self.spec is not None:
+            (x0, y0), (x1, y1) = self.spec.cell_to_world(0, 0), self.spec.cell_to_world(
+                self.spec.height_cells - 1, self.spec.width_cells - 1)
+            x, y = min(max(x, float(x0)), float(x1)), min(max(y, float(y0)), float(y1))
         return Frontier(x, y, np.zeros((0, 2), dtype=np.int64), 0.0, math.hypot(x - robot.x_m, y - robot.y_m))
 
 

@@ -9,7 +9,8 @@
 - the first goal, and the goal of a decision without candidates, is a random point of the 24 m
   local map, each coordinate at sigmoid(6 z) of its side;
 - a goal is kept 25 steps of 0.25 m: 53 decisions of the robot's 0.12 m at 0.3 m/s and 2.5 Hz;
-- it stops 0.25 m from the target dilated by 0.5 m: 0.75 m; no turn in place at the start.
+- it stops 0.25 m from the target dilated by 0.5 m: 0.75 m (the twin keeps its turn in place at
+  the start: see :mod:`finder.baselines.l3mvn`).
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def test_the_first_component_is_a_candidate_unlike_l3mvns_loop() -> None:
 
 def test_the_first_goal_is_l3mvns_random_point_and_is_kept_for_the_period() -> None:
     agent, selector, _ = _l3mvn()
-    assert agent.config.look_around_rad == 0.0 and agent.config.found_distance_m == 0.75
+    assert agent.config.found_distance_m == 0.75
     assert redecision_selections(0.3, 2.5) == 53 == selector.period  # ceil(6.25 m / 0.12 m)
     z = np.random.default_rng(0).standard_normal(2)  # make() seeds the method's generator with 0
     expect = [(1.0 / (1.0 + math.exp(-6.0 * float(v))) - 0.5) * L3MVN_LOCAL_MAP_M for v in z]

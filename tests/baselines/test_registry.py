@@ -90,7 +90,7 @@ def test_method_profiles_set_the_parts_their_published_code_fixes() -> None:
     assert vlfm.agent.found_distance_m == 0.9 and vlfm.scene_prompt == VLFM_PROMPT
     assert resolved(vlfm) == vlfm  # a profile sets values: applying it twice changes nothing
     l3mvn = resolved(MethodConfig("l3mvn"))
-    assert (l3mvn.agent.look_around_rad, l3mvn.agent.found_distance_m) == (0.0, 0.75)
+    assert l3mvn.agent.found_distance_m == 0.75
     assert l3mvn.selector.min_commit_selections == 52 and resolved(l3mvn) == l3mvn  # 53 decisions a goal
     finder = resolved(MethodConfig("finder"))
     assert finder.maps.scene_to_object.numerator == "vlfm"  # ref. [23]
