@@ -24,7 +24,7 @@ from finder.agent.search import FinderAgent
 from finder.baselines.l3mvn import L3MVN_LOCAL_MAP_M, L3mvnScorer, L3mvnSelector, redecision_selections
 from finder.mapping.frontiers import Frontier
 from finder.types import Pose2D
-from tests.baselines.helpers import make
+from tests.finder.baselines.helpers import make
 
 ORIGIN = Pose2D(0.0, 0.0, 0.0)
 

@@ -28,7 +28,7 @@ from finder.mapping.value_cone import column_depth_cone
 from finder.method_config import MethodConfig, resolved
 from finder.perception.text_embedders import HashingEmbedder
 from finder.types import Pose2D
-from tests.agent.fakes import frontier
+from tests.finder.agent.fakes import frontier
 
 VLFM = resolved(MethodConfig("vlfm"))
 DOOR = GridSpec(0.0, 0.0, 0.05, 30, 30)  # 5 cm cells: VLFM's 0.5 m disc is 10 cells, 317 of them
