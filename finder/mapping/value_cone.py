@@ -21,19 +21,18 @@ from numpy.typing import NDArray
 
 from finder.mapping.grid import GridSpec, IntArray
 from finder.mapping.projection import ProjectedDepth
-from finder.mapping.visibility import Window, cone_weight
+from finder.mapping.visibility import Window, bearing_bin, cone_weight, polar_cells
 
 FloatArray32 = NDArray[np.float32]
 
 
 def column_reach_m(proj: ProjectedDepth, n_columns: int) -> NDArray[np.float64]:
     """Per bearing bin, the farthest forward (optical-axis) distance its pixels reach, capped at the range."""
-    width = proj.hfov_rad / n_columns
     reach = np.zeros(n_columns)
     if proj.range_xy_m.size:
-        bins = _bin(proj.bearing_rad, proj.hfov_rad, width, n_columns)
+        bins = bearing_bin(proj.bearing_rad, proj.hfov_rad, n_columns)
         np.maximum.at(reach, bins, proj.range_xy_m * np.cos(proj.bearing_rad))
-    reach[_far_columns(proj, width, n_columns)] = proj.max_range_m
+    reach[_far_columns(proj, n_columns)] = proj.max_range_m
     return np.minimum(reach, proj.max_range_m)
 
 
@@ -41,13 +40,9 @@ def column_depth_cone(spec: GridSpec, proj: ProjectedDepth, n_columns: int) -> t
     """(flat index, cone value) of the cells VLFM's cone lights this frame (see the module docstring)."""
     reach = column_reach_m(proj, n_columns)
     window = Window.around(spec, proj.camera_x_m, proj.camera_y_m, proj.max_range_m)
-    xs, ys = window.cell_centres(spec)
-    dx = xs[None, :] - proj.camera_x_m
-    dy = ys[:, None] - proj.camera_y_m
-    r = np.hypot(dx, dy)
-    bearing = (np.arctan2(dy, dx) - proj.camera_yaw_rad + np.pi) % (2.0 * np.pi) - np.pi
+    r, bearing = polar_cells(spec, window, proj)
     in_fov = np.abs(bearing) <= proj.hfov_rad / 2.0
-    bins = _bin(bearing, proj.hfov_rad, proj.hfov_rad / n_columns, n_columns)
+    bins = bearing_bin(bearing, proj.hfov_rad, n_columns)
     lit = in_fov & (r <= proj.max_range_m) & (r * np.cos(bearing) < reach[bins])
     rr, cc = np.nonzero(lit)
     flat = ((rr + window.row0) * spec.width_cells + (cc + window.col0)).astype(np.int64)
@@ -55,12 +50,8 @@ def column_depth_cone(spec: GridSpec, proj: ProjectedDepth, n_columns: int) -> t
     return flat, np.maximum(cone, np.finfo(np.float32).tiny)
 
 
-def _far_columns(proj: ProjectedDepth, width_rad: float, n: int) -> NDArray[np.bool_]:
+def _far_columns(proj: ProjectedDepth, n: int) -> NDArray[np.bool_]:
     """The bins holding a no-return pixel that is not blind (each blind pixel is also an invalid one)."""
-    invalid = np.bincount(_bin(proj.invalid_bearings_rad, proj.hfov_rad, width_rad, n), minlength=n)
-    blind = np.bincount(_bin(proj.blind_bearings_rad, proj.hfov_rad, width_rad, n), minlength=n)
+    invalid = np.bincount(bearing_bin(proj.invalid_bearings_rad, proj.hfov_rad, n), minlength=n)
+    blind = np.bincount(bearing_bin(proj.blind_bearings_rad, proj.hfov_rad, n), minlength=n)
     return invalid > blind
-
-
-def _bin(bearing_rad: NDArray[np.float64], hfov_rad: float, width_rad: float, n: int) -> IntArray:
-    return np.clip(np.floor((bearing_rad + hfov_rad / 2.0) / width_rad).astype(np.int64), 0, n - 1)

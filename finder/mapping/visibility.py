@@ -96,10 +96,10 @@ def bin_ranges(
     """Visible horizontal range of each bearing bin, and the bin width in radians."""
     n = config.n_bearing_bins
     width = proj.hfov_rad / n
-    bins = _bin_of(proj.bearing_rad, proj.hfov_rad, n)
+    bins = bearing_bin(proj.bearing_rad, proj.hfov_rad, n)
     seen = _max_per_bin(np.zeros(n), bins, _proven_empty_m(proj, band_top_z_m))
     if config.clear_invalid_to_max_range and proj.invalid_bearings_rad.size:
-        seen[_bin_of(proj.invalid_bearings_rad, proj.hfov_rad, n)] = proj.max_range_m
+        seen[bearing_bin(proj.invalid_bearings_rad, proj.hfov_rad, n)] = proj.max_range_m
     blocked = _min_per_bin(np.full(n, np.inf), bins[obstacle], proj.range_xy_m[obstacle])
     return np.minimum(np.minimum(seen, blocked), proj.max_range_m), width
 
@@ -130,9 +130,20 @@ def _proven_empty_m(proj: ProjectedDepth, band_top_z_m: float | None) -> FloatAr
     return np.where(z > band_top_z_m, reach * exit_fraction, reach)
 
 
-def _bin_of(bearing_rad: FloatArray, hfov_rad: float, n: int) -> IntArray:
+def bearing_bin(bearing_rad: FloatArray, hfov_rad: float, n: int) -> IntArray:
+    """Which of ``n`` equal bearing bins across the FOV each bearing falls in (clipped to the FOV)."""
     b = np.floor((bearing_rad + hfov_rad / 2.0) / (hfov_rad / n)).astype(np.int64)
     return np.clip(b, 0, n - 1)
+
+
+def polar_cells(spec: GridSpec, window: Window, proj: ProjectedDepth) -> tuple[FloatArray, FloatArray]:
+    """Range (m) and bearing from the camera's heading (rad, counter-clockwise, in [-pi, pi)) of every
+    cell centre of ``window``, as (rows, cols) arrays."""
+    xs, ys = window.cell_centres(spec)
+    dx = xs[None, :] - proj.camera_x_m
+    dy = ys[:, None] - proj.camera_y_m
+    bearing = (np.arctan2(dy, dx) - proj.camera_yaw_rad + np.pi) % (2.0 * np.pi) - np.pi
+    return np.hypot(dx, dy), bearing
 
 
 def compute_visibility(
@@ -147,13 +158,9 @@ def compute_visibility(
     window = Window.around(spec, proj.camera_x_m, proj.camera_y_m, proj.max_range_m)
     ranges, _ = bin_ranges(proj, obstacle, config, band_top_z_m)
     result_window, window = window, _fov_part(spec, window, proj)
-    xs, ys = window.cell_centres(spec)
-    dx = xs[None, :] - proj.camera_x_m
-    dy = ys[:, None] - proj.camera_y_m
-    r = np.hypot(dx, dy)
-    bearing = (np.arctan2(dy, dx) - proj.camera_yaw_rad + np.pi) % (2.0 * np.pi) - np.pi
+    r, bearing = polar_cells(spec, window, proj)
     in_fov = np.abs(bearing) <= proj.hfov_rad / 2.0
-    bins = _bin_of(bearing, proj.hfov_rad, config.n_bearing_bins)
+    bins = bearing_bin(bearing, proj.hfov_rad, config.n_bearing_bins)
     seen = in_fov & (r < ranges[bins] - config.range_margin_m)
     rr, cc = np.nonzero(seen)
     flat = (rr + window.row0) * spec.width_cells + (cc + window.col0)
@@ -193,7 +200,7 @@ def _blind_cells(
     n = config.n_bearing_bins
     if config.blind_min_pixels < 1 or proj.blind_bearings_rad.size == 0:
         return np.zeros(0, dtype=np.int64)
-    counts = np.bincount(_bin_of(proj.blind_bearings_rad, proj.hfov_rad, n), minlength=n)
+    counts = np.bincount(bearing_bin(proj.blind_bearings_rad, proj.hfov_rad, n), minlength=n)
     near = in_fov & (counts[bins] >= config.blind_min_pixels) & (r <= proj.min_range_m)
     rr, cc = np.nonzero(near)
     return ((rr + window.row0) * spec.width_cells + (cc + window.col0)).astype(np.int64)
