@@ -86,6 +86,7 @@ def test_finder_run_imports_no_simulator() -> None:
     assert "pybullet" not in loaded
 
 
+@pytest.mark.slow
 def test_finder_run_gets_to_the_robot_without_the_simulator(tmp_path: Path) -> None:
     """The whole run path up to connecting (the config, the method's perception loaded, the door checked), in a
     fresh interpreter, against an address where no rosbridge answers."""

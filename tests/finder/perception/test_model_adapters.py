@@ -186,6 +186,7 @@ def test_sam_masks_replace_detector_masks_on_a_tiny_random_model() -> None:
     assert all(d.mask.shape == (120, 160) and d.mask.dtype == bool and d.mask.any() for d in out)
 
 
+@pytest.mark.slow
 def test_blip2_itm_plumbing_on_a_tiny_random_model(tmp_path: Path) -> None:
     pytest.importorskip("transformers")
     from .tiny_models import blip2_itm

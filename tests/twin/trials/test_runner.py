@@ -87,6 +87,7 @@ def _comparable(rows: tuple[EpisodeRow, ...]) -> set[tuple[object, ...]]:
             for r in rows}
 
 
+@pytest.mark.slow
 def test_two_worker_pool_gives_the_same_rows_as_serial(tmp_path: Path) -> None:
     tasks = make_tasks(4, {2: "raise", 3: "sleep"})
     config = dataclasses.replace(QUIET, timeout_s=0.5)

@@ -161,6 +161,7 @@ def _convert_in_process(args: tuple[Path, Path]) -> tuple[str, ...]:
     return tuple(p.mesh_path.read_text() for p in asset.parts)
 
 
+@pytest.mark.slow
 def test_processes_converting_the_same_asset_at_once_all_get_complete_files(furniture_dir: Path,
                                                                             tmp_path: Path) -> None:
     cache_dir = tmp_path / "cache"
