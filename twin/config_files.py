@@ -12,7 +12,6 @@ from __future__ import annotations
 import dataclasses
 import enum
 import functools
-import math
 import types
 import typing
 from collections.abc import Mapping
@@ -22,6 +21,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import yaml
 
 from finder.errors import ConfigError, FinderError, read_bounded, short_repr
+from finder.numbers import finite_number
 
 if TYPE_CHECKING:
     from twin.episode.config import EpisodeConfig
@@ -151,12 +151,8 @@ def _convert_tuple(args: tuple[Any, ...], value: Any, path: str) -> tuple[Any, .
 
 def _convert_scalar(hint: Any, value: Any, path: str) -> Any:
     if hint is float:
-        number = value if isinstance(value, int | float) and not isinstance(value, bool) else None
-        try:
-            number = None if number is None else float(number)
-        except OverflowError:  # an integer beyond a float
-            number = None
-        if number is None or not math.isfinite(number):
+        number = finite_number(value)
+        if number is None:
             raise ConfigError(f"{path} must be a finite number, got {short_repr(value)}")
         return number
     if hint is int and (not isinstance(value, int) or isinstance(value, bool) or abs(value) > MAX_INT):

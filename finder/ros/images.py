@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import base64
 import binascii
-import math
 from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
@@ -20,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from finder.numbers import finite_number
 from finder.ros.fields import RosMessageError, field, header, integer, text, where
 from finder.types import CameraIntrinsics
 
@@ -150,10 +150,10 @@ def camera_info_to_intrinsics(msg: Any, topic: str = "") -> CameraIntrinsics:
 
 
 def _element(values: Any, index: int, key: str, topic: str) -> float:
-    value = values[index]
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(float(value)):
+    value = finite_number(values[index])
+    if value is None:
         raise RosMessageError(f"malformed camera info on {where(topic, f'{key}[{index}]')}: not a finite number")
-    return float(value)
+    return value
 
 
 def intrinsics_to_camera_info(

@@ -179,6 +179,7 @@ def test_clock_and_reports() -> None:
      "expected a time"),
     (lambda: m.camera_info_to_intrinsics({"height": 1, "width": 1, "K": [0.0] * 9}), "is the camera calibrated"),
     (lambda: m.camera_info_to_intrinsics({"height": 1, "width": 1, "K": [1.0] * 4}), "expected 9 numbers"),
+    (lambda: m.camera_info_to_intrinsics({"height": 1, "width": 1, "K": [10**400] + [1.0] * 8}), "K[0]: not a"),
     (lambda: m.twist_to_command({"linear": {"x": "fast"}, "angular": {"z": 0}}, "/cmd"), "/cmd: linear.x"),
     (lambda: m.bumper_state({"bumper": 5, "state": 1}), "bumper 5"),
     (lambda: m.transforms_in({"transforms": [{"header": {"frame_id": "a"}, "child_frame_id": "b",
