@@ -31,6 +31,7 @@ from finder.perception.detector import Detector
 from finder.perception.open_vocab import YoloOnnxDetector
 from twin.episode.config import EpisodeConfig, RobotConfig, WorldConfig
 from twin.episode.detection_views import JudgedView, judge_views, judgement_from_record, view_record
+from twin.episode.detector_names import REAL_DETECTORS
 from twin.evaluation.detection import LARGE_COCO_CATEGORIES, DetectionTally, FrameJudgement
 from twin.sim.kinect_config import KinectConfig, RenderLighting
 from twin.sim.robot_config import TurtleBot2Config
@@ -114,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--diffuse", type=float, help="TinyRenderer's diffuse coefficient")
     p.add_argument("--specular", type=float, help="TinyRenderer's specular coefficient")
     p.add_argument("--shadows", action="store_true", help="TinyRenderer's shadow pass")
-    p.add_argument("--detector", default="ssd", choices=("ssd", "yolo"),
+    p.add_argument("--detector", default="ssd", choices=REAL_DETECTORS,
                    help="ssd (default: the coco extra) or yolo: a COCO YOLO ONNX export given by --weights")
     p.add_argument("--weights", type=Path, help="the YOLO ONNX file (--detector yolo)")
     p.add_argument("--yolo-size", type=int, default=640, help="YOLO's square input, px")

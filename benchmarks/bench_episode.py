@@ -33,6 +33,7 @@ from finder.perception.open_vocab import YoloOnnxDetector
 from finder.perception.scene_scorer import CaptionSceneScorer
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig, perception_settings
+from twin.episode.detector_names import REAL_DETECTORS
 from twin.episode.run import run_episode
 from twin.sim.kinect_config import KinectConfig
 from twin.sim.robot import TurtleBot2
@@ -126,7 +127,7 @@ def main() -> None:
     parser.add_argument("--kinect", default="320x240")
     parser.add_argument("--repeats", type=int, default=1, help="run the episodes this many times (machine variance)")
     parser.add_argument("--pool", action="store_true", help="also measure the 2-worker pool speed-up")
-    parser.add_argument("--detector", choices=("perfect", "ssd", "yolo"), default="perfect")
+    parser.add_argument("--detector", choices=("perfect", *REAL_DETECTORS), default="perfect")
     parser.add_argument("--weights", type=Path, help="the YOLO ONNX file of --detector yolo")
     args = parser.parse_args()
     if (args.detector == "yolo") != (args.weights is not None):

@@ -29,7 +29,7 @@ from finder.errors import ConfigError, FinderError
 from twin.commands.perception_options import add_weights_argument, chosen_detector, weights_change
 from twin.commands.recording_options import add_recording_arguments, open_recorder
 from twin.config_files import add_config_argument
-from twin.episode.detector_names import DETECTOR_NAMES
+from twin.episode.detector_names import DETECTOR_NAMES, GROUND_TRUTH_DETECTORS
 
 if TYPE_CHECKING:
     from finder.agent.state import FoundTarget
@@ -64,7 +64,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="world.seed, the other half of the method's streams' seed (as the served episode's)")
     parser.add_argument("--lockstep", action="store_true",
                         help="the robot steps one control period per command (`finder serve --lockstep`)")
-    parser.add_argument("--detector", choices=DETECTOR_NAMES, default=None,
+    parser.add_argument("--detector", choices=DETECTOR_NAMES, default=None,  # the others refused with a why
                         help="ssd (the default without --config): SSD-MobileNet-v2 COCO on the robot's RGB; "
                              "yolo: a COCO YOLO ONNX export from --detector-weights")
     add_weights_argument(parser)
@@ -107,7 +107,6 @@ class RunLog:
 def run_config(args: argparse.Namespace) -> EpisodeConfig:
     """The episode configuration the method is built from, with the command line's values."""
     from twin.config_files import episode_config, override
-    from twin.episode.detector_names import GROUND_TRUTH_DETECTORS
 
     detector = chosen_detector(args) or (None if args.config is not None else "ssd")
     targets = None if args.targets is None else tuple(_targets(args.targets))
