@@ -28,7 +28,8 @@ import numpy as np
 from finder.robot import Robot
 from finder.ros import messages as m
 from finder.ros.bridge import RosbridgeConnection
-from finder.ros.robot import RosbridgeRobot, RosRobotConfig
+from finder.ros.robot import RosbridgeRobot
+from finder.ros.robot_config import RosRobotConfig
 from finder.types import VelocityCommand
 from twin.config_files import override
 from twin.episode.config import EpisodeConfig, perception_settings

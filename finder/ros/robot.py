@@ -42,7 +42,7 @@ from finder.ros.robot_config import RosRobotConfig
 from finder.ros.robot_state import FrameParts, Reason, RobotState
 from finder.types import STOP, CameraIntrinsics, OdometryReading, Pose2D, RgbdFrame, StopReason, VelocityCommand
 
-__all__ = ["RobotConnectionError", "RobotTimeoutError", "RosRobotConfig", "RosbridgeRobot"]
+__all__ = ["RobotConnectionError", "RobotTimeoutError", "RosbridgeRobot"]
 
 LOCKSTEP_STAMP_TOLERANCE_S = 1e-4  # a lockstep frame is stamped at the clock (nanosecond stamps)
 

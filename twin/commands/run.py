@@ -38,7 +38,8 @@ if TYPE_CHECKING:
     from finder.perception.detector import Detector
     from finder.perception.embedding import TextEmbedder
     from finder.perception.scene_scorer import SceneScorer
-    from finder.ros.robot import RosbridgeRobot, RosRobotConfig
+    from finder.ros.robot import RosbridgeRobot
+    from finder.ros.robot_config import RosRobotConfig
     from finder.types import Pose2D
     from twin.episode.config import EpisodeConfig
     from twin.recording.recorder import Recorder
@@ -72,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="seconds to wait for the robot's rosbridge to answer")
     parser.add_argument("--door", type=Path, default=None, metavar="FILE.yaml",
                         help="the robot's topics, timeouts, watchdog and camera mount (fields of "
-                             "finder.ros.robot.RosRobotConfig; default: a TurtleBot2 on ROS 1's bringup)")
+                             "finder.ros.robot_config.RosRobotConfig; default: a TurtleBot2 on ROS 1's bringup)")
     parser.add_argument("--velocity-topic", default=None, metavar="TOPIC",
                         help="where velocity commands go (default /mobile_base/commands/velocity; a stack with "
                              "a mux: /cmd_vel_mux/input/navi)")
@@ -159,7 +160,7 @@ def map_spec(bounds: list[float] | None, start: Pose2D, resolution_m: float) -> 
 def robot_config(config: EpisodeConfig, args: argparse.Namespace) -> RosRobotConfig:
     """The robot door: ``--door``'s file (topics, timeouts, mount), the command line's address, mode and
     topic changes, and the episode's control period, drive limits and Kinect range (the method's own)."""
-    from finder.ros.robot import RosRobotConfig
+    from finder.ros.robot_config import RosRobotConfig
     from twin.config_files import load_config
 
     door = RosRobotConfig() if args.door is None else load_config(args.door, RosRobotConfig)

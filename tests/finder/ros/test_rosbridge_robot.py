@@ -22,7 +22,8 @@ pytest.importorskip("websockets")
 from finder.geometry import make_transform, rot_z
 from finder.ros import messages as m
 from finder.ros.buffers import turtlebot2_camera_mount
-from finder.ros.robot import RobotConnectionError, RobotTimeoutError, RosbridgeRobot, RosRobotConfig
+from finder.ros.robot import RobotConnectionError, RobotTimeoutError, RosbridgeRobot
+from finder.ros.robot_config import RosRobotConfig
 from finder.ros.topics import RosTopics
 from finder.types import CameraIntrinsics, Pose2D, VelocityCommand
 from tests.finder.ros.fake_rosbridge import FakeRosbridge, eventually
