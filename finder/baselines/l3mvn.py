@@ -30,8 +30,8 @@ orientation that the twin's map does not share).
 
 What differs, and why:
 - the 360 deg turn in place at the start is kept (L3MVN has none): the Kinect sees nothing nearer
-  than 0.8 m and the controller does not drive into unseen space, so without the turn the robot sat
-  turning on the spot for most of a 120-decision episode; the random first goal follows the turn;
+  than 0.8 m and the controller does not drive into unseen space, so without the turn a robot whose
+  surroundings are unseen turns on the spot towards its first goal; the random first goal follows the turn;
   across unseen space the navigator may still spend tens of decisions turning towards it;
 - the fit: L3MVN scores the sentence "A room containing A, B, and {x}." for every category x with
   GPT-2-large (minus the mean token loss); no causal language model ships offline, so a category's
@@ -51,7 +51,7 @@ What differs, and why:
   extraction drops groups under 6 cells before this rule sees them, so ``min_cells`` (L3MVN's
   "area > 4") does not bind at the default map settings; L3MVN's look-down camera moves and its
   semantic map are replaced by the twin's fixed Kinect and the project's maps and navigation;
-- the maps keep an OtO channel (the fusion needs one channel), which no longer enters the choice.
+- the maps keep an OtO channel (the fusion needs one channel), which does not enter the choice.
 """
 
 from __future__ import annotations

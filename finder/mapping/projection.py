@@ -110,8 +110,8 @@ class DepthProjector:
         pts, u, v, range_xy, offsets, invalid, blind = _lift(
             frame.depth_m, self._u, self._v, rays_world, t, frame.min_range_m, frame.max_range_m
         )
-        # Bearings by numpy's arctan2 (its SIMD version differs from libm's, which the loop would use,
-        # in the last bit of 7% of angles): the same bins as before the loop was compiled.
+        # Bearings by numpy's arctan2, outside the compiled loop: its SIMD version differs from libm's
+        # (which the loop would use) in the last bit of some angles, and the bearing bins follow numpy's.
         return ProjectedDepth(
             points_world=pts,
             u_px=u,

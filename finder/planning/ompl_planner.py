@@ -59,9 +59,9 @@ class OmplConfig:
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     planner: OmplPlannerName = "rrtconnect"
     time_budget_s: float = 1.0  # per query; AO planners use all of it, RRT-Connect stops at a solution
-    simplify_checks: int = 64  # the simplifier's budget in termination checks (about 50 ms here), not seconds
+    simplify_checks: int = 64  # the simplifier's budget in termination checks (a fixed amount of work), not seconds
     runs: int = 3  # RRT-Connect: independent trees, keep the shortest (guards against the long way round)
-    run_checks: int = 10_000  # RRT-Connect: a run's budget in termination checks (about 0.3 s here), not seconds
+    run_checks: int = 10_000  # RRT-Connect: a run's budget in termination checks (a fixed amount of work), not seconds
     medial_fraction: float = 0.5  # PRM family: share of samples on the free-space medial axis
     range_m: float = 0.0  # longest tree edge (RRT family); 0 = OMPL's default (a fifth of the extent)
     validity_resolution_cells: float = 0.25  # state checks along edges, in cells (< 1 by construction)

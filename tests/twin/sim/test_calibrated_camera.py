@@ -1,5 +1,5 @@
 """The calibrated camera: its model on hand-made files, and the shipped model against the real detector on held-out
-houses (the issue's check: recall predicted within +-10 points per large category)."""
+houses (recall predicted within +-10 points per large category)."""
 
 from __future__ import annotations
 
