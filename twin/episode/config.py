@@ -99,8 +99,7 @@ def perception_settings(detector: str) -> dict[str, str]:
     """What a detector brings with it, as dotted config changes: a real one reads pixels, so it needs real
     furniture and the EGL renderer (a detector finds more on EGL's frames than on TinyRenderer's, see
     docs/perception.md; where the plugin does not load, the episode is an error rather than a silently
-    different benchmark); the
-    calibrated camera was fitted on such houses."""
+    different benchmark); the calibrated camera was fitted on such houses."""
     if detector in REAL_DETECTORS:
         return {"world.assets": "sh3d", "robot.sim.renderer": "egl"}
     if detector == "calibrated":
