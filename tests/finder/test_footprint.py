@@ -10,7 +10,7 @@ from finder.footprint import TURTLEBOT2, TurtleBot2Footprint
 from finder.mapping.occupancy import OccupancyConfig
 from finder.planning.costmap import CostmapConfig
 from finder.planning.dwa import DwaConfig
-from twin.episode.run import EpisodeConfig
+from twin.episode.config import EpisodeConfig
 from worlds.furnish import FurnishConfig
 
 

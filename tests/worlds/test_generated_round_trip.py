@@ -72,6 +72,12 @@ def test_houses_that_once_failed_to_generate_or_load(seed: int, layout: Layout) 
 
 
 @pytest.mark.parametrize("layout", ["semantic", "shuffled"])
+def test_the_generator_makes_a_house_of_most_seeds(layout: Layout) -> None:
+    """The sweeps skip the seeds the generator declines: they test something only if it declines few."""
+    assert sum(house(seed, layout) is not None for seed in range(5)) >= 4
+
+
+@pytest.mark.parametrize("layout", ["semantic", "shuffled"])
 @fixed(FAST_HOUSES)
 @given(seed=SEEDS)
 def test_drawn_houses_load_as_generated(layout: Layout, seed: int) -> None:

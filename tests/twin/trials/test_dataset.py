@@ -73,6 +73,7 @@ def test_the_furnished_dataset_holds_real_furniture_houses() -> None:
     assert build_scene(config).targets == dataset.splits["test"][0].targets
 
 
+@pytest.mark.slow
 def test_a_dataset_episode_is_the_seeded_episode_step_for_step(small: dict[str, Any]) -> None:
     from twin.episode.run import run_episode
 
