@@ -16,12 +16,15 @@ system-deps:
 	else echo "system-deps: not root or no apt-get; skipping Debian packages (see README)"; fi
 
 # torch through pip, which takes the machine's CPU build; uv then installs the rest several times faster
-# than pip (it leaves the installed torch, which satisfies the constraint).
+# than pip (it leaves the installed torch, which satisfies the constraint). uv reads only PyPI: where it
+# cannot install, pip (with the machine's own indexes) does, at the same versions.
 $(STAMP): pyproject.toml constraints.txt
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt torch==2.13.0 uv
-	$(VENV)/bin/uv pip install -q --python $(PY) -c constraints.txt -e '.[all]'
+	$(PY) -m pip install -q -c constraints.txt torch==2.13.0
+	$(PY) -m pip install -q -c constraints.txt uv || true
+	$(VENV)/bin/uv pip install -q --python $(PY) -c constraints.txt -e '.[all]' \
+	  || $(PY) -m pip install -q -c constraints.txt -e '.[all]'
 	touch $@
 
 install: system-deps $(STAMP)
