@@ -30,14 +30,14 @@ from finder.perception.detector import mask_box
 from finder.types import Detection, RgbdFrame
 from twin.sim.calibrated_model import CalibratedDetectorModel, pick_label, touches_border
 from twin.sim.calibrated_model_loader import load_detector_model
-from twin.sim.segmentation import InstanceKey, SegmentedCapture, detect_instances
+from twin.sim.segmentation import InstanceKey, SegmentationCamera
 
 
 def _normal_cdf(x: float) -> float:
     return 0.5 * (1.0 + math.erf(x / math.sqrt(2.0)))
 
 
-class CalibratedCamera:
+class CalibratedCamera(SegmentationCamera):
     """Detections of the segmentation drawn from a :class:`CalibratedDetectorModel` (see the module docstring)."""
 
     def __init__(
@@ -50,15 +50,7 @@ class CalibratedCamera:
         """``instance_assets``: instance id -> the asset id of its furniture model (``PlacedObject.asset_id``),
         for the model's per-asset terms; None, or an instance it does not name: its category's curves."""
         self.model = model if model is not None else load_detector_model()
-        self._body_to_object = dict(body_to_object)
-        self._errors = CalibratedErrors(self.model, rng, instance_assets)
-
-    def detect_capture(self, capture: SegmentedCapture) -> list[Detection]:
-        return self.detect(capture.frame, capture.body_ids)
-
-    def detect(self, frame: RgbdFrame, body_ids: NDArray[np.int32]) -> list[Detection]:
-        """Detections of one frame: reported instances in body-id order, then the false positives."""
-        return detect_instances(frame, body_ids, self._body_to_object, self._errors)
+        super().__init__(body_to_object, CalibratedErrors(self.model, rng, instance_assets))
 
 
 class CalibratedErrors:

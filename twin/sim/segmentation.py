@@ -79,3 +79,19 @@ def detect_instances(
             found.append(det)
     found.extend(errors.false_positives(body_ids.shape))
     return found
+
+
+class SegmentationCamera:
+    """A ground-truth camera: the detections :func:`detect_instances` gives under ``errors``, its error model.
+    The semantic and the calibrated cameras are this camera with their own error model."""
+
+    def __init__(self, body_to_object: Mapping[int, tuple[InstanceKey, str]], errors: InstanceErrors) -> None:
+        self._body_to_object = dict(body_to_object)
+        self._errors = errors
+
+    def detect_capture(self, capture: SegmentedCapture) -> list[Detection]:
+        return self.detect(capture.frame, capture.body_ids)
+
+    def detect(self, frame: RgbdFrame, body_ids: NDArray[np.int32]) -> list[Detection]:
+        """Detections of one frame: reported instances in body-id order, then the false positives."""
+        return detect_instances(frame, body_ids, self._body_to_object, self._errors)

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from finder.errors import ConfigError
 from finder.perception.detector import mask_box
 from finder.types import Detection, RgbdFrame
-from twin.sim.segmentation import InstanceKey, SegmentedCapture, detect_instances
+from twin.sim.segmentation import InstanceKey, SegmentationCamera
 
 # A few plausible confusions of a real detector among household categories: (true, seen as, probability).
 DEFAULT_CONFUSION: tuple[tuple[str, str, float], ...] = (
@@ -105,7 +105,7 @@ class SemanticCameraConfig:
         return float(p_dist * p_pix) if pixels > 0 else 0.0
 
 
-class SemanticCamera:
+class SemanticCamera(SegmentationCamera):
     """Ground-truth detections with the configured error model (see the module docstring)."""
 
     def __init__(
@@ -115,15 +115,7 @@ class SemanticCamera:
         config: SemanticCameraConfig | None = None,
     ) -> None:
         self.config = config or SemanticCameraConfig()
-        self._body_to_object = dict(body_to_object)
-        self._errors = SemanticErrors(self.config, rng)
-
-    def detect_capture(self, capture: SegmentedCapture) -> list[Detection]:
-        return self.detect(capture.frame, capture.body_ids)
-
-    def detect(self, frame: RgbdFrame, body_ids: NDArray[np.int32]) -> list[Detection]:
-        """Detections of one frame: true positives in body-id order, then any false positive."""
-        return detect_instances(frame, body_ids, self._body_to_object, self._errors)
+        super().__init__(body_to_object, SemanticErrors(self.config, rng))
 
 
 class SemanticErrors:
