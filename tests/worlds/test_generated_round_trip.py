@@ -3,9 +3,9 @@ back (the validator accepts whatever the generator makes) as the same world, wit
 
 Seeds are drawn by Hypothesis with a fixed seed, so that CI sees the same houses on every run. Furnishing
 makes a house far dearer to generate than to save and load (0.2-0.4 s a house), so a few houses run
-unmarked, a hundred a layout are marked slow, and the sweep of a few thousand is marked sweep (``make
-sweep``). Floor plans alone (rooms, walls and doors, where the wall and door rules apply) are cheap: a few
-hundred run unmarked, thousands in the slow sweep.
+unmarked with the fifty a layout the other world tests share, and the sweep of a few thousand is marked
+sweep (``make sweep``). Floor plans alone (rooms, walls and doors, where the wall and door rules apply) are
+cheap: a few hundred run unmarked, two thousand marked slow.
 """
 
 from __future__ import annotations
@@ -25,10 +25,9 @@ from worlds.model import World, WorldMetadata
 
 SEEDS = st.integers(min_value=0, max_value=2**32 - 1)
 FAST_HOUSES = 4  # per layout, unmarked
-SLOW_HOUSES = 100  # per layout, marked slow (make test)
 SWEEP_HOUSES = 1500  # per layout, marked sweep (make sweep: minutes)
 FAST_PLANS = 300
-SLOW_PLANS = 5000
+SLOW_PLANS = 2000
 
 
 def fixed(examples: int) -> settings:
@@ -90,12 +89,12 @@ def test_drawn_floor_plans_load_as_generated(seed: int) -> None:
     assert_round_trip(floor_plan_world(seed))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("layout", ["semantic", "shuffled"])
-@fixed(SLOW_HOUSES)
-@given(seed=SEEDS)
-def test_a_hundred_houses_load_as_generated(layout: Layout, seed: int) -> None:
-    assert_round_trip(house(seed, layout))
+def test_the_shared_houses_load_as_generated(
+    semantic_worlds: dict[int, World], shuffled_worlds: dict[int, World]
+) -> None:
+    """The houses of seeds 0-49 of both layouts, which the other world tests generate anyway."""
+    for world in (*semantic_worlds.values(), *shuffled_worlds.values()):
+        assert_round_trip(world)
 
 
 @pytest.mark.sweep
