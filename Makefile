@@ -42,19 +42,19 @@ unit: $(STAMP)
 # The fast tests, under a minute over two cores: everything but the tests marked slow or sim (a serial
 # run, `pytest -m "not slow and not sim"`, counts what it left out at the end).
 quick: $(STAMP)
-	$(PY) -m pytest -q -n auto --dist worksteal -m "not slow and not sim"
+	$(PY) -m pytest -q -n auto --dist loadfile -m "not slow and not sim"
 	@echo "left out: the tests marked slow or sim; make test runs them all"
 
 # The sweeps that make test only samples: a few thousand generated houses saved and loaded.
 sweep: $(STAMP)
 	$(PY) -m pytest -q -n auto --sweep -m sweep
 
-# Every test, over all cores, with mypy checking alongside; its report is shown if it fails, so that
+# Every test, over all cores (a file's tests on one worker, so module fixtures are built once), with mypy checking alongside; its report is shown if it fails, so that
 # pytest's summary stays the last line of a passing run.
 test: install
 	$(VENV)/bin/ruff check .
 	@$(VENV)/bin/mypy > $(VENV)/mypy.log 2>&1 & mypy=$$!; \
-	$(PY) -m pytest -q -n auto --dist worksteal; tests=$$?; \
+	$(PY) -m pytest -q -n auto --dist loadfile; tests=$$?; \
 	if ! wait $$mypy; then cat $(VENV)/mypy.log; exit 1; fi; exit $$tests
 
 bench: install
