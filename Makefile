@@ -49,8 +49,8 @@ quick: $(STAMP)
 sweep: $(STAMP)
 	$(PY) -m pytest -q -n auto --sweep -m sweep
 
-# Every test, over all cores (a file's tests on one worker, so module fixtures are built once), with mypy checking alongside; its report is shown if it fails, so that
-# pytest's summary stays the last line of a passing run.
+# Every test, over all cores (a file's tests on one worker, so module fixtures are built once), with mypy
+# checking alongside; its report is shown if it fails, so that pytest's summary stays the last line.
 test: install
 	$(VENV)/bin/ruff check .
 	@$(VENV)/bin/mypy > $(VENV)/mypy.log 2>&1 & mypy=$$!; \
