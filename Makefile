@@ -42,7 +42,7 @@ unit: $(STAMP)
 # The fast tests, under a minute over two cores: everything but the tests marked slow or sim (a serial
 # run, `pytest -m "not slow and not sim"`, counts what it left out at the end).
 quick: $(STAMP)
-	$(PY) -m pytest -q -n auto --dist loadfile -m "not slow and not sim"
+	$(PY) -m pytest -q -n auto -m "not slow and not sim"
 	@echo "left out: the tests marked slow or sim; make test runs them all"
 
 # The sweeps that make test only samples: a few thousand generated houses saved and loaded.
