@@ -3,7 +3,7 @@ back (the validator accepts whatever the generator makes) as the same world, wit
 
 Seeds are drawn by Hypothesis with a fixed seed, so that CI sees the same houses on every run. Furnishing
 makes a house far dearer to generate than to save and load (0.2-0.4 s a house), so a few houses run
-unmarked with the fifty a layout the other world tests share, and the sweep of a few thousand is marked
+unmarked, the fifty a layout the other world tests share are marked slow, and the sweep of a few thousand is marked
 sweep (``make sweep``). Floor plans alone (rooms, walls and doors, where the wall and door rules apply) are
 cheap: a few hundred run unmarked, two thousand marked slow.
 """
@@ -89,6 +89,7 @@ def test_drawn_floor_plans_load_as_generated(seed: int) -> None:
     assert_round_trip(floor_plan_world(seed))
 
 
+@pytest.mark.slow  # builds the fifty shuffled houses where make quick has not
 def test_the_shared_houses_load_as_generated(
     semantic_worlds: dict[int, World], shuffled_worlds: dict[int, World]
 ) -> None:
