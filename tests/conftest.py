@@ -16,6 +16,11 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The files that hold a slow test run first, each file's tests together, so that a parallel run hands
+    out its long files while the short ones are left to fill in (and does not end on one long file); the
+    sweep tests are skipped without ``--sweep``."""
+    heavy = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in heavy)  # stable: the order within each file stays
     if config.getoption("--sweep"):
         return
     skip = pytest.mark.skip(reason="a sweep of minutes: run with --sweep (make sweep)")
