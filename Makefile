@@ -20,7 +20,6 @@ system-deps:
 # cannot install, pip (with the machine's own indexes) does, at the same versions.
 $(STAMP): pyproject.toml constraints.txt
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -c constraints.txt torch==2.13.0
 	$(PY) -m pip install -q -c constraints.txt uv || true
 	$(VENV)/bin/uv pip install -q --python $(PY) -c constraints.txt -e '.[all]' \
