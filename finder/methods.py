@@ -110,10 +110,12 @@ def build_method(
         motion = RandomWalkPolicy(method_rng)
     hook: TargetSwitchHook | None = SceneMapReset(maps) if m.reset_sto_on_switch else None
     scorer = _frontier_scorer(m.frontier_scoring, maps, embedder, config)
-    selector = FrontierSelector(scorer, config.selector)
-    if m.frontier_scoring == "l3mvn":  # its random goals, kept as long as its choices (the profile's commitment)
-        period = config.selector.min_commit_selections + 1
-        selector = L3mvnSelector(scorer, config.selector, method_rng, period, maps.spec)
+    selector = (
+        # its random goals, kept as long as its choices (the profile's commitment)
+        L3mvnSelector(scorer, config.selector, method_rng, config.selector.min_commit_selections + 1, maps.spec)
+        if m.frontier_scoring == "l3mvn"
+        else FrontierSelector(scorer, config.selector)
+    )
     return FinderAgent(
         robot, detector, scene_scorer if m.use_scene_to_object else NullSceneScorer(), maps, planned(maps), selector,
         targets, agent_cfg, tracker=TargetTracker(config.tracker), motion=motion, on_target_switch=hook,
