@@ -2,7 +2,7 @@
 
 Run: .venv/bin/python benchmarks/bench_door.py [--kinect 320x240] [--ticks 200] [--seconds 20]
 
-1. Lockstep (``finder serve --lockstep``, the CI mode): the method's robot (``RosbridgeRobot``) ticks
+1. Lockstep (``finder serve --lockstep``, the CI mode): the method's robot (``RosRobot``) ticks
    and captures every control period; per tick the time for a velocity command to step the twin and
    the new frame to arrive and decode, against the same tick + capture in-process (the ratio is the
    door's overhead in this run).
@@ -28,7 +28,7 @@ import numpy as np
 from finder.robot import Robot
 from finder.ros import messages as m
 from finder.ros.bridge import RosbridgeConnection
-from finder.ros.robot import RosbridgeRobot
+from finder.ros.robot import RosRobot
 from finder.ros.robot_config import RosRobotConfig
 from finder.types import VelocityCommand
 from twin.config_files import override
@@ -86,7 +86,7 @@ def lockstep_ms(config: EpisodeConfig, ticks: int, out_dir: Path) -> float:
         door = RosRobotConfig(url=f"ws://127.0.0.1:{server.port}", lockstep=True,
                               min_range_m=config.robot.turtlebot.kinect.min_range_m,
                               max_range_m=config.robot.turtlebot.kinect.max_range_m)
-        with RosbridgeRobot(door) as robot:
+        with RosRobot(door) as robot:
             robot.capture()
             return tick_and_capture_ms(robot, ticks)
     finally:

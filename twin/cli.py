@@ -20,6 +20,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "twin.commands.view",
     "twin.commands.serve",
     "twin.commands.run",
+    "twin.commands.topics",
 )
 
 

@@ -31,15 +31,21 @@ class RobotTimeoutError(FinderError, TimeoutError):
     """Something the robot should publish did not arrive in time (the message names the topic)."""
 
 
+ROS2 = "ros2"  # the address of a robot reached over ROS 2 (DDS) instead of rosbridge
+
+
 def check_url(url: str) -> str:
-    """``url`` if it is a ``ws://`` or ``wss://`` address with a host, else a ConfigError naming it."""
+    """``url`` if it is ``ros2`` or a ``ws://`` or ``wss://`` address with a host, else a ConfigError naming it."""
+    if url == ROS2:
+        return url
     try:
         parts = urlsplit(url)
         _ = parts.port  # a malformed port raises here
     except ValueError as error:
         raise ConfigError(f"the robot's address {url!r} is not a URL ({error})") from None
     if parts.scheme not in ("ws", "wss") or not parts.hostname:
-        raise ConfigError(f"the robot's address must be ws://HOST:PORT (rosbridge, usually port 9090), got {url!r}")
+        raise ConfigError(f"the robot's address must be ws://HOST:PORT (rosbridge, usually port 9090) or ros2 (ROS 2 "
+                          f"over DDS), got {url!r}")
     return url
 
 
@@ -93,8 +99,17 @@ class RosbridgeConnection:
     def is_connected(self) -> bool:
         return bool(self._ros.is_connected) and not self._closing
 
-    def subscribe(self, topic: str, message_type: str, callback: Callback, queue_length: int = 0) -> None:
-        """Receive ``topic``; ``queue_length`` 1 lets the bridge drop all but the newest message for a slow reader."""
+    def await_robot(self) -> None:
+        """Nothing to wait for: rosbridge answered when the connection was made."""
+
+    def describe(self, topic: str) -> str:
+        """What is known of ``topic`` beyond its silence: nothing, over rosbridge."""
+        return ""
+
+    def subscribe(self, topic: str, message_type: str, callback: Callback, queue_length: int = 0,
+                  qos: str = "reliable") -> None:
+        """Receive ``topic``; ``queue_length`` 1 lets the bridge drop all but the newest message for a slow reader
+        (``qos`` is DDS's: rosbridge's own applies)."""
 
         def guarded(message: dict[str, Any]) -> None:
             try:
@@ -107,7 +122,7 @@ class RosbridgeConnection:
         subscriber.subscribe(guarded)
         self._topics[f"sub:{topic}"] = subscriber
 
-    def advertise(self, topic: str, message_type: str) -> None:
+    def advertise(self, topic: str, message_type: str, qos: str = "reliable") -> None:
         publisher = self._lib.Topic(self._ros, topic, message_type, reconnect_on_close=False)
         with self._publish_lock:
             publisher.advertise()

@@ -1,4 +1,4 @@
-"""What the rosbridge robot keeps of its message streams: a short odometry history, a tf tree and
+"""What the ROS robot keeps of its message streams: a short odometry history, a tf tree and
 stamped message queues. Pure data structures (no locks, no network): the robot guards them.
 
 Odometry at an image's stamp is interpolated between the two readings around it (position

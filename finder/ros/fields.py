@@ -1,6 +1,7 @@
-"""Reading and writing the common parts of rosbridge JSON messages: fields, stamps and headers.
+"""Reading and writing the common parts of ROS messages as plain dicts: fields, stamps and headers.
 
-A message arrives as a plain ``dict`` decoded from rosbridge's JSON. Reading one goes through
+A message arrives as a plain ``dict``, decoded from rosbridge's JSON or converted from an rclpy
+message (:mod:`finder.ros.ros2_messages`). Reading one goes through
 :func:`field` and the typed readers below, so a malformed message (a missing field, a string where
 a number belongs) is one :class:`RosMessageError` naming the topic and the field's dotted path,
 never a bare ``KeyError``. ROS 1 and ROS 2 differ in their stamps (``{secs, nsecs}`` against

@@ -1,6 +1,6 @@
 """Conversions between rosbridge's JSON messages (plain dicts) and :mod:`finder.types`, both directions.
 
-The method's side (:class:`finder.ros.robot.RosbridgeRobot`) decodes odometry, bumper events,
+The method's side (:class:`finder.ros.robot.RosRobot`) decodes odometry, bumper events,
 images, camera info, tf and the clock and encodes velocity commands; a server in front of the twin
 uses the other direction. Nothing here talks to a network. Readers take the ``topic`` a message came
 from, to name it in a :class:`RosMessageError` (a FinderError) when a field is missing or wrong.

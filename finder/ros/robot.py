@@ -1,6 +1,11 @@
-"""The :class:`finder.robot.Robot` Protocol over rosbridge: a real TurtleBot2, or the served twin.
+"""The :class:`finder.robot.Robot` Protocol over ROS: a real TurtleBot2, or the served twin.
 
-:class:`RosbridgeRobot` subscribes to the robot's odometry, bumper, Kinect, camera info, tf and
+One robot, two transports, chosen by the address (:class:`finder.ros.robot_config.RosRobotConfig`):
+``ws://HOST:PORT`` is a rosbridge v2 server (:mod:`finder.ros.bridge`, a ROS 1 robot), ``ros2`` is the
+ROS 2 graph itself over DDS (:mod:`finder.ros.dds`). Both carry the same dict messages, read and
+written by :mod:`finder.ros.messages`; over DDS each topic has the QoS of :mod:`finder.ros.qos`.
+
+:class:`RosRobot` subscribes to the robot's odometry, bumper, Kinect, camera info, tf and
 clock (:class:`finder.ros.topics.RosTopics`) and keeps the latest of each; the method's calls read
 them. Time is the robot's: ``now_s`` is the latest ``/clock`` if one is published, else the latest
 odometry stamp.
@@ -16,7 +21,8 @@ odometry stamp.
 - The watchdog publishes a zero velocity if neither was called for ``watchdog_s``.
 - Lockstep (``finder serve --lockstep``): the served twin steps one control period per velocity
   message and then publishes /odom, the camera topics if a frame is due, and /clock. No watchdog;
-  ``tick`` waits for the clock to advance; ``capture`` takes the frame stamped at the current clock.
+  ``tick`` waits for the clock to advance; ``odometry`` and ``capture`` take the reading and the frame
+  stamped at the current clock (DDS keeps no order between topics: they may come after the clock).
 
 A lost connection makes the next call raise :class:`RobotConnectionError`; ``close`` publishes a
 zero velocity and disconnects.
@@ -31,24 +37,38 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 from types import TracebackType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from finder.geometry import FloatArray
 from finder.robot import DriveLimits
-from finder.ros.bridge import RobotConnectionError, RobotTimeoutError, RosbridgeConnection
+from finder.ros.bridge import ROS2, RobotConnectionError, RobotTimeoutError, RosbridgeConnection
+from finder.ros.qos import subscriber_qos
 from finder.ros.robot_config import RosRobotConfig
 from finder.ros.robot_state import FrameParts, Reason, RobotState
 from finder.types import STOP, CameraIntrinsics, OdometryReading, Pose2D, RgbdFrame, StopReason, VelocityCommand
 
-__all__ = ["RobotConnectionError", "RobotTimeoutError", "RosbridgeRobot"]
+if TYPE_CHECKING:
+    from finder.ros.dds import Ros2Connection
+
+__all__ = ["RobotConnectionError", "RobotTimeoutError", "RosRobot"]
 
 LOCKSTEP_STAMP_TOLERANCE_S = 1e-4  # a lockstep frame is stamped at the clock (nanosecond stamps)
 
 
-class RosbridgeRobot:
-    """A robot over rosbridge (see the module docstring). Use it as a context manager."""
+def connect(config: RosRobotConfig, on_drop: Callable[[], None]) -> RosbridgeConnection | Ros2Connection:
+    """The transport the address names: a rosbridge connection, or a ROS 2 participant."""
+    if config.url == ROS2:
+        from finder.ros.dds import Ros2Connection
+
+        topics = config.topics
+        return Ros2Connection(topics.odometry, topics.message_type("odometry"), config.connect_timeout_s, on_drop)
+    return RosbridgeConnection(config.url, config.connect_timeout_s, on_drop)
+
+
+class RosRobot:
+    """A robot over rosbridge or ROS 2 (see the module docstring). Use it as a context manager."""
 
     def __init__(self, config: RosRobotConfig) -> None:
         self.config = config
@@ -65,9 +85,10 @@ class RosbridgeRobot:
         self._mount_warned = False
         self.last_frame: RgbdFrame | None = None
         self.camera_mount: FloatArray | None = None  # T_base_footprint_camera of the last frame (tf or default)
-        self._bridge = RosbridgeConnection(config.url, config.connect_timeout_s, self._on_drop)
+        self._bridge = connect(config, self._on_drop)
         try:
             self._subscribe()
+            self._bridge.await_robot()
         except BaseException:
             self._bridge.close()
             raise
@@ -78,19 +99,20 @@ class RosbridgeRobot:
             self._watchdog.start()
 
     def _subscribe(self) -> None:
-        topics, state, bridge = self.config.topics, self._state, self._bridge
+        topics, state, bridge, lockstep = self.config.topics, self._state, self._bridge, self.config.lockstep
         handlers: list[tuple[str, Callable[[dict[str, Any]], None], int]] = [
             ("odometry", state.on_odometry, 0), ("bumper", state.on_bumper, 0),
             ("camera_info", state.on_camera_info, 1), ("rgb", state.on_rgb, 1), ("depth", state.on_depth, 1),
             ("tf_static", state.on_tf_static, 0), ("tf", state.on_tf, 0), ("clock", state.on_clock, 1),
         ]
         for name, handler, queue_length in handlers:
-            bridge.subscribe(topics.topic(name), topics.message_type(name), handler, queue_length)
+            bridge.subscribe(topics.topic(name), topics.message_type(name), handler, queue_length,
+                             qos=subscriber_qos(name, lockstep))
         for name in ("velocity", "found", "status"):
             bridge.advertise(topics.topic(name), topics.message_type(name))
 
     # -- context manager and connection state ---------------------------------------------------------
-    def __enter__(self) -> RosbridgeRobot:
+    def __enter__(self) -> RosRobot:
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
@@ -99,7 +121,7 @@ class RosbridgeRobot:
 
     @property
     def url(self) -> str:
-        return self.config.url
+        return self._bridge.url
 
     def _on_drop(self) -> None:
         with self._cond:
@@ -177,7 +199,11 @@ class RosbridgeRobot:
 
             def fresh() -> bool:
                 latest, clock = self._state.odometry.latest, self._state.clock_s()
-                return latest is not None and clock is not None and clock - latest.stamp_s <= max_age_s + 1e-9
+                if latest is None or clock is None:
+                    return False
+                if self.config.lockstep:  # the reading of this step, which may come after the step's clock
+                    return latest.stamp_s >= clock - LOCKSTEP_STAMP_TOLERANCE_S
+                return clock - latest.stamp_s <= max_age_s + 1e-9
 
             if not self._wait(fresh, deadline):
                 stale = "" if self._state.odometry.latest is None else f" newer than {max_age_s:g} s by the clock"
@@ -202,7 +228,9 @@ class RosbridgeRobot:
                 missing, hint = why[0] if why else ("no frame", "is the camera driver running?")
                 unread = "; ".join(f"{topic}: {error}" for topic, error in self._state.errors.items())
                 tail = f" (messages that could not be read: {unread})" if unread else ""
-                raise RobotTimeoutError(f"{missing} within {cfg.message_timeout_s:.1f} s: {hint}{tail}")
+                graph = self._bridge.describe(cfg.topics.rgb)
+                raise RobotTimeoutError(f"{missing} within {cfg.message_timeout_s:.1f} s: {hint}{tail}"
+                                        + (f" ({graph})" if graph else ""))
             parts = found[0]
         frame = self._state.frame(parts, cfg.min_range_m, cfg.max_range_m)
         self.last_frame, self.camera_mount = frame, parts.T_base_camera
@@ -293,6 +321,8 @@ class RosbridgeRobot:
         topic = self.config.topics.topic(topic_field)
         last_error = self._state.errors.get(topic)
         tail = f" (the last one could not be read: {last_error})" if last_error else ""
+        graph = self._bridge.describe(topic)
+        tail += f" ({graph})" if graph else ""
         return RobotTimeoutError(f"no {topic} within {self.config.message_timeout_s:.1f} s: {hint}{tail}")
 
     def _touch(self) -> None:

@@ -1,4 +1,4 @@
-"""How :class:`finder.ros.robot.RosbridgeRobot` reaches and drives a robot: its frozen configuration.
+"""How :class:`finder.ros.robot.RosRobot` reaches and drives a robot: its frozen configuration.
 
 Checked when built (a ``ConfigError`` naming the field), so a robot never connects with a setting it
 cannot use. ``finder run --door FILE.yaml`` reads these fields from a file; :mod:`finder.ros.robot`
@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 from finder.errors import ConfigError
 from finder.robot import DriveLimits
-from finder.ros.bridge import check_url
+from finder.ros.bridge import ROS2, check_url
 from finder.ros.topics import RosTopics
 
 
@@ -20,7 +20,7 @@ class RosRobotConfig:
     """How to reach and drive the robot. Times in seconds; ``watchdog_s`` None disables the watchdog
     (it is always off in lockstep). Ranges: the Kinect v1's valid depth (``twin.sim.kinect_config.KinectConfig``)."""
 
-    url: str = "ws://localhost:9090"
+    url: str = "ws://localhost:9090"  # a rosbridge server, or "ros2": the ROS 2 graph of ROS_DOMAIN_ID over DDS
     topics: RosTopics = field(default_factory=RosTopics)
     control_period_s: float = 0.1
     limits: DriveLimits = field(default_factory=DriveLimits)
@@ -41,6 +41,8 @@ class RosRobotConfig:
 
     def __post_init__(self) -> None:
         check_url(self.url)
+        if self.url == ROS2 and not self.topics.ros2:
+            raise ConfigError("RosRobotConfig: a robot reached over ros2 needs topics.ros2 (ROS 2 message types)")
         for name in ("control_period_s", "connect_timeout_s", "message_timeout_s", "step_timeout_s",
                      "max_frame_age_s", "max_odometry_age_s", "rgb_depth_tolerance_s"):
             if not getattr(self, name) > 0.0:

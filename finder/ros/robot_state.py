@@ -1,4 +1,4 @@
-"""What the rosbridge robot knows of its robot: the latest messages of every topic, behind one lock.
+"""What :class:`finder.ros.robot.RosRobot` knows of its robot: the latest message of every topic, behind one lock.
 
 The ``on_*`` handlers run on the transport's thread: they parse what is cheap (stamps, odometry,
 tf, camera info) and keep images raw, then wake the waiting method (``changed``). A message that

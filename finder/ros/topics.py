@@ -2,8 +2,11 @@
 
 Defaults are ROS 1 ``turtlebot_bringup`` (``minimal.launch`` + ``3dsensor.launch``): the Kobuki
 driver's odometry (remapped to ``/odom``), velocity input and bumper events, the Kinect's RGB,
-registered depth and RGB camera info, tf, the sim clock, and the twin's evaluation topics on
-which the method reports what it declared found and when it finished (a real robot ignores them).
+registered depth and RGB camera info, tf, the sim clock, the building's map, and the twin's
+evaluation topics on which the method reports what it declared found and when it finished (a real
+robot ignores them). :meth:`RosTopics.ros2_defaults` is a ROS 2 TurtleBot2: ``kobuki_ros``'s node
+(relative names, launched without a namespace: ``/commands/velocity``, ``/events/bumper``) and the
+same camera names.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ MESSAGE_TYPES = MappingProxyType({
     "tf": "tf2_msgs/TFMessage",
     "tf_static": "tf2_msgs/TFMessage",
     "clock": "rosgraph_msgs/Clock",
+    "map": "nav_msgs/OccupancyGrid",
     "found": "std_msgs/String",
     "status": "std_msgs/String",
 })
@@ -51,9 +55,11 @@ class RosTopics:
     tf: str = "/tf"
     tf_static: str = "/tf_static"
     clock: str = "/clock"
+    map: str = "/map"
     found: str = "/finder/found"
     status: str = "/finder/status"
     ros2: bool = False
+    map_frame: str = "map"
     odom_frame: str = "odom"
     base_frame: str = "base_footprint"
     camera_frame: str = "camera_rgb_optical_frame"  # the images' frame when their header leaves it empty
@@ -66,6 +72,11 @@ class RosTopics:
         topics = [names[name] for name in MESSAGE_TYPES]
         if len(set(topics)) != len(topics):
             raise ConfigError(f"RosTopics: two kinds of message share a topic ({', '.join(topics)})")
+
+    @classmethod
+    def ros2_defaults(cls) -> RosTopics:
+        """A TurtleBot2 on ROS 2: kobuki_ros's velocity and bumper topics, ROS 2 message types."""
+        return cls(velocity="/commands/velocity", bumper="/events/bumper", ros2=True)
 
     def message_type(self, topic_field: str) -> str:
         """The message type of a topic field (``"odometry"`` -> ``nav_msgs/Odometry``, or ROS 2's name)."""

@@ -1,4 +1,4 @@
-"""``finder run``: a method searching on a robot over rosbridge: a real TurtleBot2, or the served twin.
+"""``finder run``: a method searching on a robot over rosbridge or ROS 2: a real TurtleBot2, or the served twin.
 
 The method is built exactly as an episode in the twin builds it (:func:`twin.episode.run.run_episode`):
 the same configuration (``--config``, the EpisodeConfig's method, perception and seeds), the same
@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from finder.perception.detector import Detector
     from finder.perception.embedding import TextEmbedder
     from finder.perception.scene_scorer import SceneScorer
-    from finder.ros.robot import RosbridgeRobot
+    from finder.ros.robot import RosRobot
     from finder.ros.robot_config import RosRobotConfig
     from finder.types import Pose2D
     from twin.episode.config import EpisodeConfig
@@ -49,8 +49,11 @@ PROGRESS_EVERY = 10  # decision steps between progress lines
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    parser = subparsers.add_parser("run", help="a method searching on a robot over rosbridge (or `finder serve`)")
-    parser.add_argument("--robot", required=True, metavar="ws://HOST:9090", help="the robot's rosbridge address")
+    parser = subparsers.add_parser("run", help="a method searching on a robot over rosbridge or ROS 2 (or `finder "
+                                               "serve`)")
+    parser.add_argument("--robot", required=True, metavar="ws://HOST:9090|ros2",
+                        help="the robot's rosbridge address, or ros2: the ROS 2 graph of ROS_DOMAIN_ID over DDS (a "
+                             "TurtleBot2 on kobuki_ros, or `finder serve --transport ros2`)")
     parser.add_argument("--targets", nargs="+", default=None, metavar="CATEGORY",
                         help="what to find (default: the config's task.targets)")
     parser.add_argument("--method", default=None,
@@ -70,10 +73,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                              "yolo: a COCO YOLO ONNX export from --detector-weights")
     add_weights_argument(parser)
     parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="S",
-                        help="seconds to wait for the robot's rosbridge to answer")
+                        help="seconds to wait for the robot's rosbridge to answer (ros2: for its odometry to appear)")
     parser.add_argument("--door", type=Path, default=None, metavar="FILE.yaml",
                         help="the robot's topics, timeouts, watchdog and camera mount (fields of "
-                             "finder.ros.robot_config.RosRobotConfig; default: a TurtleBot2 on ROS 1's bringup)")
+                             "finder.ros.robot_config.RosRobotConfig; default: a TurtleBot2 on ROS 1's bringup, or "
+                             "with --robot ros2 on kobuki_ros)")
     parser.add_argument("--velocity-topic", default=None, metavar="TOPIC",
                         help="where velocity commands go (default /mobile_base/commands/velocity; a stack with "
                              "a mux: /cmd_vel_mux/input/navi)")
@@ -160,13 +164,20 @@ def map_spec(bounds: list[float] | None, start: Pose2D, resolution_m: float) -> 
 def robot_config(config: EpisodeConfig, args: argparse.Namespace) -> RosRobotConfig:
     """The robot door: ``--door``'s file (topics, timeouts, mount), the command line's address, mode and
     topic changes, and the episode's control period, drive limits and Kinect range (the method's own)."""
+    from finder.ros.bridge import ROS2
     from finder.ros.robot_config import RosRobotConfig
+    from finder.ros.topics import RosTopics
     from twin.config_files import load_config
 
-    door = RosRobotConfig() if args.door is None else load_config(args.door, RosRobotConfig)
+    over_ros2 = args.robot == ROS2
+    if args.door is not None:
+        door = load_config(args.door, RosRobotConfig)
+    else:
+        door = RosRobotConfig(topics=RosTopics.ros2_defaults()) if over_ros2 else RosRobotConfig()
     topics = door.topics
-    if args.velocity_topic is not None or args.ros2:
-        topics = replace(topics, velocity=args.velocity_topic or topics.velocity, ros2=topics.ros2 or args.ros2)
+    if args.velocity_topic is not None or args.ros2 or over_ros2:
+        topics = replace(topics, velocity=args.velocity_topic or topics.velocity,
+                         ros2=topics.ros2 or args.ros2 or over_ros2)
     turtlebot = config.robot.turtlebot
     return replace(door, url=args.robot, lockstep=args.lockstep, connect_timeout_s=args.connect_timeout,
                    topics=topics, control_period_s=config.robot.sim.control_dt_s, limits=turtlebot.limits,
@@ -175,7 +186,7 @@ def robot_config(config: EpisodeConfig, args: argparse.Namespace) -> RosRobotCon
 
 def run(args: argparse.Namespace) -> int:
     from finder.method_config import method_spec
-    from finder.ros.robot import RosbridgeRobot
+    from finder.ros.robot import RosRobot
 
     config = run_config(args)
     if method_spec(config.method.name).needs_oracle_waypoints:
@@ -186,7 +197,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         with ExitStack() as stack:
             print(f"connecting to {door.url}{' (lockstep)' if door.lockstep else ''} ...", flush=True)
-            robot = stack.enter_context(RosbridgeRobot(door))
+            robot = stack.enter_context(RosRobot(door))
             recorder = open_recorder(stack, args)
             start, start_s = robot.odometry().pose, robot.now_s()
             agent = _agent(config, robot, perception, map_spec(args.map_bounds, start, config.method.map_resolution_m))
@@ -228,7 +239,7 @@ def _perception(config: EpisodeConfig) -> Perception:
     return Perception(detector, scorer, embedder)
 
 
-def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception, spec: GridSpec) -> AgentLike:
+def _agent(config: EpisodeConfig, robot: RosRobot, perception: Perception, spec: GridSpec) -> AgentLike:
     from finder.methods import build_method
 
     planner_rng, method_rng = episode_rngs(config)
@@ -238,7 +249,7 @@ def _agent(config: EpisodeConfig, robot: RosbridgeRobot, perception: Perception,
                         method_rng=method_rng)
 
 
-def run_agent(agent: AgentLike, robot: RosbridgeRobot, max_decision_steps: int, log: RunLog,
+def run_agent(agent: AgentLike, robot: RosRobot, max_decision_steps: int, log: RunLog,
               recorder: Recorder | None = None, method: str | None = None) -> None:
     """Step the agent to the budget (the loop of an episode in the twin, :func:`finder.agent.loop.step_agent`),
     reporting every target it declares found and, at the end, its status; ``log`` keeps what happened."""

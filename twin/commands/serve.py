@@ -1,7 +1,10 @@
-"""``finder serve``: one twin episode behind a rosbridge v2 server, for ``finder run --robot ws://HOST:PORT``.
+"""``finder serve``: one twin episode behind a rosbridge v2 server (for ``finder run --robot ws://HOST:PORT``)
+or, with ``--transport ros2``, as a ROS 2 node on the DDS graph (for ``finder run --robot ros2``, rviz2,
+``ros2 bag`` or any rclpy node of ROS_DOMAIN_ID).
 
-The twin's TurtleBot2 publishes and listens on a real TurtleBot2's topics (:mod:`twin.ros.served_twin`);
-the method runs elsewhere and reaches it as it would reach the robot. Without ``--config`` the world
+The twin's TurtleBot2 publishes and listens on a real TurtleBot2's topics (:mod:`twin.ros.served_twin`;
+over ROS 2 kobuki_ros's names, :meth:`finder.ros.topics.RosTopics.ros2_defaults`); the method runs
+elsewhere and reaches it as it would reach the robot. Without ``--config`` the world
 is furnished for the real detector ``finder run`` uses by default (SSD: Sweet Home 3D furniture and
 the EGL renderer). On start the command prints the URL, the episode's targets and map bounds and the
 ``finder run`` line to use; it serves until the method reports it is done or the budget of simulated
@@ -27,14 +30,22 @@ from twin.commands.world_files import add_world_argument
 from twin.config_files import add_config_argument
 
 if TYPE_CHECKING:
+    from finder.ros.topics import RosTopics
     from twin.episode.config import EpisodeConfig
+    from twin.ros.ros2_server import Ros2Server
+    from twin.ros.rosbridge_server import RosbridgeServer
     from twin.ros.served_twin import ServedTwin
+    from twin.ros.topic_server import TopicServer
 
 DEFAULT_HOUSE_SEED = 4  # the demo's house
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    parser = subparsers.add_parser("serve", help="serve one twin episode over rosbridge (for `finder run --robot`)")
+    parser = subparsers.add_parser("serve", help="serve one twin episode over rosbridge or ROS 2 (for `finder run "
+                                                 "--robot`)")
+    parser.add_argument("--transport", choices=("rosbridge", "ros2"), default="rosbridge",
+                        help="rosbridge v2 over WebSocket (default; a ROS 1 robot's door) or ros2: a native ROS 2 node "
+                             "on ROS_DOMAIN_ID (the 'ros2' extra)")
     parser.add_argument("--host", default="127.0.0.1",
                         help="address to bind (default 127.0.0.1: this machine only; 0.0.0.0: every interface)")
     parser.add_argument("--port", type=int, default=9090, help="port (default 9090, rosbridge's; 0: any free port)")
@@ -95,18 +106,30 @@ def served_config(args: argparse.Namespace) -> EpisodeConfig:
     return config
 
 
-def run(args: argparse.Namespace) -> int:
+def topic_server(args: argparse.Namespace, topics: RosTopics) -> RosbridgeServer | Ros2Server:
+    """The transport the command line asks for, not yet started."""
+    if args.transport == "ros2":
+        from twin.ros.ros2_server import Ros2Server
+
+        return Ros2Server(claimed_topic=topics.odometry, lockstep=args.lockstep)
     from twin.ros.rosbridge_server import RosbridgeServer
+
+    return RosbridgeServer(args.host, args.port)
+
+
+def run(args: argparse.Namespace) -> int:
+    from finder.ros.topics import RosTopics
     from twin.ros.served_twin import ServeConfig, ServedTwin
 
     config = served_config(args)
+    topics = RosTopics.ros2_defaults() if args.transport == "ros2" else RosTopics()
     serve = ServeConfig(lockstep=args.lockstep, camera_hz=args.camera_hz, depth_encoding=args.depth_encoding,
-                        real_time_factor=args.real_time_factor)
+                        real_time_factor=args.real_time_factor, topics=topics)
     logging.basicConfig(level=logging.WARNING, format="finder serve: %(message)s")
     logging.getLogger("twin.ros").setLevel(logging.INFO)
-    with RosbridgeServer(args.host, args.port) as server:
+    with topic_server(args, topics) as server:
         twin = ServedTwin(config, server, serve, args.out)
-        print(banner(twin, server.port, args.host, args.config), flush=True)
+        print(banner(twin, server, args.host, args.config), flush=True)
         in_main = threading.current_thread() is threading.main_thread()  # signals can be set there only
         previous = signal.signal(signal.SIGINT, _stop_once(twin)) if in_main else None
         try:
@@ -121,13 +144,17 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def banner(twin: ServedTwin, port: int, host: str, config_file: Path | None = None) -> str:
+def banner(twin: ServedTwin, server: TopicServer, host: str, config_file: Path | None = None) -> str:
     """What the command prints on start: where, what to find, and the client's command line."""
     from twin.episode.run import agent_map_bounds
+    from twin.ros.rosbridge_server import RosbridgeServer
 
     scene, config, serve = twin.scene, twin.config, twin.serve
-    shown_host = socket.gethostname() if host in ("0.0.0.0", "::", "") else host
-    url = f"ws://{shown_host}:{port}"
+    if isinstance(server, RosbridgeServer):
+        shown_host = socket.gethostname() if host in ("0.0.0.0", "::", "") else host
+        url, where = f"ws://{shown_host}:{server.port}", "rosbridge v2"
+    else:
+        url, where = "ros2", f"a ROS 2 node, {server.url.removeprefix('ros2 (').rstrip(')')}"
     bounds = " ".join(repr(v) for v in agent_map_bounds(scene.world))  # exact: the in-process episode's map
     mode = "lockstep: one control period per velocity message" if serve.lockstep else "real time"
     client = (f"finder run --robot {url} --targets {' '.join(scene.targets)} --map-bounds {bounds} "
@@ -135,7 +162,7 @@ def banner(twin: ServedTwin, port: int, host: str, config_file: Path | None = No
               + ("" if config_file is None else f" --config {config_file}")
               + (" --lockstep" if serve.lockstep else ""))
     return "\n".join([
-        f"serving the twin's TurtleBot2 at {url} (rosbridge v2, {mode})",
+        f"serving the twin's TurtleBot2 at {url} ({where}, {mode})",
         f"episode {config.episode_id}: find {', '.join(scene.targets)}; map bounds {bounds} m (the house + 1 m); "
         f"budget {config.budget_s:.0f} s of simulated time",
         "run the method with:",

@@ -23,7 +23,7 @@ from finder.ros.messages import (
 from finder.ros.topics import RosTopics
 from finder.types import VelocityCommand
 from twin.ros.bridge_protocol import MessageCallback
-from twin.ros.rosbridge_server import RosbridgeServer
+from twin.ros.topic_server import TopicServer
 
 LOG = logging.getLogger(__name__)
 
@@ -52,11 +52,11 @@ class Inbox:
     def __init__(self) -> None:
         self._queue: queue.Queue[Event] = queue.Queue()
 
-    def listen(self, server: RosbridgeServer, topics: RosTopics) -> None:
+    def listen(self, server: TopicServer, topics: RosTopics) -> None:
         """Take the velocity, found and status topics of ``server``."""
-        server.on_message(topics.velocity, self._on_velocity(topics.velocity))
-        server.on_message(topics.found, self._on_found(topics.found))
-        server.on_message(topics.status, self._on_status(topics.status))
+        server.on_message(topics.velocity, self._on_velocity(topics.velocity), topics.message_type("velocity"))
+        server.on_message(topics.found, self._on_found(topics.found), topics.message_type("found"))
+        server.on_message(topics.status, self._on_status(topics.status), topics.message_type("status"))
 
     def get(self, timeout_s: float | None = None) -> Event | None:
         """The next event, waiting up to ``timeout_s`` (None: not at all); None when there is none."""

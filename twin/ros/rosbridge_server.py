@@ -141,8 +141,10 @@ class RosbridgeServer:
         with self._clients_changed:
             return self._clients_changed.wait_for(lambda: len(self._protocol.sessions) >= count, timeout_s)
 
-    def advertise(self, topic: str, type: str, latch: bool = False) -> None:
-        """Announce a topic the server publishes; ``latch``: new subscribers get its last message."""
+    def advertise(self, topic: str, type: str, latch: bool = False, qos: str | None = None) -> None:
+        """Announce a topic the server publishes; ``latch`` (or the ``latched`` QoS kind of
+        :mod:`finder.ros.qos`; the others are DDS's): new subscribers get its last message."""
+        latch = latch or qos == "latched"
         topic = resolve_topic(topic)
         with self._lock:
             known = self._server_topics.get(topic)
@@ -166,9 +168,13 @@ class RosbridgeServer:
             return  # nobody would receive it
         self._call(self._protocol.fan_out, topic, encode_publish(topic, msg), SERVER_PUBLISHER if latch else None)
 
-    def on_message(self, topic: str, callback: MessageCallback) -> None:
-        """Call ``callback(msg)`` (on the server's thread) for each message a client publishes on ``topic``."""
+    def on_message(self, topic: str, callback: MessageCallback, type: str | None = None) -> None:
+        """Call ``callback(msg)`` (on the server's thread) for each message a client publishes on ``topic``
+        (``type`` is the client's to say over rosbridge)."""
         self._protocol.add_callback(resolve_topic(topic), callback)
+
+    def sync(self) -> None:
+        """Nothing to wait for: one WebSocket keeps the order of what is sent on it."""
 
     def _call(self, function: Callable[..., None], *args: Any) -> None:
         loop = self._loop

@@ -1,12 +1,14 @@
-"""One twin episode behind a rosbridge server: the TurtleBot2 a remote method drives over ROS topics.
+"""One twin episode behind a topic server: the TurtleBot2 a remote method drives over ROS topics, through
+a rosbridge server (:mod:`twin.ros.rosbridge_server`) or on the ROS 2 graph (:mod:`twin.ros.ros2_server`).
 
-The twin publishes what a TurtleBot2 publishes (:mod:`twin.ros.robot_topics`): ``/odom`` after every
-control tick (10 Hz by default), the Kinect's RGB, registered depth and camera info at ``camera_hz``
-of simulated time, bumper events on press and release, ``/tf_static`` (latched) and ``/clock`` after
-each tick. The real Kinect streams 30 fps; the default here is one frame per control tick (10 Hz),
-what rendering affords on 2 cores. It applies the latest ``geometry_msgs/Twist`` of the velocity topic
-with the Kobuki's command timeout: zero velocity when no command came for ``cmd_timeout_s`` of
-simulated time (a client that disconnects leaves a robot that stops).
+The twin publishes what a TurtleBot2 publishes (:mod:`twin.ros.robot_topics`): ``/odom`` and its
+``/tf`` after every control tick (10 Hz by default), the Kinect's RGB, registered depth and camera
+info at ``camera_hz`` of simulated time, bumper events on press and release, ``/tf_static`` and
+``/map`` (latched) and ``/clock`` after each tick. The real Kinect streams 30 fps; the default here is
+one frame per control tick (10 Hz), what rendering affords on 2 cores. It applies the latest
+``geometry_msgs/Twist`` of the velocity topic with the Kobuki's command timeout: zero velocity when no
+command came for ``cmd_timeout_s`` of simulated time (a client that disconnects leaves a robot that
+stops).
 
 Two time modes:
 
@@ -46,10 +48,11 @@ from twin.episode.run import episode_row
 from twin.episode.scene import build_scene, spawn_scene
 from twin.evaluation.row import EpisodeRow
 from twin.ros.inbox import Claim, Command, Event, Inbox, Status
+from twin.ros.map_message import occupancy_message
 from twin.ros.pacing import Pacer
 from twin.ros.referee import Referee
 from twin.ros.robot_topics import RobotTopics
-from twin.ros.rosbridge_server import RosbridgeServer
+from twin.ros.topic_server import TopicServer
 from twin.sim.robot import TurtleBot2
 from twin.sim.simulation import Simulation
 from twin.trials.provenance import code_version, config_hash
@@ -112,7 +115,7 @@ class _Run:
 class ServedTwin:
     """One served episode: build it (``scene`` is ready for the banner), then ``run`` it to its end."""
 
-    def __init__(self, config: EpisodeConfig, server: RosbridgeServer, serve: ServeConfig | None = None,
+    def __init__(self, config: EpisodeConfig, server: TopicServer, serve: ServeConfig | None = None,
                  out_dir: Path | None = None) -> None:
         self.config = config
         self.serve = serve or ServeConfig()
@@ -143,7 +146,9 @@ class ServedTwin:
             robot = spawn_scene(sim, self.scene, config, segmentation=False).robot
             truth = EpisodeTruth(robot)
             publisher = RobotTopics(self._server, self.serve.topics, self.serve.depth_encoding, self.serve.lockstep)
+            topics = self.serve.topics
             publisher.tf_static(robot.now_s(), robot.T_footprint_optical)
+            publisher.map(occupancy_message(self.scene.world, robot.now_s(), topics.map_frame, topics.ros2))
             run = _Run(robot, truth, Referee(self.scene, truth), publisher, robot.now_s())
             failure: BaseException | None = None
             try:

@@ -1,4 +1,4 @@
-"""RosbridgeRobot against a small fake rosbridge v2 server (websockets, loopback, a thread per server).
+"""RosRobot against a small fake rosbridge v2 server (websockets, loopback, a thread per server).
 
 Every wait is bounded: timeouts of a fraction of a second to a few seconds.
 """
@@ -22,7 +22,7 @@ pytest.importorskip("websockets")
 from finder.geometry import make_transform, rot_z
 from finder.ros import messages as m
 from finder.ros.buffers import turtlebot2_camera_mount
-from finder.ros.robot import RobotConnectionError, RobotTimeoutError, RosbridgeRobot
+from finder.ros.robot import RobotConnectionError, RobotTimeoutError, RosRobot
 from finder.ros.robot_config import RosRobotConfig
 from finder.ros.topics import RosTopics
 from finder.types import CameraIntrinsics, Pose2D, VelocityCommand
@@ -69,12 +69,12 @@ def test_connecting_to_a_closed_port_fails_with_the_url() -> None:
     url = f"ws://127.0.0.1:{free_port()}"
     start = time.monotonic()
     with pytest.raises(RobotConnectionError, match=f"no rosbridge answered at {url} within 0.5 s"):
-        RosbridgeRobot(config(url, connect_timeout_s=0.5))
+        RosRobot(config(url, connect_timeout_s=0.5))
     assert time.monotonic() - start < 3.0
 
 
 def test_capture_waits_for_a_frame_then_times_out_naming_the_topic(server: FakeRosbridge) -> None:
-    with RosbridgeRobot(config(server.url, message_timeout_s=0.5)) as robot:
+    with RosRobot(config(server.url, message_timeout_s=0.5)) as robot:
         server.wait_subscribed(TOPICS.odometry, TOPICS.rgb, TOPICS.depth, TOPICS.camera_info)
         publish_odom(server, 1.0, Pose2D(0.0, 0.0, 0.0))
         server.publish(TOPICS.camera_info, m.intrinsics_to_camera_info(INTRINSICS, 1.0, TOPICS.camera_frame))
@@ -91,7 +91,7 @@ def test_capture_waits_for_a_frame_then_times_out_naming_the_topic(server: FakeR
 
 
 def test_a_stale_frame_is_refused(server: FakeRosbridge) -> None:
-    with RosbridgeRobot(config(server.url, message_timeout_s=0.3, max_frame_age_s=0.5)) as robot:
+    with RosRobot(config(server.url, message_timeout_s=0.3, max_frame_age_s=0.5)) as robot:
         server.wait_subscribed(TOPICS.odometry, TOPICS.rgb, TOPICS.depth, TOPICS.camera_info)
         publish_frame(server, 1.0)
         publish_odom(server, 1.0, Pose2D(0.0, 0.0, 0.0))
@@ -102,7 +102,7 @@ def test_a_stale_frame_is_refused(server: FakeRosbridge) -> None:
 
 
 def test_the_frame_is_posed_by_odometry_interpolated_at_its_stamp(server: FakeRosbridge) -> None:
-    with RosbridgeRobot(config(server.url)) as robot:
+    with RosRobot(config(server.url)) as robot:
         server.wait_subscribed(TOPICS.odometry, TOPICS.rgb, TOPICS.depth, TOPICS.camera_info)
         publish_odom(server, 1.0, Pose2D(0.0, 0.0, 0.0))
         publish_frame(server, 1.1, depth_stamp_s=1.12)  # depth 20 ms after the RGB: paired
@@ -117,7 +117,7 @@ def test_the_frame_is_posed_by_odometry_interpolated_at_its_stamp(server: FakeRo
 def test_the_camera_mount_comes_from_tf_static(server: FakeRosbridge) -> None:
     T_base_link = make_transform(np.eye(3), (0.0, 0.0, 0.1))
     T_link_optical = make_transform(rot_z(0.3), (0.2, 0.0, 0.5))
-    with RosbridgeRobot(config(server.url, tf_timeout_s=2.0)) as robot:
+    with RosRobot(config(server.url, tf_timeout_s=2.0)) as robot:
         server.wait_subscribed(TOPICS.tf_static, TOPICS.tf, TOPICS.odometry, TOPICS.rgb)
         server.publish(TOPICS.tf_static, m.tf_message([
             m.transform_stamped(0.0, "base_footprint", "base_link", T_base_link),
@@ -131,7 +131,7 @@ def test_the_camera_mount_comes_from_tf_static(server: FakeRosbridge) -> None:
 
 
 def test_odometry_carries_the_bumper_and_the_clock_prefers_clock(server: FakeRosbridge) -> None:
-    with RosbridgeRobot(config(server.url)) as robot:
+    with RosRobot(config(server.url)) as robot:
         server.wait_subscribed(TOPICS.odometry, TOPICS.bumper, TOPICS.clock)
         publish_odom(server, 5.0, Pose2D(1.0, 0.0, 0.0))
         assert eventually(lambda: robot.now_s() == 5.0)
@@ -145,7 +145,7 @@ def test_odometry_carries_the_bumper_and_the_clock_prefers_clock(server: FakeRos
 
 
 def test_odometry_that_stopped_while_the_clock_runs_is_refused(server: FakeRosbridge) -> None:
-    with RosbridgeRobot(config(server.url)) as robot:
+    with RosRobot(config(server.url)) as robot:
         server.wait_subscribed(TOPICS.odometry, TOPICS.clock)
         publish_odom(server, 5.0, Pose2D(1.0, 0.0, 0.0))
         server.publish(TOPICS.clock, m.clock_message(5.4))
@@ -166,7 +166,7 @@ def test_the_watchdog_stops_a_silent_method(server: FakeRosbridge) -> None:
             time.sleep(0.05)
 
     done = threading.Event()
-    with RosbridgeRobot(config(server.url, watchdog_s=0.2)) as robot:
+    with RosRobot(config(server.url, watchdog_s=0.2)) as robot:
         server.wait_subscribed(TOPICS.odometry)
         feeder = threading.Thread(target=stream, daemon=True)
         feeder.start()
@@ -206,7 +206,7 @@ def lockstep_server(delay_s: float) -> FakeRosbridge:
 def test_lockstep_tick_waits_for_the_clock() -> None:
     server = lockstep_server(delay_s=0.3)
     try:
-        with RosbridgeRobot(config(server.url, lockstep=True, watchdog_s=0.1)) as robot:
+        with RosRobot(config(server.url, lockstep=True, watchdog_s=0.1)) as robot:
             server.wait_subscribed(TOPICS.odometry, TOPICS.clock)
             publish_odom(server, 0.0, Pose2D(0.0, 0.0, 0.0))
             server.publish(TOPICS.clock, m.clock_message(0.0))
@@ -229,7 +229,7 @@ def test_lockstep_tick_waits_for_the_clock() -> None:
 
 
 def test_lockstep_against_a_robot_that_does_not_step(server: FakeRosbridge) -> None:
-    with RosbridgeRobot(config(server.url, lockstep=True, step_timeout_s=0.4)) as robot:
+    with RosRobot(config(server.url, lockstep=True, step_timeout_s=0.4)) as robot:
         server.wait_subscribed(TOPICS.clock)
         server.publish(TOPICS.clock, m.clock_message(3.0))
         assert eventually(lambda: robot.now_s() == 3.0)
@@ -238,7 +238,7 @@ def test_lockstep_against_a_robot_that_does_not_step(server: FakeRosbridge) -> N
 
 
 def test_a_dropped_connection_raises_on_the_next_call(server: FakeRosbridge) -> None:
-    robot = RosbridgeRobot(config(server.url))
+    robot = RosRobot(config(server.url))
     try:
         server.wait_subscribed(TOPICS.odometry)
         publish_odom(server, 1.0, Pose2D(0.0, 0.0, 0.0))
@@ -258,7 +258,7 @@ def test_a_dropped_connection_raises_on_the_next_call(server: FakeRosbridge) -> 
 
 
 def test_close_publishes_a_zero_velocity(server: FakeRosbridge) -> None:
-    robot = RosbridgeRobot(config(server.url))
+    robot = RosRobot(config(server.url))
     robot.command_velocity(VelocityCommand(0.3, 0.5))
     robot.close()
     assert server.wait_for(lambda: len(server.published(TOPICS.velocity)) == 1)
@@ -269,7 +269,7 @@ def test_close_publishes_a_zero_velocity(server: FakeRosbridge) -> None:
 
 
 def test_reports_reach_the_server(server: FakeRosbridge) -> None:
-    with RosbridgeRobot(config(server.url)) as robot:
+    with RosRobot(config(server.url)) as robot:
         robot.report_found("tv", 12.0, Pose2D(1.0, 2.0, 0.5))
         robot.report_status(True, "all_found", ["tv"])
         assert server.wait_for(lambda: bool(server.published(TOPICS.status)))

@@ -75,7 +75,7 @@ def served(config: EpisodeConfig, serve: ServeConfig, out_dir: Path | None = Non
 def _subscribe_all(client: RawClient, server: RosbridgeServer) -> None:
     """The latched mount first: a latched message comes on subscription, so subscribed after the step's
     topics it could arrive after the initial clock and fall into the first step's messages."""
-    for topic in (TOPICS.tf_static, TOPICS.bumper, *STEP_ORDER):
+    for topic in (TOPICS.tf_static, TOPICS.map, TOPICS.bumper, *STEP_ORDER):
         client.subscribe(topic)
     wait_until(lambda: server.subscriber_count(STEP_ORDER[-1]) == 1)
 
@@ -106,12 +106,21 @@ def test_lockstep_steps_one_period_per_command_in_order_and_serves_the_mount(tmp
         _subscribe_all(client, run.server)
         initial = _until_clock(client, 0.0)  # latched: the state at t0, before any command
         by_topic = {msg["topic"]: msg["msg"] for msg in initial}
-        assert set(by_topic) == {*STEP_ORDER, TOPICS.tf_static}
-        ((parent, child, T),) = m.transforms_in(by_topic[TOPICS.tf_static])
+        assert set(by_topic) == {*STEP_ORDER, TOPICS.tf_static, TOPICS.map}
+        transforms = {(parent, child): T for parent, child, T in m.transforms_in(by_topic[TOPICS.tf_static])}
         with Simulation(SimConfig(renderer="tiny")) as sim:
             mount = make_robot(sim).T_footprint_optical
-        assert (parent, child) == ("base_footprint", "camera_rgb_optical_frame")
-        np.testing.assert_allclose(T, mount, atol=1e-6)
+        assert set(transforms) == {("base_footprint", "camera_rgb_optical_frame"), ("map", "odom")}
+        np.testing.assert_allclose(transforms["base_footprint", "camera_rgb_optical_frame"], mount, atol=1e-6)
+        np.testing.assert_allclose(transforms["map", "odom"], np.eye(4), atol=1e-12)  # odometry starts at the truth
+        grid = by_topic[TOPICS.map]
+        info, cells = grid["info"], np.array(grid["data"]).reshape(grid["info"]["height"], grid["info"]["width"])
+        assert grid["header"]["frame_id"] == "map" and info["resolution"] == 0.05
+        assert set(np.unique(cells)) == {-1, 0, 100}  # unknown outside, free floor, walls
+        start = run.twin.scene.start  # the robot starts on free floor
+        row_, col = (int((start.y_m - info["origin"]["position"]["y"]) / 0.05),
+                     int((start.x_m - info["origin"]["position"]["x"]) / 0.05))
+        assert cells[row_, col] == 0
         assert m.image_to_depth_m(by_topic[TOPICS.depth]).shape == (120, 160)
         assert by_topic[TOPICS.depth]["encoding"] == "16UC1" and by_topic[TOPICS.rgb]["encoding"] == "rgb8"
         n = 7
@@ -204,7 +213,7 @@ def test_real_time_command_timeout_stops_the_robot_and_stop_writes_the_row(tmp_p
 def test_banner_prints_the_client_line_with_the_map_bounds() -> None:
     with RosbridgeServer(port=0) as server:
         twin = ServedTwin(replace(CONFIG), server, ServeConfig(lockstep=True))
-        text = banner(twin, server.port, "127.0.0.1")
+        text = banner(twin, server, "127.0.0.1")
     x0, y0, x1, y1 = twin.scene.world.bounds
     bounds = " ".join(repr(v) for v in (x0 - 1, y0 - 1, x1 + 1, y1 + 1))  # exact: the in-process map's extent
     assert f"finder run --robot ws://127.0.0.1:{server.port} --targets plant toilet --map-bounds {bounds}" in text
