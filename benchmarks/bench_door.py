@@ -13,8 +13,8 @@ Per Kinect size:
    command sent to the robot at rest to the first odometry that moves (the twin applies commands at
    its 10 Hz control tick, so half a period is the floor).
 Then one lockstep Finder episode (SSD, ``--episode-steps`` decisions, 160x120): decision steps per wall
-second in-process and through each door (the served twin in its own process, ``finder run`` in this
-one; both include loading the detector and the scene scorer).
+second, from the first decision to the last, in-process and through each door (the served twin in its
+own process, ``finder run`` in this one).
 
 Both sides run on this machine; the figures include rendering (the furniture a real detector needs:
 Sweet Home 3D models, EGL), message encoding and decoding, and the loopback.
@@ -198,14 +198,16 @@ def real_time(config: EpisodeConfig, seconds: float, out_dir: Path, transport: s
 
 def episode_steps_per_s(steps: int, out_dir: Path, transports: list[str]) -> dict[str, float]:
     """Decision steps per wall second of one lockstep Finder episode with SSD, in-process and through each door."""
+    import json
+
     from twin.cli import main
     from twin.config_files import dump_config
-    from twin.episode.run import run_episode
+    from twin.episode.run import run_episode_traced
 
     config = override(episode_config(160, 120, steps), {"task.n_targets": 2, "perception.detector": "ssd"})
-    t0 = time.perf_counter()
-    row = run_episode(config)
-    rates = {"in-process": row.decision_steps / (time.perf_counter() - t0)}
+    decided: list[float] = []
+    run_episode_traced(config, observer=lambda agent, frame: decided.append(time.perf_counter()))
+    rates = {"in-process": (len(decided) - 1) / (decided[-1] - decided[0])}
     config_file = out_dir / "episode.yaml"
     config_file.write_text(dump_config(config))
     for transport in transports:
@@ -221,10 +223,10 @@ def episode_steps_per_s(steps: int, out_dir: Path, transports: list[str]) -> dic
             if "finder run " not in banner[-1]:
                 raise RuntimeError("".join(banner))
             command = banner[-1].split("finder run ", 1)[1]
-            t0 = time.perf_counter()
             if main(["run", *command.split(), "--out", str(out_dir / f"run-{transport}")]) != 0:
                 raise RuntimeError(f"finder run over {transport} failed")
-            rates[transport] = steps / (time.perf_counter() - t0)
+            walls = [s["wall_s"] for s in json.loads((out_dir / f"run-{transport}" / "run.json").read_text())["steps"]]
+            rates[transport] = (len(walls) - 1) / (walls[-1] - walls[0])
             serve.communicate(timeout=60.0)
         finally:
             serve.kill()

@@ -15,6 +15,8 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Callable
+from typing import Any
 
 import rclpy
 from geometry_msgs.msg import Twist
@@ -23,7 +25,7 @@ from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 
-STREAMS = {  # topic -> (type, QoS depth or profile)
+STREAMS: dict[str, tuple[Any, Any]] = {  # topic -> (type, QoS depth or profile)
     "/odom": (Odometry, 10),
     "/camera/rgb/image_raw": (Image, qos_profile_sensor_data),
     "/camera/depth_registered/image_raw": (Image, qos_profile_sensor_data),
@@ -44,9 +46,9 @@ def main() -> int:
     node = rclpy.create_node("user_node")
     counts = dict.fromkeys(STREAMS, 0)
     first: dict[str, float] = {}
-    last: dict[str, object] = {}
+    last: dict[str, Any] = {}
 
-    def listener(topic: str):  # noqa: ANN202
+    def listener(topic: str) -> Callable[[object], None]:
         def on_message(msg: object) -> None:
             counts[topic] += 1
             first.setdefault(topic, time.perf_counter())
@@ -77,11 +79,11 @@ def main() -> int:
         print(f"{topic}: {counts[topic] / elapsed:.1f} Hz ({counts[topic]} messages)")
     moved = 0.0
     if start_odom is not None:
-        a, b = start_odom.pose.pose.position, last["/odom"].pose.pose.position  # type: ignore[attr-defined]
+        a, b = start_odom.pose.pose.position, last["/odom"].pose.pose.position
         moved = math.hypot(b.x - a.x, b.y - a.y)
     advanced = 0.0
     if start_clock is not None:
-        t0, t1 = start_clock.clock, last["/clock"].clock  # type: ignore[attr-defined]
+        t0, t1 = start_clock.clock, last["/clock"].clock
         advanced = (t1.sec - t0.sec) + (t1.nanosec - t0.nanosec) * 1e-9
     print(f"odometry moved {moved:.2f} m; /clock advanced {advanced:.1f} s in {elapsed:.1f} s of wall time")
     node.destroy_node()

@@ -9,8 +9,8 @@ ground-truth camera reads the simulator's segmentation, which a robot does not p
 The agent steps to the decision-step budget. Each target it declares found is published on
 ``/finder/found`` and the end on ``/finder/status`` (the served twin judges them; a real robot
 ignores them). ``DIR/run.json`` holds the targets, what was declared found, the stop reason, the
-decision steps, the robot time and, per decision step, the robot clock, the odometry pose and the
-velocity last commanded.
+decision steps, the robot time and, per decision step, the robot clock, the odometry pose, the
+velocity last commanded and the wall time since the search began.
 """
 
 from __future__ import annotations
@@ -89,7 +89,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 @dataclass(frozen=True)
 class StepRecord:
-    """One decision step as the robot saw it: its clock, its odometry pose, the velocity last commanded."""
+    """One decision step as the robot saw it: its clock, its odometry pose, the velocity last commanded, and the
+    wall time since the search began (where the time of a decision goes, on the robot)."""
 
     stamp_s: float
     x_m: float
@@ -97,6 +98,7 @@ class StepRecord:
     yaw_rad: float
     linear_mps: float
     angular_radps: float
+    wall_s: float
 
 
 @dataclass
@@ -257,10 +259,12 @@ def run_agent(agent: AgentLike, robot: RosRobot, max_decision_steps: int, log: R
     from finder.ros.bridge import RobotConnectionError
     from twin.recording.agent_step import record_agent_step
 
+    began = time.perf_counter()
+
     def after_step() -> None:
         pose, command = robot.odometry().pose, robot.last_command
         log.steps.append(StepRecord(robot.now_s(), pose.x_m, pose.y_m, pose.yaw_rad, command.linear_mps,
-                                    command.angular_radps))
+                                    command.angular_radps, time.perf_counter() - began))
         if recorder is not None:
             if not recorder.has_camera_mount and robot.camera_mount is not None:
                 recorder.set_camera_mount(robot.camera_mount)  # the robot's tf: a step's odometry is its end's

@@ -1,10 +1,12 @@
-"""A user's own rclpy node (examples/ros2_user_node.py, nothing of the project's) against `finder serve
---transport ros2` in real time, each in its own process: it hears the twin's streams at the served rate
-(a frame and an odometry every 0.1 s of simulated time) and drives the robot with Twist messages."""
+"""`finder serve --transport ros2` against other processes: a user's own rclpy node
+(examples/ros2_user_node.py, nothing of the project's) hears the twin's streams in real time at the
+served rate (a frame and an odometry every 0.1 s of simulated time) and drives the robot with Twist
+messages; and `finder run` outlives a twin killed under it."""
 
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import re
 import subprocess
@@ -47,3 +49,39 @@ def test_a_users_rclpy_node_hears_the_twin_at_its_rate_and_drives_it(tmp_path: P
         assert SERVED_HZ / 2 <= hz <= SERVED_HZ * 1.1, (topic, user.stdout)
     moved = float(re.search(r"odometry moved ([\d.]+) m", user.stdout).group(1))  # type: ignore[union-attr]
     assert moved > 0.3  # 0.15 m/s for most of the listening time
+
+
+@pytest.mark.skipif(not ROS2, reason="needs the ros2 extra (make install)")
+def test_finder_run_survives_the_twin_killed_mid_episode(tmp_path: Path) -> None:
+    """The served twin killed (SIGKILL: no goodbye on the graph) while Finder drives it: `finder run` stops at
+    its next missed step with an error naming the robot, and run.json keeps every decision made before."""
+    env = {**os.environ, "ROS_DOMAIN_ID": str(200 + (os.getpid() + 7) % 30),
+           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    serve = subprocess.Popen(
+        [sys.executable, "-m", "twin.cli", "serve", "--transport", "ros2", "--lockstep", "--assets", "primitive",
+         "--steps", "500", "--out", str(tmp_path / "serve")],
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    run = None
+    try:
+        assert serve.stdout is not None
+        command = ""
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and not command:
+            line = serve.stdout.readline()
+            command = line.split("finder run ", 1)[1] if "finder run " in line else ""
+        assert command, "no banner"
+        run = subprocess.Popen([sys.executable, "-m", "twin.cli", "run", *command.split(), "--out", str(tmp_path)],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+        assert run.stdout is not None
+        while "step 10/" not in (line := run.stdout.readline()):
+            assert line, "finder run ended before its tenth decision"
+        serve.kill()
+        out, _ = run.communicate(timeout=60.0)
+    finally:
+        serve.kill()
+        if run is not None:
+            run.kill()
+    assert run.returncode != 0 and "does not step on commands" in out, out
+    log = json.loads((tmp_path / "run.json").read_text())
+    assert log["error"] is not None and "does not step on commands" in log["error"]
+    assert log["decision_steps"] >= 10 and len(log["steps"]) == log["decision_steps"]
