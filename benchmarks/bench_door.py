@@ -243,7 +243,7 @@ def main() -> None:
     parser.add_argument("--camera-hz", type=float, default=None, help="the served Kinect's rate (default 10 Hz)")
     parser.add_argument("--episode-steps", type=int, default=40, help="decisions of the episode comparison (0: none)")
     args = parser.parse_args()
-    os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))  # a domain of this run's own
+    os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))  # a domain of this run's own
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     asked = "every control tick (10 Hz)" if args.camera_hz is None else f"{args.camera_hz:g} Hz"
     with tempfile.TemporaryDirectory() as tmp:

@@ -19,6 +19,7 @@ from collections.abc import Callable
 from typing import Any
 
 import rclpy
+import rclpy.duration
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rclpy.qos import qos_profile_sensor_data
@@ -45,13 +46,11 @@ def main() -> int:
     rclpy.init()
     node = rclpy.create_node("user_node")
     counts = dict.fromkeys(STREAMS, 0)
-    first: dict[str, float] = {}
     last: dict[str, Any] = {}
 
     def listener(topic: str) -> Callable[[object], None]:
         def on_message(msg: object) -> None:
             counts[topic] += 1
-            first.setdefault(topic, time.perf_counter())
             last[topic] = msg
         return on_message
 
@@ -73,7 +72,8 @@ def main() -> int:
         if time.perf_counter() >= next_command:  # 10 Hz: well within the Kobuki's 0.6 s command timeout
             velocity.publish(command)
             next_command += 0.1
-    velocity.publish(Twist())  # stop
+    velocity.publish(Twist())  # stop, and let the robot acknowledge it before this node leaves
+    velocity.wait_for_all_acked(rclpy.duration.Duration(seconds=1.0))
     elapsed = time.perf_counter() - start
     for topic in STREAMS:
         print(f"{topic}: {counts[topic] / elapsed:.1f} Hz ({counts[topic]} messages)")

@@ -81,14 +81,22 @@ class Ros2Node:
         self._spinner = threading.Thread(target=self._spin, name=f"{name}-ros2", daemon=True)
         self._spinner.start()
 
+    @property
+    def url(self) -> str:
+        """How errors and banners name where this node is."""
+        return f"ros2 (ROS_DOMAIN_ID {self.domain_id})"
+
     def _spin(self) -> None:
         from rclpy.executors import ExternalShutdownException
 
-        try:
-            while self.context.ok() and not self._closed:
+        while self.context.ok() and not self._closed:
+            try:
                 self._executor.spin_once(timeout_sec=0.05)
-        except (ExternalShutdownException, RuntimeError):  # the context shut down under the spin
-            pass
+            except ExternalShutdownException:
+                return
+            except Exception:  # a callback's bug must not stop every other topic; a dead context ends the loop
+                if self.context.ok() and not self._closed:
+                    LOGGER.exception("a ROS 2 callback failed on node %s", self.node.get_name())
 
     def topic_types(self) -> dict[str, list[str]]:
         """The graph's topics and their message types, as discovered so far."""
@@ -129,7 +137,7 @@ class Ros2Connection:
     def __init__(self, robot_topic: str, robot_type: str, connect_timeout_s: float, on_drop: Callable[[], None],
                  name: str = "finder") -> None:
         self._node = Ros2Node(name)
-        self.url = f"ros2 (ROS_DOMAIN_ID {self._node.domain_id})"
+        self.url = self._node.url
         self._robot_topic, self._robot_type = robot_topic, robot_type
         self._connect_timeout_s = connect_timeout_s
         self._on_drop = on_drop
@@ -150,6 +158,11 @@ class Ros2Connection:
         while self.robot_publishers() == 0:
             check_topic_type(self._node, self._robot_topic, self._robot_type)  # on the graph, but not as odometry
             if time.monotonic() > deadline:
+                if endpoint_types(self._node, self._robot_topic):  # there, of the right type, but not matched
+                    raise RobotConnectionError(
+                        f"{self._robot_topic} is published on ROS_DOMAIN_ID {self._node.domain_id} but its QoS does "
+                        "not match the door's: `finder run --lockstep` needs `finder serve --lockstep` (latched "
+                        "state), and the door reads odometry reliably")
                 raise RobotConnectionError(
                     f"no publisher of {self._robot_topic} on ROS_DOMAIN_ID {self._node.domain_id} within "
                     f"{self._connect_timeout_s:g} s: is the robot's base driver (or `finder serve --transport ros2`) "
@@ -163,6 +176,7 @@ class Ros2Connection:
         self._watch.start()
 
     def robot_publishers(self) -> int:
+        """The robot's odometry publishers this connection has matched."""
         subscription = self._subscriptions.get(self._robot_topic)
         if subscription is not None:
             return int(subscription.get_publisher_count())

@@ -5,10 +5,9 @@ One robot, two transports, chosen by the address (:class:`finder.ros.robot_confi
 ROS 2 graph itself over DDS (:mod:`finder.ros.dds`). Both carry the same dict messages, read and
 written by :mod:`finder.ros.messages`; over DDS each topic has the QoS of :mod:`finder.ros.qos`.
 
-:class:`RosRobot` subscribes to the robot's odometry, bumper, Kinect, camera info, tf and
-clock (:class:`finder.ros.topics.RosTopics`) and keeps the latest of each; the method's calls read
-them. Time is the robot's: ``now_s`` is the latest ``/clock`` if one is published, else the latest
-odometry stamp.
+:class:`RosRobot` subscribes to the robot's odometry, bumper, Kinect, camera info, tf and clock
+(:class:`finder.ros.topics.RosTopics`), keeps the latest of each, and the method's calls read them.
+Time is the robot's: the latest ``/clock`` if one is published, else the latest odometry stamp.
 
 - ``capture`` returns the newest RGB image no older than ``max_frame_age_s`` (robot clock), with
   the depth image stamped nearest to it (within ``rgb_depth_tolerance_s``), posed by the odometry
@@ -289,9 +288,10 @@ class RosRobot:
             deadline = time.monotonic() + cfg.step_timeout_s
             if not self._wait(advanced, deadline):
                 if cfg.lockstep:
+                    why = ("it stepped before: did it exit?" if self._last_tick_clock_s is not None
+                           else "is it `finder serve --lockstep`?")
                     raise RobotTimeoutError(f"the robot at {self.url} does not step on commands (its clock stayed at "
-                                            f"{self._state.clock_s()} s for {cfg.step_timeout_s:g} s): is it `finder "
-                                            "serve --lockstep`?")
+                                            f"{self._state.clock_s()} s for {cfg.step_timeout_s:g} s): {why}")
                 raise RobotTimeoutError(f"the robot clock at {self.url} did not advance by {cfg.control_period_s:g} s "
                                         f"within {cfg.step_timeout_s:g} s: are {cfg.topics.odometry} or "
                                         f"{cfg.topics.clock} still published?")

@@ -101,6 +101,8 @@ def _value_in(slot: Any, value: Any, where: str) -> Any:
     if _is_message(slot):
         return dict_to_ros2(_namespaced_class(slot), value, where)
     element = _element_type(slot)
+    if element is not None and getattr(element, "typename", None) in BYTE_TYPES:
+        value = _bytes_of(value, where)  # before the size check: base64 text is longer than its bytes
     size = getattr(slot, "size", None)  # a fixed-size array's
     if size is not None and hasattr(value, "__len__") and len(value) != size:
         raise RosMessageError(f"{where}: expected {size} values, got {len(value)}")
@@ -116,7 +118,7 @@ def _value_in(slot: Any, value: Any, where: str) -> Any:
         cls = _namespaced_class(element)
         return [dict_to_ros2(cls, item, f"{where}[{i}]") for i, item in enumerate(value)]
     if getattr(element, "typename", None) in BYTE_TYPES:
-        return _bytes_of(value, where)
+        return value
     if not isinstance(value, list | tuple):
         raise RosMessageError(f"{where}: expected a list, got {type(value).__name__}")
     return [_scalar_in(getattr(element, "typename", None), item, f"{where}[{i}]") for i, item in enumerate(value)]

@@ -79,8 +79,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                              "finder.ros.robot_config.RosRobotConfig; default: a TurtleBot2 on ROS 1's bringup, or "
                              "with --robot ros2 on kobuki_ros)")
     parser.add_argument("--velocity-topic", default=None, metavar="TOPIC",
-                        help="where velocity commands go (default /mobile_base/commands/velocity; a stack with "
-                             "a mux: /cmd_vel_mux/input/navi)")
+                        help="where velocity commands go (default /mobile_base/commands/velocity, over ros2 "
+                             "/commands/velocity; a stack with a mux: /cmd_vel_mux/input/navi)")
     parser.add_argument("--ros2", action="store_true", help="ROS 2 message type names (pkg/msg/Type)")
     parser.add_argument("--out", type=Path, default=Path("out/run"), help="output directory (run.json)")
     add_recording_arguments(parser)
@@ -172,10 +172,9 @@ def robot_config(config: EpisodeConfig, args: argparse.Namespace) -> RosRobotCon
     from twin.config_files import load_config
 
     over_ros2 = args.robot == ROS2
-    if args.door is not None:
-        door = load_config(args.door, RosRobotConfig)
-    else:
-        door = RosRobotConfig(topics=RosTopics.ros2_defaults()) if over_ros2 else RosRobotConfig()
+    door = RosRobotConfig() if args.door is None else load_config(args.door, RosRobotConfig)
+    if over_ros2 and door.topics == RosTopics():  # no topics of its own: a TurtleBot2 on ROS 2's names
+        door = replace(door, topics=RosTopics.ros2_defaults())
     topics = door.topics
     if args.velocity_topic is not None or args.ros2 or over_ros2:
         topics = replace(topics, velocity=args.velocity_topic or topics.velocity,

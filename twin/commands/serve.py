@@ -35,7 +35,6 @@ if TYPE_CHECKING:
     from twin.ros.ros2_server import Ros2Server
     from twin.ros.rosbridge_server import RosbridgeServer
     from twin.ros.served_twin import ServedTwin
-    from twin.ros.topic_server import TopicServer
 
 DEFAULT_HOUSE_SEED = 4  # the demo's house
 
@@ -47,8 +46,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         help="rosbridge v2 over WebSocket (default; a ROS 1 robot's door) or ros2: a native ROS 2 node "
                              "on ROS_DOMAIN_ID (the 'ros2' extra)")
     parser.add_argument("--host", default="127.0.0.1",
-                        help="address to bind (default 127.0.0.1: this machine only; 0.0.0.0: every interface)")
-    parser.add_argument("--port", type=int, default=9090, help="port (default 9090, rosbridge's; 0: any free port)")
+                        help="rosbridge: address to bind (default 127.0.0.1: this machine only; 0.0.0.0: every "
+                             "interface); ros2: ROS_DOMAIN_ID and ROS_AUTOMATIC_DISCOVERY_RANGE say who can see it")
+    parser.add_argument("--port", type=int, default=9090,
+                        help="rosbridge: port (default 9090, rosbridge's; 0: any free port)")
     parser.add_argument("--lockstep", action="store_true",
                         help="deterministic: one control period per velocity message (CI), not real time")
     add_config_argument(parser)
@@ -144,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def banner(twin: ServedTwin, server: TopicServer, host: str, config_file: Path | None = None) -> str:
+def banner(twin: ServedTwin, server: RosbridgeServer | Ros2Server, host: str, config_file: Path | None = None) -> str:
     """What the command prints on start: where, what to find, and the client's command line."""
     from twin.episode.run import agent_map_bounds
     from twin.ros.rosbridge_server import RosbridgeServer
@@ -154,7 +155,7 @@ def banner(twin: ServedTwin, server: TopicServer, host: str, config_file: Path |
         shown_host = socket.gethostname() if host in ("0.0.0.0", "::", "") else host
         url, where = f"ws://{shown_host}:{server.port}", "rosbridge v2"
     else:
-        url, where = "ros2", f"a ROS 2 node, {server.url.removeprefix('ros2 (').rstrip(')')}"
+        url, where = "ros2", f"a ROS 2 node, ROS_DOMAIN_ID {server.domain_id}"
     bounds = " ".join(repr(v) for v in agent_map_bounds(scene.world))  # exact: the in-process episode's map
     mode = "lockstep: one control period per velocity message" if serve.lockstep else "real time"
     client = (f"finder run --robot {url} --targets {' '.join(scene.targets)} --map-bounds {bounds} "

@@ -34,12 +34,12 @@ def run(args: argparse.Namespace) -> int:
     try:
         time.sleep(max(0.0, args.wait))
         graph = sorted(node.topic_types().items())
-        rates = _rates(node, graph, args.hz) if args.hz is not None else {}
+        counts = {topic: (node.node.count_publishers(topic), node.node.count_subscribers(topic)) for topic, _ in graph}
+        rates = _rates(node, graph, args.hz) if args.hz is not None else {}  # subscribes: counted before
         print(f"ROS_DOMAIN_ID {node.domain_id}: {len(graph)} topics")
         for topic, types in graph:
-            publishers, subscribers = node.node.count_publishers(topic), node.node.count_subscribers(topic)
             rate = "" if topic not in rates else f"  {rates[topic]:.1f} Hz"
-            print(f"  {topic} [{', '.join(types)}] {publishers} pub, {subscribers} sub{rate}")
+            print(f"  {topic} [{', '.join(types)}] {counts[topic][0]} pub, {counts[topic][1]} sub{rate}")
     finally:
         node.close()
     return 0

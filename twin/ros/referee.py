@@ -5,13 +5,16 @@ Each target a client declares found (``/finder/found``) is judged by the scene's
 stamps of the twin's messages), as :func:`twin.episode.run.run_episode` judges its agent's claims.
 A label's first claim is final (later ones are ignored); a label that is not one of the episode's
 targets is a false claim. The status topic ends the episode when it says ``done``; its stop reason
-and, when it reports them, the method's decision steps go to the row.
+and, when it reports them, the method's decision steps go to the row. A status that lists a label not
+yet claimed waits for that claim (up to ``AWAIT_CLAIMS_S`` of wall time): over ROS 2 the found and
+status topics keep no order between them, and the last claim may come after the end.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import time
 
 from finder.ros.messages import FoundReport, StatusReport
 from finder.types import Pose2D, StopReason
@@ -20,6 +23,7 @@ from twin.episode.run import EpisodeOutcome
 from twin.episode.scene import EpisodeScene
 
 LOG = logging.getLogger(__name__)
+AWAIT_CLAIMS_S = 2.0
 
 
 class Referee:
@@ -33,12 +37,21 @@ class Referee:
         self._found_at: list[tuple[str, Pose2D]] = []
         self._stop_reason: StopReason | None = None
         self._decision_steps: int | None = None
+        self._awaited: set[str] = set()  # labels the status says were claimed, whose claims have not come
+        self._status_at = math.inf
         self.method: str | None = None  # the method the client says it ran
 
     @property
     def done(self) -> bool:
-        """Whether the method said it has finished."""
-        return self._stop_reason is not None
+        """Whether the method said it has finished (and its claims came, or stopped being waited for)."""
+        if self._stop_reason is None:
+            return False
+        if self._awaited and time.monotonic() - self._status_at < AWAIT_CLAIMS_S:
+            return False
+        if self._awaited:
+            LOG.warning("the status lists %s, never claimed on the found topic", ", ".join(sorted(self._awaited)))
+            self._awaited.clear()
+        return True
 
     @property
     def found(self) -> tuple[str, ...]:
@@ -47,6 +60,7 @@ class Referee:
     def claim(self, report: FoundReport) -> bool | None:
         """Judge a claim: True found, False a false claim, None ignored (the label was claimed before)."""
         label = report.label
+        self._awaited.discard(label)
         if label in self._found or label in self._false:
             LOG.info("claim of %s at %.2f s ignored: %s was claimed before", label, report.stamp_s, label)
             return None
@@ -63,8 +77,10 @@ class Referee:
             self._decision_steps = report.decision_steps
         if report.method is not None:
             self.method = report.method
-        if not report.done or self.done:
+        if not report.done or self._stop_reason is not None:
             return
+        self._awaited = set(report.found) - set(self._found) - set(self._false)
+        self._status_at = time.monotonic()
         try:
             self._stop_reason = StopReason(report.stop_reason or "")
         except ValueError:

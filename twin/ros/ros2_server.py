@@ -62,18 +62,12 @@ class Ros2Server:
 
     @property
     def url(self) -> str:
-        return f"ros2 (ROS_DOMAIN_ID {self.domain_id})"
+        return self._ready().url
 
     def start(self) -> None:
         if self._node is not None:
             raise FinderError("the ROS 2 server was already started")
-        if self._lockstep:
-            if os.environ.get(PROFILES_VARIABLE):
-                LOG.info("%s is set: its Fast DDS profile applies (lockstep steps wait for acknowledgements on "
-                         "its heartbeat period)", PROFILES_VARIABLE)
-            else:  # read by Fast DDS when the participant is created
-                os.environ[PROFILES_VARIABLE] = str(LOCKSTEP_PROFILES)
-        node = Ros2Node(self._node_name)
+        node = self._lockstep_node() if self._lockstep else Ros2Node(self._node_name)
         try:
             deadline = time.monotonic() + DISCOVERY_S
             while time.monotonic() < deadline:
@@ -88,8 +82,24 @@ class Ros2Server:
             raise
         self._node = node
 
+    def _lockstep_node(self) -> Ros2Node:
+        """The node, its writers on the lockstep profile: Fast DDS reads the profile file named by the variable
+        once per process, at its first participant (a process that already has one keeps its profile)."""
+        if os.environ.get(PROFILES_VARIABLE):
+            LOG.info("%s is set: its Fast DDS profile applies (a lockstep step waits for acknowledgements on its "
+                     "heartbeat period)", PROFILES_VARIABLE)
+            return Ros2Node(self._node_name)
+        os.environ[PROFILES_VARIABLE] = str(LOCKSTEP_PROFILES)
+        try:
+            return Ros2Node(self._node_name)
+        finally:
+            del os.environ[PROFILES_VARIABLE]
+
     def close(self) -> None:
         node, self._node = self._node, None
+        with self._lock:
+            self._publishers.clear()
+            self._subscriptions.clear()
         if node is not None:
             node.close()
 
@@ -109,10 +119,12 @@ class Ros2Server:
     # -- the twin's API (any thread) ------------------------------------------------------------------
     @property
     def client_count(self) -> int:
-        """Nodes publishing to the topics the twin listens to (the method's commands and reports)."""
+        """How many nodes at least are there for the twin: the most that publish to one topic it listens to (the
+        method's commands and reports) or subscribe to one it publishes (a watcher such as rviz2)."""
         with self._lock:
-            subscriptions = list(self._subscriptions.values())
-        return max((int(s.get_publisher_count()) for s in subscriptions), default=0)
+            counts = [int(s.get_publisher_count()) for s in self._subscriptions.values()]
+            counts += [int(p.get_subscription_count()) for p, _, _ in self._publishers.values()]
+        return max(counts, default=0)
 
     def subscriber_count(self, topic: str) -> int:
         with self._lock:
@@ -141,7 +153,11 @@ class Ros2Server:
             self._publishers[topic] = (node.node.create_publisher(cls, topic, rclpy_profile(kind)), cls, kind)
 
     def publish(self, topic: str, type: str, msg: dict[str, Any]) -> None:
-        """Send ``msg`` on ``topic`` (advertised on first use)."""
+        """Send ``msg`` on ``topic`` (advertised on first use); once closed, nothing (the twin may publish while
+        it shuts down)."""
+        if self._node is None:
+            LOG.debug("ROS 2 server closed: a message on %s dropped", topic)
+            return
         with self._lock:
             known = self._publishers.get(topic)
         if known is None:
@@ -164,17 +180,23 @@ class Ros2Server:
                 callback(ros2_to_dict(message))
             except RosMessageError as error:
                 LOG.warning("a message on %s dropped: %s", topic, error)
+            except Exception:  # a bug must not leave the twin deaf to every later message
+                LOG.exception("handling a message on %s failed", topic)
 
         subscription = self._ready().node.create_subscription(cls, topic, on_message, rclpy_profile("reliable"))
         with self._lock:
             self._subscriptions[topic] = subscription
 
     def sync(self, timeout_s: float = SYNC_TIMEOUT_S) -> None:
-        """Wait until every reliable subscriber has acknowledged everything published so far."""
+        """Wait until every reliable subscriber has acknowledged everything published so far (all of them within
+        ``timeout_s`` together; one that does not is named in a warning: that step's order is then not sure)."""
         from rclpy.duration import Duration
 
         with self._lock:
             publishers = [publisher for publisher, _, kind in self._publishers.values() if kind != "sensor"]
+        deadline = time.monotonic() + timeout_s
         for publisher in publishers:
-            if not publisher.wait_for_all_acked(Duration(seconds=timeout_s)):
-                LOG.warning("a subscriber of %s did not acknowledge within %.1f s", publisher.topic_name, timeout_s)
+            left = max(0.0, deadline - time.monotonic())
+            if not publisher.wait_for_all_acked(Duration(seconds=left)):
+                LOG.warning("a subscriber of %s did not acknowledge within %.1f s: this step's messages may reach "
+                            "it after its clock", publisher.topic_name, timeout_s)

@@ -78,7 +78,7 @@ def test_qos_of_each_topic() -> None:
         "sensor", "reliable", "reliable", "tf", "latched", "latched"]
     # the method reads cameras and the clock best effort (matching any publisher), odometry reliably
     assert [subscriber_qos(f, False) for f in ("depth", "clock", "odometry", "bumper", "tf_static")] == [
-        "sensor", "sensor", "reliable", "reliable", "latched"]
+        "sensor", "sensor", "reliable", "reliable", "tf_static"]  # tf2's static listener keeps 100
     # lockstep: every step's state latched on both ends, the rest as in real time
     assert {publisher_qos(f, True) for f in ("odometry", "rgb", "depth", "camera_info", "clock")} == {"latched"}
     assert {subscriber_qos(f, True) for f in ("odometry", "rgb", "depth", "camera_info", "clock")} == {"latched"}

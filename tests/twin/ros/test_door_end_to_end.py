@@ -15,7 +15,6 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
-import os
 import queue
 import re
 import subprocess
@@ -27,6 +26,7 @@ from pathlib import Path
 import pytest
 
 from tests.small_house import small_episode
+from tests.twin.ros.domains import private_domain
 from twin.cli import main
 from twin.config_files import dump_config
 from twin.episode.config import perception_settings
@@ -34,7 +34,7 @@ from twin.episode.run import run_episode_traced
 from twin.sim.kinect_config import KinectConfig
 from worlds.assets.catalog import load_catalog
 
-pytestmark = pytest.mark.sim
+pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 STEPS = 40  # 16 s: the first look-around and the first drive toward a frontier
 CONFIG = small_episode({
@@ -49,7 +49,9 @@ MOVED_M = 0.5
 RUN_LINE = re.compile(r"^\s*finder run (.*)$")
 
 
-def _in_process_steps() -> tuple[list[tuple[float, float, float, float]], tuple[str, ...], str]:
+@pytest.fixture(scope="module")
+def in_process() -> tuple[list[tuple[float, float, float, float]], tuple[str, ...], str]:
+    """The episode in this process, once for both doors: every decision's clock and pose, the found, the end."""
     poses: list[tuple[float, float, float, float]] = []
 
     def observe(agent: object, frame: object) -> None:
@@ -99,11 +101,12 @@ TRANSPORTS = [
 @pytest.mark.skipif(not REAL_PERCEPTION, reason="SSD needs the coco extra and the Debian package sweethome3d-furniture")
 @pytest.mark.parametrize("transport", TRANSPORTS)
 def test_finder_run_drives_the_served_twin_as_the_in_process_episode(
-    tmp_path: Path, transport: str, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, transport: str, monkeypatch: pytest.MonkeyPatch,
+    in_process: tuple[list[tuple[float, float, float, float]], tuple[str, ...], str],
 ) -> None:
     config_file = tmp_path / "episode.yaml"
     config_file.write_text(dump_config(CONFIG))
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(100 + os.getpid() % 50))  # this test's own: the twin and the method
+    monkeypatch.setenv("ROS_DOMAIN_ID", private_domain(1))  # this test's own: the twin and the method
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     serve = subprocess.Popen(
         [sys.executable, "-m", "twin.cli", "serve", "--transport", transport, "--lockstep", "--port", "0",
@@ -123,9 +126,9 @@ def test_finder_run_drives_the_served_twin_as_the_in_process_episode(
     run = json.loads((tmp_path / "run" / "run.json").read_text())
     served = [(s["stamp_s"], s["x_m"], s["y_m"], s["yaw_rad"]) for s in run["steps"]]
 
-    in_process, found, stop_reason = _in_process_steps()
-    assert len(served) == len(in_process) == run["decision_steps"]
-    for (t_a, *pose_a), (t_b, *pose_b) in zip(served, in_process, strict=True):
+    steps, found, stop_reason = in_process
+    assert len(served) == len(steps) == run["decision_steps"]
+    for (t_a, *pose_a), (t_b, *pose_b) in zip(served, steps, strict=True):
         assert t_a == pytest.approx(t_b, abs=1e-9)
         assert pose_a == pytest.approx(pose_b, abs=1e-9)
     assert (tuple(run["found"]), run["stop_reason"]) == (found, stop_reason)

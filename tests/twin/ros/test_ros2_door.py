@@ -3,7 +3,6 @@ topic of the wrong type, a camera that never publishes, a robot that leaves, a s
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Iterator
 from dataclasses import replace
@@ -16,6 +15,7 @@ from finder.ros.fields import RosMessageError
 from finder.ros.robot_config import RosRobotConfig
 from finder.ros.topics import RosTopics
 from finder.types import STOP, CameraIntrinsics, Pose2D
+from tests.twin.ros.domains import private_domain
 
 pytest.importorskip("rclpy")
 pytest.importorskip("tf2_msgs.msg", reason="make install builds tf2_msgs (ros2_interfaces/build.sh)")
@@ -28,9 +28,9 @@ TOPICS = RosTopics.ros2_defaults()
 
 
 @pytest.fixture(autouse=True)
-def private_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+def domain_of_this_test(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
     """A domain of this test process alone, discovery on this machine only."""
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(150 + os.getpid() % 80))
+    monkeypatch.setenv("ROS_DOMAIN_ID", private_domain(0))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     yield
 

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.twin.ros.domains import private_domain
+
 pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 ROS2 = importlib.util.find_spec("rclpy") is not None and importlib.util.find_spec("tf2_msgs") is not None
@@ -26,7 +28,7 @@ SERVED_HZ = 10.0  # one frame and one odometry per control tick
 
 @pytest.mark.skipif(not ROS2, reason="needs the ros2 extra (make install)")
 def test_a_users_rclpy_node_hears_the_twin_at_its_rate_and_drives_it(tmp_path: Path) -> None:
-    env = {**os.environ, "ROS_DOMAIN_ID": str(200 + os.getpid() % 30), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    env = {**os.environ, "ROS_DOMAIN_ID": private_domain(2), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     serve = subprocess.Popen(  # the tiny renderer and primitive furniture: the streams, not the pixels, are tested
         [sys.executable, "-m", "twin.cli", "serve", "--transport", "ros2", "--assets", "primitive", "--steps", "200",
          "--out", str(tmp_path / "serve")],
@@ -55,8 +57,7 @@ def test_a_users_rclpy_node_hears_the_twin_at_its_rate_and_drives_it(tmp_path: P
 def test_finder_run_survives_the_twin_killed_mid_episode(tmp_path: Path) -> None:
     """The served twin killed (SIGKILL: no goodbye on the graph) while Finder drives it: `finder run` stops at
     its next missed step with an error naming the robot, and run.json keeps every decision made before."""
-    env = {**os.environ, "ROS_DOMAIN_ID": str(200 + (os.getpid() + 7) % 30),
-           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    env = {**os.environ, "ROS_DOMAIN_ID": private_domain(3), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     serve = subprocess.Popen(
         [sys.executable, "-m", "twin.cli", "serve", "--transport", "ros2", "--lockstep", "--assets", "primitive",
          "--steps", "500", "--out", str(tmp_path / "serve")],
@@ -81,7 +82,7 @@ def test_finder_run_survives_the_twin_killed_mid_episode(tmp_path: Path) -> None
         serve.kill()
         if run is not None:
             run.kill()
-    assert run.returncode != 0 and "does not step on commands" in out, out
+    assert run.returncode != 0 and "does not step on commands" in out and "did it exit?" in out, out
     log = json.loads((tmp_path / "run.json").read_text())
     assert log["error"] is not None and "does not step on commands" in log["error"]
     assert log["decision_steps"] >= 10 and len(log["steps"]) == log["decision_steps"]

@@ -1,4 +1,4 @@
-"""The Ray backend on a local runtime: same rows as the process backend, failures and hangs handled.
+"""The Ray backend on a local runtime: the same rows as the serial backend, failures and hangs handled.
 
 One local Ray runtime (2 CPUs) serves the whole module; the runner does not shut down a runtime it
 did not start.
@@ -67,26 +67,23 @@ def test_ray_resumes_a_results_file(tmp_path: Path) -> None:
     assert again.ran == 1 and again.skipped == 2 and len(again.rows) == 3
 
 
-def test_two_twin_episodes_on_ray_equal_the_process_backend(tmp_path: Path) -> None:
-    """The CI check of the cluster path: real episodes, every field but wall time identical."""
+def test_two_twin_episodes_on_ray_equal_the_serial_backend(tmp_path: Path) -> None:
+    """The CI check of the cluster path: real episodes, every field but wall time identical to the same
+    episodes run in this process (the process backend's own equality is tested with the runner)."""
     from twin.commands.bench import suite_tasks
     from twin.trials.twin_tasks import run_twin_episode
 
     tasks = suite_tasks("smoke", 1, "semantic", 25, 0, ("finder", "vlfm"), (80, 60))
-    pool = run_trials(tasks, run_twin_episode, tmp_path / "pool.jsonl",
-                      dataclasses.replace(QUIET, backend="process", workers=2))
+    serial = run_trials(tasks, run_twin_episode, tmp_path / "serial.jsonl", QUIET)
     on_ray = run_trials(tasks, run_twin_episode, tmp_path / "ray.jsonl", RAY)
-    assert pool.failed == on_ray.failed == 0
-    assert _without_wall_time(on_ray.rows) == _without_wall_time(pool.rows)
+    assert serial.failed == on_ray.failed == 0
+    assert _without_wall_time(on_ray.rows) == _without_wall_time(serial.rows)
 
 
 def test_an_unreachable_cluster_is_a_clear_error(tmp_path: Path) -> None:
-    ray.shutdown()  # the runner must start Ray itself to try the address
-    try:
-        config = dataclasses.replace(RAY, address="127.0.0.1:1")
-        with pytest.raises(BackendUnavailableError, match=r"127\.0\.0\.1:1"):
-            run_trials(_tasks(1, {}), demo_run_fn, tmp_path / "r.jsonl", config)
-    finally:
-        root = str(Path(__file__).resolve().parents[3])
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
-                 runtime_env={"env_vars": {"PYTHONPATH": root}})
+    """Last in the module: it leaves the local runtime shut down (the runner must start Ray itself to try the
+    address), which the module's fixture then does not mind."""
+    ray.shutdown()
+    config = dataclasses.replace(RAY, address="127.0.0.1:1")
+    with pytest.raises(BackendUnavailableError, match=r"127\.0\.0\.1:1"):
+        run_trials(_tasks(1, {}), demo_run_fn, tmp_path / "r.jsonl", config)
