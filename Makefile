@@ -18,17 +18,22 @@ system-deps:
 # torch through pip, which takes the machine's CPU build; uv then installs the rest several times faster
 # than pip (it leaves the installed torch, which satisfies the constraint). uv reads only PyPI: where it
 # cannot install, pip (with the machine's own indexes) does, at the same versions. The ROS 2 door (the
-# ros2 extra and the interface packages built from ros2_interfaces/) is best effort: without it all but
-# `--transport ros2` / `--robot ros2` works, and its tests are skipped with the reason.
+# ros2 extra and the interface packages built from ros2_interfaces/, whose cmake build runs while uv
+# installs the other extras) is best effort: without it all but `--transport ros2` / `--robot ros2`
+# works, and its tests are skipped with the reason.
+UV = $(VENV)/bin/uv pip install -q --python $(PY) -c constraints.txt
 $(STAMP): pyproject.toml constraints.txt $(wildcard ros2_interfaces/* ros2_interfaces/*/* ros2_interfaces/*/msg/*)
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q -c constraints.txt torch==2.13.0
 	$(PY) -m pip install -q -c constraints.txt uv || true
-	$(VENV)/bin/uv pip install -q --python $(PY) -c constraints.txt -e '.[all]' \
-	  || $(PY) -m pip install -q -c constraints.txt -e '.[all]'
-	{ $(VENV)/bin/uv pip install -q --python $(PY) -c constraints.txt -e '.[ros2]' \
-	  && bash ros2_interfaces/build.sh $(VENV) build/ros2_interfaces; } \
-	  || echo "make install: the ROS 2 door is not installed (see above); everything else is"
+	@mkdir -p build; ros2=0; \
+	if $(UV) -e '.[ros2]' -r ros2_interfaces/build-requirements.txt; then \
+	  SKIP_PIP=1 bash ros2_interfaces/build.sh $(VENV) build/ros2_interfaces > build/ros2_interfaces.log 2>&1 & ros2=$$!; \
+	fi; \
+	$(UV) -e '.[all]' || $(PY) -m pip install -q -c constraints.txt -e '.[all]' || { [ $$ros2 = 0 ] || wait $$ros2; exit 1; }; \
+	if [ $$ros2 = 0 ] || ! wait $$ros2; then \
+	  cat build/ros2_interfaces.log 2>/dev/null; echo "make install: the ROS 2 door is not installed (see above); everything else is"; \
+	fi
 	touch $@
 
 install: system-deps $(STAMP)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Generate, build and install the interface packages of this folder into a venv that holds the ros2 extra.
-# usage: build.sh VENV BUILD_DIR      (JOBS=N: build parallelism, default 2)
+# usage: build.sh VENV BUILD_DIR      (JOBS=N: build parallelism, default 2; SKIP_PIP=1: the build
+#        requirements are installed already)
 # Skips the work when the venv already holds this folder's packages as they are now (a stamp in the venv).
 set -euo pipefail
 [ $# -eq 2 ] || { echo "usage: $0 VENV BUILD_DIR" >&2; exit 2; }
@@ -14,8 +15,10 @@ digest=$(cd "$here" && find . -type f ! -name '*.md' -print0 | sort -z | xargs -
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$digest" ]; then exit 0; fi
 command -v cmake >/dev/null || { echo "build.sh: needs cmake >= 3.20 and a C/C++ compiler (apt install cmake g++)" >&2; exit 1; }
 
-if [ -x "$venv/bin/uv" ]; then "$venv/bin/uv" pip install -q --python "$py" -r "$here/build-requirements.txt"
-else "$py" -m pip install -q -r "$here/build-requirements.txt"; fi
+if [ "${SKIP_PIP:-0}" != 1 ]; then
+  if [ -x "$venv/bin/uv" ]; then "$venv/bin/uv" pip install -q --python "$py" -r "$here/build-requirements.txt"
+  else "$py" -m pip install -q -r "$here/build-requirements.txt"; fi
+fi
 
 # rosidl finds the type supports to generate through the ament index of the prefix (the venv) at build time
 export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" PATH="$venv/bin:$PATH"

@@ -36,7 +36,7 @@ from finder.ros.ros2_messages import dict_to_ros2, ros2_message_class, ros2_to_d
 
 LOG = logging.getLogger(__name__)
 MessageCallback = Callable[[dict[str, Any]], None]
-DISCOVERY_S = 1.0  # how long start() listens for another twin before serving
+DISCOVERY_S = 1.0  # how long start() listens for another twin before serving (discovery on one machine: ms)
 POLL_S = 0.05
 SYNC_TIMEOUT_S = 5.0
 PROFILES_VARIABLE = "FASTDDS_DEFAULT_PROFILES_FILE"
@@ -46,9 +46,11 @@ LOCKSTEP_PROFILES = Path(__file__).with_name("fastdds_lockstep.xml")
 class Ros2Server:
     """The twin's ROS 2 node (see the module docstring). Use as a context manager."""
 
-    def __init__(self, claimed_topic: str = "/odom", lockstep: bool = False, node_name: str = "finder_twin") -> None:
+    def __init__(self, claimed_topic: str = "/odom", lockstep: bool = False, node_name: str = "finder_twin",
+                 discovery_s: float = DISCOVERY_S) -> None:
         self._claimed_topic = claimed_topic
         self._lockstep = lockstep
+        self._discovery_s = discovery_s
         self._node_name = node_name
         self._node: Ros2Node | None = None
         self._lock = threading.Lock()
@@ -69,7 +71,7 @@ class Ros2Server:
             raise FinderError("the ROS 2 server was already started")
         node = self._lockstep_node() if self._lockstep else Ros2Node(self._node_name)
         try:
-            deadline = time.monotonic() + DISCOVERY_S
+            deadline = time.monotonic() + self._discovery_s
             while time.monotonic() < deadline:
                 if node.node.count_publishers(self._claimed_topic) > 0:
                     raise ConfigError(

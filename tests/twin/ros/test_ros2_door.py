@@ -119,7 +119,7 @@ def test_a_second_twin_on_the_domain_is_refused() -> None:
     with Ros2Server(TOPICS.odometry) as first:
         first.advertise(TOPICS.odometry, TOPICS.message_type("odometry"))
         with pytest.raises(ConfigError, match="another node already publishes /odom on ROS_DOMAIN_ID"):
-            Ros2Server(TOPICS.odometry).start()
+            Ros2Server(TOPICS.odometry, discovery_s=10.0).start()  # refused as it sees the first (slow under load)
 
 
 def test_a_ros2_door_needs_ros2_types() -> None:

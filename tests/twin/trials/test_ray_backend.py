@@ -43,13 +43,16 @@ def _without_wall_time(rows: tuple[EpisodeRow, ...]) -> set[EpisodeRow]:
     return {dataclasses.replace(r, wall_time_s=0.0, error=(r.error or "").split(":")[0] or None) for r in rows}
 
 
-def test_ray_rows_equal_serial_rows_with_failures_and_timeouts(tmp_path: Path) -> None:
+def test_ray_rows_equal_serial_rows_with_failures_and_timeouts_and_resume(tmp_path: Path) -> None:
     tasks = _tasks(5, {1: "raise", 3: "sleep"})
     serial = run_trials(tasks, demo_run_fn, tmp_path / "serial.jsonl", dataclasses.replace(QUIET, timeout_s=1.0))
     on_ray = run_trials(tasks, demo_run_fn, tmp_path / "ray.jsonl", dataclasses.replace(RAY, timeout_s=1.0))
     assert on_ray.ran == 5 and on_ray.failed == serial.failed == 2
     assert _without_wall_time(on_ray.rows) == _without_wall_time(serial.rows)
     assert "EpisodeTimeoutError" in (next(r for r in on_ray.rows if r.episode_id == "ep003").error or "")
+    again = run_trials(_tasks(6, {1: "raise", 3: "sleep"}), demo_run_fn, tmp_path / "ray.jsonl",
+                       dataclasses.replace(RAY, timeout_s=1.0))  # resumed: only the new task runs
+    assert again.ran == 1 and again.skipped == 5 and len(again.rows) == 6
 
 
 def test_ray_cancels_a_task_that_ignores_its_timeout(tmp_path: Path) -> None:
@@ -58,13 +61,6 @@ def test_ray_cancels_a_task_that_ignores_its_timeout(tmp_path: Path) -> None:
     assert len(report.rows) == 3
     failed = {r.episode_id: r.error or "" for r in report.rows if r.failed}
     assert list(failed) == ["ep000"] and "hard timeout" in failed["ep000"]
-
-
-def test_ray_resumes_a_results_file(tmp_path: Path) -> None:
-    path = tmp_path / "r.jsonl"
-    run_trials(_tasks(2, {}), demo_run_fn, path, RAY)
-    again = run_trials(_tasks(3, {}), demo_run_fn, path, RAY)
-    assert again.ran == 1 and again.skipped == 2 and len(again.rows) == 3
 
 
 def test_two_twin_episodes_on_ray_equal_the_serial_backend(tmp_path: Path) -> None:
