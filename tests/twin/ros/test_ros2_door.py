@@ -24,6 +24,7 @@ from finder.ros.bridge import RobotConnectionError, RobotTimeoutError
 from finder.ros.robot import RosRobot
 from twin.ros.ros2_server import Ros2Server
 
+pytestmark = pytest.mark.slow  # real DDS: discovery and timeouts of seconds
 TOPICS = RosTopics.ros2_defaults()
 
 
