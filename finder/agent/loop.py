@@ -17,12 +17,14 @@ if TYPE_CHECKING:
 
 def step_agent(
     agent: AgentLike, max_decision_steps: int, after_step: Callable[[], None],
-    on_claim: Callable[[FoundTarget], None],
+    on_claim: Callable[[FoundTarget], None], out_of_time: Callable[[], bool] | None = None,
 ) -> tuple[StopReason, int]:
     """Decision steps to the budget or the agent's own stop, ``after_step`` after each, ``on_claim`` for each
-    target it declares found. Returns the stop reason and the decision steps taken."""
+    target it declares found. ``out_of_time``: a budget of time besides the steps' (a robot in real time,
+    whose clock runs on while the method thinks), asked after each step. Returns the stop reason and the
+    decision steps taken."""
     steps = 0
-    while steps < max_decision_steps:
+    while steps < max_decision_steps and not (steps and out_of_time is not None and out_of_time()):
         status = agent.step()
         steps += 1
         after_step()

@@ -205,7 +205,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"{config.method.name} searching for {', '.join(config.task.targets or ())} from "
                   f"({start.x_m:.2f}, {start.y_m:.2f}, {start.yaw_rad:.2f}) at t={start_s:.1f} s, "
                   f"{config.task.max_decision_steps} decision steps", flush=True)
-            run_agent(agent, robot, config.task.max_decision_steps, log, recorder, config.method.name)
+            run_agent(agent, robot, config.task.max_decision_steps, log, recorder, config.method.name,
+                      config.budget_s)
     except (FinderError, KeyboardInterrupt) as error:  # what was done so far is written, then the error
         log.error = "interrupted" if isinstance(error, KeyboardInterrupt) else str(error)
         raise
@@ -251,9 +252,11 @@ def _agent(config: EpisodeConfig, robot: RosRobot, perception: Perception, spec:
 
 
 def run_agent(agent: AgentLike, robot: RosRobot, max_decision_steps: int, log: RunLog,
-              recorder: Recorder | None = None, method: str | None = None) -> None:
+              recorder: Recorder | None = None, method: str | None = None, budget_s: float | None = None) -> None:
     """Step the agent to the budget (the loop of an episode in the twin, :func:`finder.agent.loop.step_agent`),
-    reporting every target it declares found and, at the end, its status; ``log`` keeps what happened."""
+    reporting every target it declares found and, at the end, its status; ``log`` keeps what happened. In real
+    time ``budget_s`` of robot time ends the run too: a method slower than the decision rate would otherwise
+    still be stepping when the served twin's budget ends."""
     from finder.agent.loop import step_agent
     from finder.ros.bridge import RobotConnectionError
     from twin.recording.agent_step import record_agent_step
@@ -279,7 +282,22 @@ def run_agent(agent: AgentLike, robot: RosRobot, max_decision_steps: int, log: R
         print(f"  declared {claim.label} found at t={claim.stamp_s:.1f} s, ({claim.robot_pose.x_m:.2f}, "
               f"{claim.robot_pose.y_m:.2f})", flush=True)
 
-    stop_reason, steps = step_agent(agent, max_decision_steps, after_step, declared)
+    start_s = robot.now_s()
+
+    def out_of_time() -> bool:  # real time: the robot's clock, not the method's steps, ends the budget
+        return budget_s is not None and robot.now_s() - start_s >= budget_s - robot.control_period_s / 2.0
+
+    from finder.ros.bridge import RobotTimeoutError
+    from finder.types import StopReason
+
+    try:
+        stop_reason, steps = step_agent(agent, max_decision_steps, after_step, declared,
+                                        None if robot.config.lockstep else out_of_time)
+    except RobotTimeoutError:  # in real time the served budget can end mid-decision: the robot's clock stops
+        ended = budget_s is not None and robot.now_s() - start_s >= budget_s - 2.0 * robot.control_period_s
+        if robot.config.lockstep or not ended:
+            raise
+        stop_reason, steps = StopReason.BUDGET, len(log.steps)
     log.stop_reason = str(stop_reason)
     try:
         robot.report_status(True, stop_reason, [f.label for f in log.found], steps, method)

@@ -74,7 +74,8 @@ class ServeConfig:
     topics: RosTopics = field(default_factory=RosTopics)
     lag_ratio: float = 0.9  # warn when real time runs slower than this fraction of real_time_factor
     idle_timeout_s: float = 60.0  # lockstep: wall time without a client (after one came) that ends the episode
-    end_grace_s: float = 5.0  # wall time the method has, after the served budget, to report its claims and end
+    end_grace_s: float = 10.0  # wall time the method has, after the served budget, to report its claims and end
+    # (beyond a method's step timeout: one cut off mid-decision by the budget notices only then)
 
     def __post_init__(self) -> None:
         if not 0.0 < self.real_time_factor <= 100.0 or not self.cmd_timeout_s > 0.0:

@@ -164,7 +164,8 @@ def test_claims_are_judged_at_the_true_pose_and_the_row_is_written(tmp_path: Pat
 
 def test_the_budget_of_simulated_time_ends_a_lockstep_episode() -> None:
     config = override(CONFIG, {"task.max_decision_steps": 1})  # 0.4 s: 4 control periods
-    with served(config, ServeConfig(lockstep=True)) as run, RawClient(run.server.port) as client:
+    serve = ServeConfig(lockstep=True, end_grace_s=1.0)  # the client sends no status: the grace is waited out
+    with served(config, serve) as run, RawClient(run.server.port) as client:
         client.subscribe(TOPICS.clock)
         _until_clock(client, 0.0)
         _drive(client, 6)
