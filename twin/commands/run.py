@@ -258,7 +258,8 @@ def run_agent(agent: AgentLike, robot: RosRobot, max_decision_steps: int, log: R
     time ``budget_s`` of robot time ends the run too: a method slower than the decision rate would otherwise
     still be stepping when the served twin's budget ends."""
     from finder.agent.loop import step_agent
-    from finder.ros.bridge import RobotConnectionError
+    from finder.ros.bridge import RobotConnectionError, RobotTimeoutError
+    from finder.types import StopReason
     from twin.recording.agent_step import record_agent_step
 
     began = time.perf_counter()
@@ -286,9 +287,6 @@ def run_agent(agent: AgentLike, robot: RosRobot, max_decision_steps: int, log: R
 
     def out_of_time() -> bool:  # real time: the robot's clock, not the method's steps, ends the budget
         return budget_s is not None and robot.now_s() - start_s >= budget_s - robot.control_period_s / 2.0
-
-    from finder.ros.bridge import RobotTimeoutError
-    from finder.types import StopReason
 
     try:
         stop_reason, steps = step_agent(agent, max_decision_steps, after_step, declared,
