@@ -9,8 +9,8 @@ from finder.agent.loop import step_agent
 from finder.types import StopReason
 
 
-class Agent:
-    """Steps forever, claiming nothing."""
+class _Agent:
+    """Steps forever, claiming nothing (only what the loop reads of an agent)."""
 
     found: tuple[Any, ...] = ()
 
@@ -18,9 +18,13 @@ class Agent:
         return SimpleNamespace(found_now=(), done=False, stop_reason=None)
 
 
+def agent() -> Any:
+    return _Agent()
+
+
 def test_the_step_budget_ends_the_loop() -> None:
     after: list[int] = []
-    assert step_agent(Agent(), 5, lambda: after.append(1), lambda claim: None) == (StopReason.BUDGET, 5)
+    assert step_agent(agent(), 5, lambda: after.append(1), lambda claim: None) == (StopReason.BUDGET, 5)
     assert len(after) == 5
 
 
@@ -31,5 +35,5 @@ def test_a_clock_out_of_time_ends_it_first_but_never_before_one_step() -> None:
         asked.append(1)
         return len(asked) >= 3
 
-    assert step_agent(Agent(), 100, lambda: None, lambda claim: None, out_of_time) == (StopReason.BUDGET, 3)
-    assert step_agent(Agent(), 100, lambda: None, lambda claim: None, lambda: True) == (StopReason.BUDGET, 1)
+    assert step_agent(agent(), 100, lambda: None, lambda claim: None, out_of_time) == (StopReason.BUDGET, 3)
+    assert step_agent(agent(), 100, lambda: None, lambda claim: None, lambda: True) == (StopReason.BUDGET, 1)
