@@ -43,13 +43,6 @@ def topic_qos(topic_field: str, lockstep: bool, reader: bool) -> QosKind:
     return "tf" if topic_field == "tf" else "reliable"
 
 
-def publisher_qos(topic_field: str, lockstep: bool) -> QosKind:
-    return topic_qos(topic_field, lockstep, reader=False)
-
-
-def subscriber_qos(topic_field: str, lockstep: bool) -> QosKind:
-    return topic_qos(topic_field, lockstep, reader=True)
-
 
 def rclpy_profile(kind: QosKind) -> Any:
     """The rclpy QoSProfile of a kind."""

@@ -43,7 +43,7 @@ import numpy as np
 from finder.geometry import FloatArray
 from finder.robot import DriveLimits
 from finder.ros.bridge import ROS2, RobotConnectionError, RobotTimeoutError, RosbridgeConnection
-from finder.ros.qos import subscriber_qos
+from finder.ros.qos import topic_qos
 from finder.ros.robot_config import RosRobotConfig
 from finder.ros.robot_state import FrameParts, Reason, RobotState
 from finder.types import STOP, CameraIntrinsics, OdometryReading, Pose2D, RgbdFrame, StopReason, VelocityCommand
@@ -106,7 +106,7 @@ class RosRobot:
         ]
         for name, handler, queue_length in handlers:
             bridge.subscribe(topics.topic(name), topics.message_type(name), handler, queue_length,
-                             qos=subscriber_qos(name, lockstep))
+                             qos=topic_qos(name, lockstep, reader=True))
         for name in ("velocity", "found", "status"):
             bridge.advertise(topics.topic(name), topics.message_type(name))
 

@@ -7,7 +7,7 @@ events (kobuki_msgs/BumperEvent, on press and release), the Kinect's RGB (rgb8),
 (``base_footprint`` -> the camera's optical frame, the robot's mount; ``map`` -> ``odom``, the identity:
 odometry starts at the true start pose), the building's occupancy on ``/map`` (latched) and
 ``/clock``. Every name comes from :class:`finder.ros.topics.RosTopics`; the messages from
-:mod:`finder.ros.messages`; each topic's QoS over DDS from :func:`finder.ros.qos.publisher_qos`.
+:mod:`finder.ros.messages`; each topic's QoS over DDS from :func:`finder.ros.qos.topic_qos`.
 ``lockstep``: odometry, camera and clock are latched, so a client that subscribes late still gets
 the current state (nothing moves until the client commands, so it must see where it stands first),
 and the clock goes out only once the step's other messages have reached the client
@@ -34,7 +34,7 @@ from finder.ros.messages import (
     tf_message,
     transform_stamped,
 )
-from finder.ros.qos import CAMERA_FIELDS, publisher_qos
+from finder.ros.qos import CAMERA_FIELDS, topic_qos
 from finder.ros.topics import RosTopics
 from finder.types import OdometryReading, RgbdFrame
 from twin.ros.topic_server import TopicServer
@@ -55,7 +55,7 @@ class RobotTopics:
         self._lockstep = lockstep
         self._pressed: int | None = None  # the bumper pressed at the last odometry
         for name in ("odometry", *CAMERA_FIELDS, "clock", "bumper", "tf", "tf_static", "map"):
-            server.advertise(topics.topic(name), topics.message_type(name), qos=publisher_qos(name, lockstep))
+            server.advertise(topics.topic(name), topics.message_type(name), qos=topic_qos(name, lockstep, reader=False))
 
     def tf_static(self, stamp_s: float, T_footprint_optical: FloatArray) -> None:
         """The camera mount, and the map frame on the odometry's start (odometry starts at the true pose)."""

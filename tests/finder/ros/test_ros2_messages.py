@@ -9,7 +9,7 @@ import pytest
 from finder.errors import FinderError
 from finder.ros import messages as m
 from finder.ros.fields import RosMessageError
-from finder.ros.qos import publisher_qos, subscriber_qos
+from finder.ros.qos import topic_qos
 from finder.types import CameraIntrinsics, Pose2D, VelocityCommand
 
 r2 = pytest.importorskip("finder.ros.ros2_messages")
@@ -74,12 +74,14 @@ def test_unknown_types_are_clear_errors() -> None:
 
 def test_qos_of_each_topic() -> None:
     # real time: cameras best effort, state reliable, static frames and the map latched
-    assert [publisher_qos(f, False) for f in ("rgb", "odometry", "clock", "tf", "tf_static", "map")] == [
+    assert [topic_qos(f, False, reader=False) for f in ("rgb", "odometry", "clock", "tf", "tf_static", "map")] == [
         "sensor", "reliable", "reliable", "tf", "latched", "latched"]
     # the method reads cameras and the clock best effort (matching any publisher), odometry reliably
-    assert [subscriber_qos(f, False) for f in ("depth", "clock", "odometry", "bumper", "tf_static")] == [
+    assert [topic_qos(f, False, reader=True) for f in ("depth", "clock", "odometry", "bumper", "tf_static")] == [
         "sensor", "sensor", "reliable", "reliable", "tf_static"]  # tf2's static listener keeps 100
     # lockstep: every step's state latched on both ends, the rest as in real time
-    assert {publisher_qos(f, True) for f in ("odometry", "rgb", "depth", "camera_info", "clock")} == {"latched"}
-    assert {subscriber_qos(f, True) for f in ("odometry", "rgb", "depth", "camera_info", "clock")} == {"latched"}
-    assert (publisher_qos("bumper", True), subscriber_qos("velocity", True)) == ("reliable", "reliable")
+    state = ("odometry", "rgb", "depth", "camera_info", "clock")
+    assert {topic_qos(f, True, reader=False) for f in state} == {"latched"}
+    assert {topic_qos(f, True, reader=True) for f in state} == {"latched"}
+    assert (topic_qos("bumper", True, reader=False), topic_qos("velocity", True, reader=True)) == (
+        "reliable", "reliable")
