@@ -37,7 +37,7 @@ class Referee:
         self._found_at: list[tuple[str, Pose2D]] = []
         self._stop_reason: StopReason | None = None
         self._decision_steps: int | None = None
-        self._awaited: set[str] = set()  # labels the status says were claimed, whose claims have not come
+        self._reported: frozenset[str] = frozenset()  # what the status says was declared found
         self._status_at = math.inf
         self.method: str | None = None  # the method the client says it ran
 
@@ -46,12 +46,11 @@ class Referee:
         """Whether the method said it has finished (and its claims came, or stopped being waited for)."""
         if self._stop_reason is None:
             return False
-        if self._awaited and time.monotonic() - self._status_at < AWAIT_CLAIMS_S:
-            return False
-        if self._awaited:
-            LOG.warning("the status lists %s, never claimed on the found topic", ", ".join(sorted(self._awaited)))
-            self._awaited.clear()
-        return True
+        return not self._awaited() or time.monotonic() - self._status_at >= AWAIT_CLAIMS_S
+
+    def _awaited(self) -> set[str]:
+        """Labels the status lists whose claims have not come."""
+        return set(self._reported) - set(self._found) - set(self._false)
 
     @property
     def found(self) -> tuple[str, ...]:
@@ -60,7 +59,6 @@ class Referee:
     def claim(self, report: FoundReport) -> bool | None:
         """Judge a claim: True found, False a false claim, None ignored (the label was claimed before)."""
         label = report.label
-        self._awaited.discard(label)
         if label in self._found or label in self._false:
             LOG.info("claim of %s at %.2f s ignored: %s was claimed before", label, report.stamp_s, label)
             return None
@@ -79,7 +77,7 @@ class Referee:
             self.method = report.method
         if not report.done or self._stop_reason is not None:
             return
-        self._awaited = set(report.found) - set(self._found) - set(self._false)
+        self._reported = frozenset(report.found)
         self._status_at = time.monotonic()
         try:
             self._stop_reason = StopReason(report.stop_reason or "")
@@ -94,6 +92,8 @@ class Referee:
         steps = self._decision_steps
         if steps is None:
             steps = min(budget_steps, math.floor(elapsed_s * decision_hz + 1e-6))
+        if self._stop_reason is not None and self._awaited():
+            LOG.warning("the status lists %s, never claimed on the found topic", ", ".join(sorted(self._awaited())))
         reason = self._stop_reason or StopReason.BUDGET
         return EpisodeOutcome(tuple(self._found), tuple(self._false), tuple(self._found_at), reason, steps)
 
